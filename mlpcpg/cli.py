@@ -1,0 +1,65 @@
+"""Command line: `mlpcpg train ...` (and the evaluation subcommands)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from mlpcpg.configurations import CONFIGURATIONS
+from mlpcpg.envs.config import TASKS
+
+
+def _add_train(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("train", help="train one configuration and seed with SAC")
+    p.add_argument("--config", required=True, choices=list(CONFIGURATIONS),
+                   help="policy configuration")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--steps", type=int, required=True, help="environment steps (25 Hz)")
+    p.add_argument("--out", type=Path, required=True, help="run directory")
+    p.add_argument("--task", choices=TASKS, default="forward",
+                   help="initial-state/goal distribution: paper (section III-H) or forward")
+    p.add_argument("--threads", type=int, default=1, help="torch threads")
+    p.add_argument("--learning-starts", type=int, default=5_000)
+    p.add_argument("--eval-interval", type=int, default=10_000)
+    p.add_argument("--eval-episodes", type=int, default=5)
+    p.add_argument("--log-interval", type=int, default=1_000)
+    p.add_argument("--checkpoint-interval", type=int, default=10_000)
+    p.add_argument("--replay-capacity", type=int, default=1_000_000)
+    p.add_argument("--cpg-lr", type=float, default=None, help="learning rate of eps and phi")
+    p.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def _run_train(args: argparse.Namespace) -> None:
+    from mlpcpg.rl.sac import SACConfig
+    from mlpcpg.train import TrainConfig, train
+
+    sac = SACConfig() if args.cpg_lr is None else SACConfig(cpg_learning_rate=args.cpg_lr)
+    config = TrainConfig(
+        configuration=args.config, seed=args.seed, steps=args.steps, task=args.task,
+        learning_starts=args.learning_starts, replay_capacity=args.replay_capacity,
+        log_interval=args.log_interval, eval_interval=args.eval_interval,
+        eval_episodes=args.eval_episodes, checkpoint_interval=args.checkpoint_interval,
+        threads=args.threads, sac=sac,
+    )
+    path = train(config, args.out, resume=args.resume, progress=not args.no_progress)
+    print(f"checkpoint: {path}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="mlpcpg", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    _add_train(sub)
+    args = parser.parse_args(argv)
+    try:
+        if args.command == "train":
+            _run_train(args)
+    except (ValueError, PermissionError, FileNotFoundError) as e:
+        print(f"mlpcpg {args.command}: error: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

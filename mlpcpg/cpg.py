@@ -1,0 +1,70 @@
+"""Hopf-oscillator CPG of eq. 1-2 as one stateless, differentiable step.
+
+    theta_dot_i = 2 pi f + sum_j eps_ij sin(theta_j - theta_i - phi_ij) + xi_i
+    r_dot_i     = gamma r_i ((eta_i + kappa_i)^2 - r_i^2)
+    theta_i'    = theta_i + theta_dot_i dt,   r_i' = r_i + r_dot_i dt        (explicit Euler)
+    psi_i       = r_i' cos(theta_i') + chi_i + o_i
+
+The previous state (r, theta) is an input and the new state an output (section III-C), so the
+step is a plain feed-forward function: no back-propagation through time is needed.
+Phases are in rad, f in Hz, dt in s, xi in rad/s.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import torch
+
+TWO_PI = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class CPGConstants:
+    """Fixed CPG constants (Table II). `offset` and `amplitude` have one value per oscillator."""
+
+    dt: float = 0.04  # [s]
+    gamma: float = 12.0  # amplitude convergence rate
+    max_amplitude: float = 2.0  # r is clamped to [0, max_amplitude] after each step
+
+
+def hopf_step(
+    r: torch.Tensor,
+    theta: torch.Tensor,
+    frequency: torch.Tensor,
+    kappa: torch.Tensor,
+    xi: torch.Tensor,
+    chi: torch.Tensor,
+    coupling: torch.Tensor,
+    phase_bias: torch.Tensor,
+    amplitude: torch.Tensor,
+    offset: torch.Tensor,
+    constants: CPGConstants = CPGConstants(),
+) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """One step of eq. 1-2 for a batch of CPG networks.
+
+    Args:
+        r, theta: previous amplitude and phase [rad], shape (..., N).
+        frequency: f [Hz], shape (..., 1) (one frequency for all oscillators).
+        kappa, xi, chi: amplitude, phase [rad/s] and setpoint feedback, shape (..., N).
+        coupling, phase_bias: eps_ij and phi_ij [rad], shape (N, N).
+        amplitude, offset: desired amplitude eta and offset o, shape (N,).
+
+    Returns:
+        (r_new, theta_new, psi), each of shape (..., N). theta_new is not wrapped.
+    """
+    # phase_diff[..., i, j] = theta_j - theta_i - phi_ij
+    phase_diff = theta.unsqueeze(-2) - theta.unsqueeze(-1) - phase_bias
+    coupling_term = (coupling * torch.sin(phase_diff)).sum(-1)
+    theta_dot = TWO_PI * frequency + coupling_term + xi
+    r_dot = constants.gamma * r * ((amplitude + kappa) ** 2 - r**2)
+    theta_new = theta + theta_dot * constants.dt
+    r_new = (r + r_dot * constants.dt).clamp(0.0, constants.max_amplitude)
+    psi = r_new * torch.cos(theta_new) + chi + offset
+    return r_new, theta_new, psi
+
+
+def wrap_phase(theta: torch.Tensor) -> torch.Tensor:
+    """Phase wrapped to [0, 2 pi), as the networks see it."""
+    return torch.remainder(theta, TWO_PI)

@@ -1,0 +1,99 @@
+"""Typed configuration of the quadruped environment, validated on construction."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+
+TERRAINS = ("flat", "bumps", "stairs")
+TASKS = ("paper", "forward")
+
+Range = tuple[float, float]
+
+
+@dataclass(frozen=True)
+class InitDistribution:
+    """Initial-state and goal distributions of section III-H (uniform ranges, SI units).
+
+    The paper's target turning rate U(pi/2, pi/2) is degenerate; it is read as U(-pi/2, pi/2).
+    """
+
+    base_vx: Range = (-1.0, 5.0)  # [m/s] initial forward velocity, heading frame
+    base_vy: Range = (-1.0, 1.0)  # [m/s] initial lateral velocity, heading frame
+    base_yaw_rate: Range = (-math.pi, math.pi)  # [rad/s] initial yaw rate
+    joint_std: float = math.pi / 4  # [rad] std of N(q_nominal, std), clipped to the joint range
+    command_vx: Range = (-1.0, 5.0)  # [m/s] target forward velocity
+    command_vy: Range = (-1.0, 1.0)  # [m/s] target lateral velocity
+    command_yaw_rate: Range = (-math.pi / 2, math.pi / 2)  # [rad/s] target turning rate
+
+    @classmethod
+    def preset(cls, task: str) -> InitDistribution:
+        """`paper`: section III-H as written. `forward`: a fixed 1 m/s forward command, the
+        robot started at rest with mild joint noise (std 0.1 rad) — the reduced task used for
+        the short-budget reference runs on 2-core machines."""
+        if task == "paper":
+            return cls()
+        if task == "forward":
+            return cls(
+                base_vx=(0.0, 0.0), base_vy=(0.0, 0.0), base_yaw_rate=(0.0, 0.0),
+                joint_std=0.1, command_vx=(1.0, 1.0), command_vy=(0.0, 0.0),
+                command_yaw_rate=(0.0, 0.0),
+            )
+        raise ValueError(f"unknown task {task!r}; allowed: {', '.join(TASKS)}")
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, tuple):
+                if len(value) != 2 or not all(math.isfinite(v) for v in value):
+                    raise ValueError(f"init.{f.name} must be two finite numbers, got {value}")
+                if value[0] > value[1]:
+                    raise ValueError(f"init.{f.name} must be (low, high) with low <= high")
+            elif not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"init.{f.name} must be finite and >= 0, got {value}")
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    """Simulation, control and test-scenario settings (section III, Fig. 4, section IV-E)."""
+
+    physics_dt: float = 0.001  # [s] 1 kHz physics and PD control
+    action_repeat: int = 40  # physics steps per policy step: 25 Hz policy
+    kp: float = 300.0  # [N m/rad]
+    kd: float = 10.0  # [N m s/rad]
+    observation_filter_hz: float | None = 10.0  # Butterworth cut-off, runs at the policy rate
+    action_filter_hz: float | None = 5.0  # Butterworth cut-off, runs at the physics rate
+    episode_seconds: float = 10.0  # time limit, reported as truncation
+    max_tilt_rad: float = math.radians(60.0)  # early termination: base tilt from upright
+    self_collision: bool = True  # leg-leg collisions (trunk-leg pairs are excluded)
+    terrain: str = "flat"  # one of TERRAINS
+    terrain_seed: int = 0  # seed of the random bump heights
+    cube_interval_s: float | None = None  # throw a 5 kg cube at the body every N s
+    payload_kg: float = 0.0  # extra mass fixed on top of the trunk
+    foot_friction: float = 1.0
+    init: InitDistribution = field(default_factory=InitDistribution)
+
+    @property
+    def policy_dt(self) -> float:
+        return self.physics_dt * self.action_repeat
+
+    @property
+    def max_episode_steps(self) -> int:
+        return round(self.episode_seconds / self.policy_dt)
+
+    def __post_init__(self) -> None:
+        if self.terrain not in TERRAINS:
+            raise ValueError(f"unknown terrain {self.terrain!r}; allowed: {', '.join(TERRAINS)}")
+        positive = ("physics_dt", "kp", "kd", "episode_seconds", "max_tilt_rad", "foot_friction")
+        for name in positive:
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+                raise ValueError(f"env.{name} must be a finite number > 0, got {value!r}")
+        if not (isinstance(self.action_repeat, int) and self.action_repeat >= 1):
+            raise ValueError(f"env.action_repeat must be an int >= 1, got {self.action_repeat!r}")
+        for name in ("observation_filter_hz", "action_filter_hz", "cube_interval_s"):
+            value = getattr(self, name)
+            if value is not None and not (math.isfinite(value) and value > 0):
+                raise ValueError(f"env.{name} must be > 0 or None, got {value!r}")
+        if not (math.isfinite(self.payload_kg) and self.payload_kg >= 0):
+            raise ValueError(f"env.payload_kg must be >= 0, got {self.payload_kg!r}")

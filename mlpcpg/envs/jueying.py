@@ -1,0 +1,306 @@
+"""The Jueying-class quadruped locomotion task of section III as a gymnasium environment.
+
+Control (Fig. 4): the action is the normalised target joint angle in [-1, 1] (the tanh output
+of the policy), rescaled to the joint ranges of Table I, low-pass filtered at 5 Hz (at the
+1 kHz physics rate) and tracked by a joint PD law at 1 kHz,
+    tau = Kp (q_hat - q) + Kd (0 - qdot),   Kp = 300 N m/rad, Kd = 10 N m s/rad,
+clipped to the peak torques; joint speed is capped at 19 rad/s by the solver. One action is held
+for 40 physics steps (25 Hz policy).
+
+Observation (float32, 36 values): base linear velocity in the heading frame [m/s] (3), base
+angular velocity in the base frame [rad/s] (3), gravity unit vector in the base frame (3),
+joint positions [rad] (12), joint velocities [rad/s] (12), all low-pass filtered at 10 Hz (at
+the 25 Hz policy rate), then the goal (v_x [m/s], v_y [m/s], yaw rate [rad/s]) unfiltered.
+The CPG state is not part of the environment: the policy carries it.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pybullet as p
+
+from mlpcpg import robot
+from mlpcpg.envs.config import EnvConfig
+from mlpcpg.envs.filters import ButterworthFilter
+from mlpcpg.envs.rewards import RewardInputs, compute_reward
+from mlpcpg.envs.scenarios import CubeThrower, attach_payload
+from mlpcpg.envs.terrain import make_terrain
+
+OBS_ROBOT_DIM = 33
+OBS_DIM = OBS_ROBOT_DIM + 3
+N_JOINTS = 12
+CONTACT_LINKS = ("foot",)
+BODY_LINKS = ("upper",)  # with the trunk: contact with the ground ends the episode
+
+
+def yaw_rotation(yaw: float) -> np.ndarray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+class JueyingEnv(gym.Env):
+    """Flat-ground (or test-terrain) velocity-tracking locomotion with the Table V reward."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
+
+    def __init__(self, config: EnvConfig | None = None, render_mode: str | None = None, **overrides):
+        config = replace(config or EnvConfig(), **overrides)
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.config, self.render_mode = config, render_mode
+        self.metadata = {**self.metadata, "render_fps": round(1 / config.policy_dt)}
+        self.limits = robot.joint_limits()
+        self.nominal_q = robot.nominal_joint_angles()
+        self.base_height_target = robot.nominal_base_height()
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (N_JOINTS,), np.float32)
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (OBS_DIM,), np.float32)
+        self.command = np.zeros(3)
+        self._build_world()
+
+    # ------------------------------------------------------------------ world
+    def _build_world(self) -> None:
+        cfg = self.config
+        self.client = p.connect(p.DIRECT)
+        cid = self.client
+        p.setGravity(0, 0, -9.81, physicsClientId=cid)
+        p.setTimeStep(cfg.physics_dt, physicsClientId=cid)
+        self.terrain = make_terrain(
+            cfg.terrain, cid, 1.0, np.random.default_rng(cfg.terrain_seed)
+        )
+        urdf = robot.write_urdf(_urdf_dir())
+        flags = p.URDF_USE_INERTIA_FROM_FILE
+        if cfg.self_collision:
+            flags |= p.URDF_USE_SELF_COLLISION | p.URDF_USE_SELF_COLLISION_EXCLUDE_ALL_PARENTS
+        self.robot = p.loadURDF(str(urdf), [0, 0, 1], flags=flags, physicsClientId=cid)
+        names = {
+            p.getJointInfo(self.robot, j, physicsClientId=cid)[1].decode(): j
+            for j in range(p.getNumJoints(self.robot, physicsClientId=cid))
+        }
+        legs, kinds = robot.LEG_NAMES, robot.JOINT_KINDS
+        self.joint_ids = [names[f"{leg}_{k}"] for leg in legs for k in kinds]
+        # Link index == index of the joint that attaches it.
+        self.hip_links = [names[f"{leg}_hip_pitch"] for leg in legs]
+        self.upper_links = {names[f"{leg}_hip_pitch"] for leg in legs}
+        self.foot_links = [names[f"{leg}_foot_fixed"] for leg in legs]
+        for j in self.joint_ids:
+            p.changeDynamics(self.robot, j, maxJointVelocity=robot.PEAK_VELOCITY,
+                             linearDamping=0, angularDamping=0, physicsClientId=cid)
+        for link in self.foot_links:
+            p.changeDynamics(self.robot, link, lateralFriction=cfg.foot_friction,
+                             physicsClientId=cid)
+        # Torque control: switch off PyBullet's default velocity motors.
+        p.setJointMotorControlArray(self.robot, self.joint_ids, p.VELOCITY_CONTROL,
+                                    forces=[0.0] * N_JOINTS, physicsClientId=cid)
+        self.total_mass = sum(
+            p.getDynamicsInfo(self.robot, link, physicsClientId=cid)[0]
+            for link in range(-1, p.getNumJoints(self.robot, physicsClientId=cid))
+        )
+        if cfg.payload_kg > 0:
+            attach_payload(cid, self.robot, cfg.payload_kg)
+            self.total_mass += cfg.payload_kg
+        self.cubes = CubeThrower(cid, self.robot, cfg.cube_interval_s)
+        self.obs_filter = (
+            ButterworthFilter(cfg.observation_filter_hz, 1 / cfg.policy_dt, OBS_ROBOT_DIM)
+            if cfg.observation_filter_hz else None
+        )
+        self.action_filter = (
+            ButterworthFilter(cfg.action_filter_hz, 1 / cfg.physics_dt, N_JOINTS)
+            if cfg.action_filter_hz else None
+        )
+
+    def close(self) -> None:
+        if getattr(self, "client", None) is not None and p.isConnected(self.client):
+            p.disconnect(self.client)
+        self.client = None
+
+    # ------------------------------------------------------------------ reset
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        options = options or {}
+        cfg, init, rng, cid = self.config, self.config.init, self.np_random, self.client
+        q0 = np.clip(self.nominal_q + rng.normal(0.0, init.joint_std, N_JOINTS),
+                     self.limits.lower, self.limits.upper)
+        if "joint_angles" in options:
+            q0 = np.asarray(options["joint_angles"], dtype=float)
+        for j, q in zip(self.joint_ids, q0, strict=True):
+            p.resetJointState(self.robot, j, q, 0.0, physicsClientId=cid)
+        p.resetBasePositionAndOrientation(self.robot, [0, 0, 1], [0, 0, 0, 1], physicsClientId=cid)
+        lowest = min(
+            p.getAABB(self.robot, link, physicsClientId=cid)[0][2]
+            for link in range(-1, p.getNumJoints(self.robot, physicsClientId=cid))
+        )
+        start_z = 1.0 - lowest + 0.001 + self.terrain.height_at(0.0, 0.0)
+        p.resetBasePositionAndOrientation(self.robot, [0, 0, start_z], [0, 0, 0, 1],
+                                          physicsClientId=cid)
+        velocity = [rng.uniform(*init.base_vx), rng.uniform(*init.base_vy), 0.0]
+        yaw_rate = rng.uniform(*init.base_yaw_rate)
+        p.resetBaseVelocity(self.robot, velocity, [0, 0, yaw_rate], physicsClientId=cid)
+        command = options.get("command")
+        if command is None:
+            command = [rng.uniform(*init.command_vx), rng.uniform(*init.command_vy),
+                       rng.uniform(*init.command_yaw_rate)]
+        self.set_command(command)
+        self.cubes.reset(rng)
+        self.steps = 0
+        self.sim_time = 0.0
+        if self.action_filter is not None:
+            self.action_filter.reset(q0)
+        raw = self._robot_observation()
+        if self.obs_filter is not None:
+            self.obs_filter.reset(raw)
+        obs = self._observation(raw)
+        return obs, self._base_info()
+
+    def set_command(self, command) -> None:
+        """Set the goal (v_x [m/s], v_y [m/s], yaw rate [rad/s]) seen from the next step on."""
+        command = np.asarray(command, dtype=float)
+        if command.shape != (3,) or not np.all(np.isfinite(command)):
+            raise ValueError(f"command must be 3 finite numbers (vx, vy, yaw rate), got {command}")
+        self.command = command
+
+    # ------------------------------------------------------------------ step
+    def step(self, action):
+        action = np.asarray(action, dtype=float)
+        if action.shape != (N_JOINTS,):
+            raise ValueError(f"action must have shape ({N_JOINTS},), got {action.shape}")
+        if not np.all(np.isfinite(action)):
+            raise ValueError(f"action contains NaN or inf: {action}")
+        target = self.limits.to_joint_angles(np.clip(action, -1.0, 1.0))
+        n = self.config.action_repeat
+        targets = (self.action_filter.hold_response(target, n) if self.action_filter is not None
+                   else np.broadcast_to(target, (n, N_JOINTS)))
+        energy, torque = self._run_pd(targets)
+        self.steps += 1
+        raw = self._robot_observation()
+        obs_robot = self.obs_filter.step(raw) if self.obs_filter is not None else raw
+        state, contacts = self._reward_inputs(torque)
+        reward, terms = compute_reward(state)
+        tilt = math.acos(float(np.clip(-state.gravity_base[2], -1.0, 1.0)))
+        terminated = bool(state.body_ground_contact or tilt > self.config.max_tilt_rad)
+        truncated = self.steps >= self.config.max_episode_steps
+        info = {
+            **self._base_info(), **terms,
+            "foot_contact": contacts, "joint_torque": torque, "energy": energy,
+            "target_joint_angles": target, "tilt": tilt,
+        }
+        return self._observation(obs_robot), reward, terminated, truncated, info
+
+    def _run_pd(self, targets: np.ndarray) -> tuple[float, np.ndarray]:
+        """The 1 kHz PD loop; returns mechanical energy sum |tau qdot| dt [J] and last torque."""
+        cid, rob, ids, cfg = self.client, self.robot, self.joint_ids, self.config
+        kp, kd, limit, dt = cfg.kp, cfg.kd, self.limits.torque, cfg.physics_dt
+        energy, tau = 0.0, np.zeros(N_JOINTS)
+        for target in targets:
+            states = p.getJointStates(rob, ids, physicsClientId=cid)
+            q = np.array([s[0] for s in states])
+            qd = np.array([s[1] for s in states])
+            tau = np.clip(kp * (target - q) - kd * qd, -limit, limit)
+            p.setJointMotorControlArray(rob, ids, p.TORQUE_CONTROL, forces=tau,
+                                        physicsClientId=cid)
+            self.cubes.maybe_throw(self.sim_time)
+            p.stepSimulation(physicsClientId=cid)
+            self.sim_time += dt
+            energy += float(np.abs(tau * qd).sum()) * dt
+        return energy, tau
+
+    # ------------------------------------------------------------------ sensing
+    def _base_pose(self) -> tuple[np.ndarray, np.ndarray, float]:
+        pos, orn = p.getBasePositionAndOrientation(self.robot, physicsClientId=self.client)
+        rot = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        yaw = math.atan2(rot[1, 0], rot[0, 0])
+        return np.array(pos), rot, yaw
+
+    def _robot_observation(self) -> np.ndarray:
+        cid = self.client
+        _, rot, yaw = self._base_pose()
+        lin, ang = p.getBaseVelocity(self.robot, physicsClientId=cid)
+        states = p.getJointStates(self.robot, self.joint_ids, physicsClientId=cid)
+        return np.concatenate([
+            yaw_rotation(yaw).T @ np.array(lin),
+            rot.T @ np.array(ang),
+            rot.T @ np.array([0.0, 0.0, -1.0]),
+            [s[0] for s in states],
+            [s[1] for s in states],
+        ])
+
+    def _observation(self, robot_obs: np.ndarray) -> np.ndarray:
+        return np.concatenate([robot_obs, self.command]).astype(np.float32)
+
+    def _reward_inputs(self, torque: np.ndarray) -> tuple[RewardInputs, np.ndarray]:
+        cid, rob = self.client, self.robot
+        pos, rot, yaw = self._base_pose()
+        heading = yaw_rotation(yaw)
+        lin, ang = p.getBaseVelocity(rob, physicsClientId=cid)
+        lin_h, ang_h = heading.T @ np.array(lin), heading.T @ np.array(ang)
+        links = p.getLinkStates(rob, self.hip_links + self.foot_links, computeLinkVelocity=1,
+                                physicsClientId=cid)
+        hips, feet = links[:4], links[4:]
+        foot_pos = np.array([f[0] for f in feet])
+        foot_vel = np.array([f[6] for f in feet])
+        ground = np.array([self.terrain.height_at(x, y) for x, y, _ in foot_pos])
+        qd = np.array([s[1] for s in p.getJointStates(rob, self.joint_ids, physicsClientId=cid)])
+        contacts = np.zeros(4, dtype=bool)
+        body_contact = self_contact = False
+        terrain_ids = set(self.terrain.body_ids)
+        for c in p.getContactPoints(bodyA=rob, physicsClientId=cid):
+            other, link = c[2], c[3]
+            if other == rob:
+                self_contact = True
+            elif other in terrain_ids:
+                if link in self.foot_links:
+                    contacts[self.foot_links.index(link)] = True
+                elif link == -1 or link in self.upper_links:
+                    body_contact = True
+        state = RewardInputs(
+            command=self.command,
+            base_velocity=np.array([lin_h[0], lin_h[1], lin[2]]),
+            angular_velocity=ang_h,
+            gravity_base=rot.T @ np.array([0.0, 0.0, -1.0]),
+            base_height=float(pos[2] - self.terrain.height_at(pos[0], pos[1])),
+            base_height_target=self.base_height_target,
+            joint_torque=torque,
+            joint_velocity=qd,
+            foot_height=foot_pos[:, 2] - robot.FOOT[0] - ground,
+            foot_speed=np.linalg.norm(foot_vel[:, :2], axis=1),
+            foot_xy=foot_pos[:, :2],
+            hip_xy=np.array([h[4][:2] for h in hips]),  # hip-pitch axes, in the leg planes
+            base_xy=pos[:2],
+            body_ground_contact=body_contact,
+            self_collision=self_contact,
+        )
+        return state, contacts
+
+    def _base_info(self) -> dict[str, Any]:
+        pos, _, yaw = self._base_pose()
+        return {"base_position": pos, "base_yaw": yaw, "command": self.command.copy(),
+                "time": self.steps * self.config.policy_dt}
+
+    # ------------------------------------------------------------------ render
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        return render_rgb(self.client, self._base_pose()[0])
+
+
+def render_rgb(client: int, target, width: int = 320, height: int = 240,
+               distance: float = 2.5, yaw: float = 30.0, pitch: float = -20.0) -> np.ndarray:
+    """A TinyRenderer (CPU, headless) snapshot looking at `target`, shape (height, width, 3)."""
+    view = p.computeViewMatrixFromYawPitchRoll(list(target), distance, yaw, pitch, 0, 2,
+                                               physicsClientId=client)
+    proj = p.computeProjectionMatrixFOV(60, width / height, 0.05, 50, physicsClientId=client)
+    _, _, rgba, _, _ = p.getCameraImage(width, height, view, proj,
+                                        renderer=p.ER_TINY_RENDERER, physicsClientId=client)
+    return np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
+
+
+def _urdf_dir() -> Path:
+    """A per-user cache folder for the generated URDF (the package may be read-only)."""
+    return Path(tempfile.gettempdir()) / f"mlpcpg-urdf-{os.getuid()}"

@@ -1,0 +1,143 @@
+"""The fifteen reward terms of Table V, each a named function, and their weighted sum.
+
+Every term is an RBF kernel (eq. 7) or an indicator and lies in [0, 1]; the weights are those of
+Table V (they sum to 31, so the total reward lies in [0, 1]).
+
+Choices the paper leaves open (see SPEC-NOTES.md), made here:
+
+* v_x, v_y and the angular velocities are expressed in the heading frame (the base frame turned
+  by the base yaw only); v_z is the world vertical velocity.
+* Swing & stance: h_f is the height of the foot sphere's lowest point above the terrain below
+  it, v_f the horizontal speed of the foot [m/s], and the desired swing height h_hat_f is
+  `SWING_HEIGHT` = 0.10 m (not given by the paper).
+* Base height target h_hat_b: the trunk height of the nominal standing posture (robot.py).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+SWING_HEIGHT = 0.10  # [m] desired swing-foot height of the swing & stance term
+
+
+def rbf(x: np.ndarray | float, target: np.ndarray | float, width: float) -> float:
+    """Eq. 7: K(x, x_hat, c) = exp(c * ||x_hat - x||^2), with c < 0."""
+    diff = np.asarray(target, dtype=float) - np.asarray(x, dtype=float)
+    return float(np.exp(width * np.sum(diff * diff)))
+
+
+@dataclass(frozen=True)
+class RewardInputs:
+    """Everything the reward reads from one policy step (SI units)."""
+
+    command: np.ndarray  # (3,) target v_x [m/s], v_y [m/s], yaw rate [rad/s]
+    base_velocity: np.ndarray  # (3,) v_x, v_y in the heading frame, v_z world [m/s]
+    angular_velocity: np.ndarray  # (3,) roll, pitch, yaw rate in the heading frame [rad/s]
+    gravity_base: np.ndarray  # (3,) unit gravity vector in the base frame
+    base_height: float  # [m] above the terrain under the base
+    base_height_target: float  # [m]
+    joint_torque: np.ndarray  # (12,) [N m]
+    joint_velocity: np.ndarray  # (12,) [rad/s]
+    foot_height: np.ndarray  # (4,) lowest point of each foot above the terrain [m]
+    foot_speed: np.ndarray  # (4,) horizontal foot speed, world frame [m/s]
+    foot_xy: np.ndarray  # (4, 2) foot positions, world frame [m]
+    hip_xy: np.ndarray  # (4, 2) hip-roll axis positions, world frame [m]
+    base_xy: np.ndarray  # (2,) base position, world frame [m]
+    body_ground_contact: bool  # trunk or an upper leg touches the ground
+    self_collision: bool
+
+
+def forward_velocity(s: RewardInputs) -> float:
+    return rbf(s.base_velocity[0], s.command[0], -4.6)
+
+
+def lateral_velocity(s: RewardInputs) -> float:
+    return rbf(s.base_velocity[1], s.command[1], -4.6)
+
+
+def vertical_velocity(s: RewardInputs) -> float:
+    return rbf(s.base_velocity[2], 0.0, -4.6)
+
+
+def roll_velocity(s: RewardInputs) -> float:
+    return rbf(s.angular_velocity[0], 0.0, -1.87)
+
+
+def pitch_velocity(s: RewardInputs) -> float:
+    return rbf(s.angular_velocity[1], 0.0, -1.87)
+
+
+def yaw_velocity(s: RewardInputs) -> float:
+    return rbf(s.angular_velocity[2], s.command[2], -1.87)
+
+
+def base_orientation(s: RewardInputs) -> float:
+    return rbf(s.gravity_base, np.array([0.0, 0.0, -1.0]), -2.35)
+
+
+def base_height(s: RewardInputs) -> float:
+    return rbf(s.base_height, s.base_height_target, -51.17)
+
+
+def joint_torque(s: RewardInputs) -> float:
+    return rbf(s.joint_torque, 0.0, -0.001)
+
+
+def joint_velocity(s: RewardInputs) -> float:
+    return rbf(s.joint_velocity, 0.0, -0.026)
+
+
+def ground_contact(s: RewardInputs) -> float:
+    return 0.0 if s.body_ground_contact else 1.0
+
+
+def self_collision(s: RewardInputs) -> float:
+    return 0.0 if s.self_collision else 1.0
+
+
+def swing_stance(s: RewardInputs) -> float:
+    lifted = (s.foot_height - SWING_HEIGHT) * s.foot_speed
+    return float(np.mean([rbf(v, 0.0, -460.0) for v in lifted]))
+
+
+def body_placement(s: RewardInputs) -> float:
+    return rbf(s.foot_xy.mean(axis=0), s.base_xy, -51.17)
+
+
+def foot_placement(s: RewardInputs) -> float:
+    return float(np.mean([rbf(f, h, -51.17) for f, h in zip(s.foot_xy, s.hip_xy, strict=True)]))
+
+
+RewardTerm = Callable[[RewardInputs], float]
+
+#: Table V: term name -> (function, weight numerator over 31).
+REWARD_TERMS: dict[str, tuple[RewardTerm, float]] = {
+    "forward_velocity": (forward_velocity, 8),
+    "lateral_velocity": (lateral_velocity, 4),
+    "vertical_velocity": (vertical_velocity, 1),
+    "roll_velocity": (roll_velocity, 1),
+    "pitch_velocity": (pitch_velocity, 1),
+    "yaw_velocity": (yaw_velocity, 4),
+    "base_orientation": (base_orientation, 2),
+    "base_height": (base_height, 2),
+    "joint_torque": (joint_torque, 1),
+    "joint_velocity": (joint_velocity, 1),
+    "ground_contact": (ground_contact, 1),
+    "self_collision": (self_collision, 1),
+    "swing_stance": (swing_stance, 2),
+    "body_placement": (body_placement, 1),
+    "foot_placement": (foot_placement, 1),
+}
+WEIGHT_DENOMINATOR = 31.0
+
+
+def compute_reward(s: RewardInputs) -> tuple[float, dict[str, float]]:
+    """Weighted sum of Table V and the weighted value of every term (`reward/<name>`)."""
+    terms = {
+        f"reward/{name}": weight / WEIGHT_DENOMINATOR * fn(s)
+        for name, (fn, weight) in REWARD_TERMS.items()
+    }
+    return float(sum(terms.values())), terms

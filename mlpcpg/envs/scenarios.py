@@ -1,0 +1,76 @@
+"""Robustness-test disturbances of section IV-E: thrown cubes and a fixed payload."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pybullet as p
+
+CUBE_MASS = 5.0  # [kg]
+CUBE_EDGE = 0.15  # [m]
+CUBE_SPEED = 6.0  # [m/s] launch speed toward the trunk
+CUBE_DISTANCE = 1.5  # [m] horizontal launch distance from the trunk
+CUBE_LIFETIME = 2.0  # [s] a cube is removed this long after its launch
+
+
+class CubeThrower:
+    """Every `interval_s` seconds, throws a 5 kg cube at the trunk from a random side.
+
+    The cube starts `CUBE_DISTANCE` from the trunk at trunk height, in a random horizontal
+    direction, with `CUBE_SPEED` toward the trunk centre (gravity bends its path a little).
+    Disabled when `interval_s` is None.
+    """
+
+    def __init__(self, client: int, robot: int, interval_s: float | None):
+        self.client, self.robot, self.interval_s = client, robot, interval_s
+        self.cubes: list[tuple[int, float]] = []
+        self.thrown = 0
+        self._shape = None
+        self._rng = np.random.default_rng(0)
+        self._next_time = math.inf
+
+    def reset(self, rng: np.random.Generator) -> None:
+        for body, _ in self.cubes:
+            p.removeBody(body, physicsClientId=self.client)
+        self.cubes, self.thrown, self._rng = [], 0, rng
+        self._next_time = self.interval_s if self.interval_s else math.inf
+
+    def maybe_throw(self, sim_time: float) -> None:
+        if sim_time < self._next_time and not self.cubes:
+            return
+        if sim_time >= self._next_time:
+            self._throw(sim_time)
+            self._next_time += self.interval_s
+        while self.cubes and sim_time - self.cubes[0][1] > CUBE_LIFETIME:
+            p.removeBody(self.cubes.pop(0)[0], physicsClientId=self.client)
+
+    def _throw(self, sim_time: float) -> None:
+        cid = self.client
+        if self._shape is None:
+            self._shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=[CUBE_EDGE / 2] * 3,
+                                                 physicsClientId=cid)
+        base, _ = p.getBasePositionAndOrientation(self.robot, physicsClientId=cid)
+        angle = self._rng.uniform(0, 2 * math.pi)
+        direction = np.array([math.cos(angle), math.sin(angle), 0.0])
+        start = np.array(base) + CUBE_DISTANCE * direction
+        cube = p.createMultiBody(CUBE_MASS, self._shape, basePosition=start.tolist(),
+                                 physicsClientId=cid)
+        flight = CUBE_DISTANCE / CUBE_SPEED
+        velocity = -CUBE_SPEED * direction + np.array([0, 0, 9.81 * flight / 2])
+        p.resetBaseVelocity(cube, velocity.tolist(), physicsClientId=cid)
+        self.cubes.append((cube, sim_time))
+        self.thrown += 1
+
+
+def attach_payload(client: int, robot: int, mass_kg: float) -> int:
+    """Fix a 0.4 x 0.25 x 0.10 m box of `mass_kg` on top of the trunk; returns its body id."""
+    half = [0.2, 0.125, 0.05]
+    shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=client)
+    base, _ = p.getBasePositionAndOrientation(robot, physicsClientId=client)
+    top = 0.15 + half[2]
+    load = p.createMultiBody(mass_kg, shape, basePosition=[base[0], base[1], base[2] + top],
+                             physicsClientId=client)
+    p.createConstraint(robot, -1, load, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, top], [0, 0, 0],
+                       physicsClientId=client)
+    return load

@@ -1,0 +1,98 @@
+"""Deterministic policy rollouts: the per-step record every evaluation is computed from."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import pandas as pd
+import torch
+from torch import nn
+
+from mlpcpg.envs.jueying import JueyingEnv
+
+CommandFn = Callable[[float, dict], np.ndarray]  # (time [s], last info) -> command
+
+
+def rollout(actor: nn.Module, env: JueyingEnv, seed: int, command: CommandFn | np.ndarray,
+            steps: int | None = None, stop_on_fall: bool = True) -> pd.DataFrame:
+    """Run the deterministic policy (action = tanh(mean)) for one episode.
+
+    `command` is a fixed goal (v_x, v_y, yaw rate) or a function of time and the last step's
+    info. Returns one row per policy step: time [s], commanded and measured base velocity
+    (heading frame) [m/s], yaw rate [rad/s], base position (world) [m], yaw [rad], frequency f
+    [Hz], CPG amplitude r_i and phase theta_i (MLP-CPG), joint angles [rad], torques [N m],
+    joint velocities [rad/s], foot contacts, mechanical energy of the step [J], `fell`.
+    """
+    generator = torch.Generator().manual_seed(seed)
+    command_fn = command if callable(command) else (lambda t, info: np.asarray(command))
+    obs, info = env.reset(seed=seed, options={"command": command_fn(0.0, {})})
+    state = actor.initial_state(1, generator)
+    limit = steps or env.config.max_episode_steps
+    rows = []
+    for _ in range(limit):
+        with torch.no_grad():
+            out = actor(torch.as_tensor(obs).unsqueeze(0), state)
+        action = torch.tanh(out.mean)[0].numpy()
+        row = {"time": info["time"], "frequency": float(out.frequency[0, 0])}
+        for i, value in enumerate(state[0].tolist()):
+            row[f"state_{i}"] = value
+        obs, reward, terminated, truncated, info = env.step(action)
+        state = out.next_state
+        row.update(_step_record(env, obs, reward, info, terminated))
+        rows.append(row)
+        if (terminated and stop_on_fall) or truncated:
+            break
+        env.set_command(command_fn(info["time"], info))
+    return pd.DataFrame(rows)
+
+
+def _step_record(env: JueyingEnv, obs: np.ndarray, reward: float, info: dict,
+                 terminated: bool) -> dict:
+    q, qd = obs[9:21], obs[21:33]
+    record = {
+        "reward": reward, "fell": bool(terminated), "energy": info["energy"],
+        "cmd_vx": info["command"][0], "cmd_vy": info["command"][1],
+        "cmd_yaw_rate": info["command"][2],
+        "vx": obs[0], "vy": obs[1], "vz": obs[2], "yaw_rate": obs[5],
+        "x": info["base_position"][0], "y": info["base_position"][1],
+        "z": info["base_position"][2], "yaw": info["base_yaw"],
+    }
+    for i in range(12):
+        record[f"q_{i}"] = float(q[i])
+        record[f"qd_{i}"] = float(qd[i])
+        record[f"tau_{i}"] = float(info["joint_torque"][i])
+    for leg, contact in zip(("FL", "FR", "RL", "RR"), info["foot_contact"], strict=True):
+        record[f"contact_{leg}"] = bool(contact)
+    return record
+
+
+def distance_along_initial_heading(trace: pd.DataFrame) -> float:
+    """Distance [m] travelled along the start heading (world frame; circles do not count).
+
+    Every episode starts at the origin facing +x, so this is the final world x.
+    """
+    return float(trace["x"].iloc[-1]) if len(trace) else 0.0
+
+
+def evaluate_walking(actor: nn.Module, env: JueyingEnv, episodes: int, seed: int,
+                     speed: float = 1.0) -> dict[str, float]:
+    """The walking check: commanded `speed` m/s forward for one episode from random joint and
+    CPG states; returns mean return, survival, distance along the initial heading [m], the
+    fraction of episodes with >= 7 m and no fall, and mean forward velocity [m/s]."""
+    returns, lengths, distances, falls, walked, velocities = [], [], [], [], [], []
+    for i in range(episodes):
+        trace = rollout(actor, env, seed + i, np.array([speed, 0.0, 0.0]))
+        fell = bool(trace["fell"].any())
+        distance = distance_along_initial_heading(trace)
+        returns.append(trace["reward"].sum())
+        lengths.append(len(trace) * env.config.policy_dt)
+        distances.append(distance)
+        falls.append(fell)
+        walked.append((not fell) and distance >= 7.0 * speed)
+        velocities.append(trace["vx"].mean())
+    return {
+        "return": float(np.mean(returns)), "length_s": float(np.mean(lengths)),
+        "distance_m": float(np.mean(distances)), "fall_rate": float(np.mean(falls)),
+        "walk_success_rate": float(np.mean(walked)), "forward_velocity": float(np.mean(velocities)),
+    }

@@ -1,0 +1,108 @@
+"""The MLP-CPG actor (section III-D): a feedback MLP modulating 12 coupled Hopf oscillators.
+
+Feedback bounds the paper leaves open (SPEC-NOTES.md), chosen here:
+* f in [0, 3] Hz (paper), one frequency for all oscillators;
+* kappa in [-0.6, 0.6]: with gamma dt = 0.48 the Euler update of r is stable for
+  eta + kappa < 1.44 (and monotone below 1.02); eta + kappa <= 1.4 keeps it stable;
+* initial kappa = -0.4 on hip pitch and knee (output bias), so the untrained CPG swings with
+  amplitude 0.4 instead of eta = 0.8: at 0.8, with random initial phases, the untrained robot
+  falls within about 1 s, which starves early learning (not from the paper);
+* xi in [-2 pi, 2 pi] rad/s (at most one extra cycle per second);
+* chi in [-1, 1] (pre-tanh units, the same as psi);
+* sigma in [0.05, 0.5] (see policies/base.py).
+"""
+
+from __future__ import annotations
+
+import math
+
+import torch
+from torch import nn
+
+from mlpcpg.cpg import CPGConstants, hopf_step, wrap_phase
+from mlpcpg.policies.base import (
+    LOG_STD_MAX, LOG_STD_MIN, OBS_SCALE, ActorOutput, bounded, mlp,
+)
+from mlpcpg.robot import CPG_OFFSET_PER_LEG
+
+N_OSC = 12
+AMPLITUDE_PER_LEG = (0.0, 0.8, 0.8)  # eta of Table II
+KAPPA_BOUND, XI_BOUND, CHI_BOUND = 0.6, 2 * math.pi, 1.0
+INITIAL_KAPPA_PER_LEG = (0.0, -0.4, -0.4)
+MAX_FREQUENCY = 3.0  # [Hz]
+
+
+class MLPCPGActor(nn.Module):
+    """MLP-CPG policy. Recurrent state = [r (12), theta (12)], theta in rad.
+
+    Args:
+        obs_dim: environment observation size (robot observation + goal).
+        fixed_frequency: if given [Hz], f is this constant (Fixed 1.5 Hz / 3.0 Hz); otherwise
+            f is an MLP output bounded to [0, 3] Hz.
+        hidden: width of the two tanh hidden layers.
+    """
+
+    state_dim = 2 * N_OSC
+
+    def __init__(self, obs_dim: int, fixed_frequency: float | None = None, hidden: int = 256):
+        super().__init__()
+        self.fixed_frequency = fixed_frequency
+        self.constants = CPGConstants()
+        self.feedback = mlp(obs_dim + self.state_dim, 1 + 4 * N_OSC, hidden)
+        last = self.feedback[-1]
+        nn.init.uniform_(last.weight, -1e-3, 1e-3)
+        with torch.no_grad():
+            last.bias.zero_()
+            kappa = torch.tensor(INITIAL_KAPPA_PER_LEG * 4) / KAPPA_BOUND
+            last.bias[1 : 1 + N_OSC] = torch.atanh(kappa)
+        self.coupling = nn.Parameter(torch.zeros(N_OSC, N_OSC))  # eps_ij
+        self.phase_bias = nn.Parameter(torch.zeros(N_OSC, N_OSC))  # phi_ij [rad]
+        self.register_buffer("amplitude", torch.tensor(AMPLITUDE_PER_LEG * 4))  # eta
+        self.register_buffer("offset", torch.tensor(CPG_OFFSET_PER_LEG * 4))  # o
+        self.register_buffer("obs_scale", OBS_SCALE.clone())
+
+    def cpg_parameters(self) -> list[nn.Parameter]:
+        return [self.coupling, self.phase_bias]
+
+    def state_features(self, state: torch.Tensor) -> torch.Tensor:
+        """Network view of the CPG state: r and theta wrapped to [0, 2 pi)."""
+        r, theta = state.split(N_OSC, dim=-1)
+        return torch.cat([r, wrap_phase(theta)], dim=-1)
+
+    def initial_state(self, batch: int, generator: torch.Generator | None = None) -> torch.Tensor:
+        """Section III-H: r ~ U(0, pi/4), theta ~ U(0, 2 pi)."""
+        u = torch.rand(batch, self.state_dim, generator=generator)
+        return torch.cat([u[:, :N_OSC] * math.pi / 4, u[:, N_OSC:] * 2 * math.pi], dim=-1)
+
+    def feedback_terms(self, obs: torch.Tensor, state: torch.Tensor) -> dict[str, torch.Tensor]:
+        """The MLP's bounded outputs f [Hz], kappa, xi [rad/s], chi and log sigma."""
+        x = torch.cat([obs * self.obs_scale, self.state_features(state)], dim=-1)
+        raw_f, kappa, xi, chi, log_std = self.feedback(x).split([1] + [N_OSC] * 4, dim=-1)
+        if self.fixed_frequency is None:
+            frequency = bounded(raw_f, 0.0, MAX_FREQUENCY)
+        else:
+            frequency = torch.full_like(raw_f, self.fixed_frequency)
+        return {
+            "frequency": frequency,
+            "kappa": KAPPA_BOUND * torch.tanh(kappa),
+            "xi": XI_BOUND * torch.tanh(xi),
+            "chi": CHI_BOUND * torch.tanh(chi),
+            "log_std": bounded(log_std, LOG_STD_MIN, LOG_STD_MAX),
+        }
+
+    def setpoint(self, obs: torch.Tensor, state: torch.Tensor) -> torch.Tensor:
+        """chi, the output the smoothness regularisers act on."""
+        return self.feedback_terms(obs, state)["chi"]
+
+    def forward(self, obs: torch.Tensor, state: torch.Tensor) -> ActorOutput:
+        fb = self.feedback_terms(obs, state)
+        r, theta = state.split(N_OSC, dim=-1)
+        r_new, theta_new, psi = hopf_step(
+            r, theta, fb["frequency"], fb["kappa"], fb["xi"], fb["chi"],
+            self.coupling, self.phase_bias, self.amplitude, self.offset, self.constants,
+        )
+        return ActorOutput(
+            mean=psi, log_std=fb["log_std"],
+            next_state=torch.cat([r_new, wrap_phase(theta_new)], dim=-1),
+            frequency=fb["frequency"], setpoint=fb["chi"],
+        )

@@ -1,0 +1,160 @@
+"""Soft Actor-Critic (section III-E, Table III) with the MLP-CPG losses of eq. 4-6.
+
+One update (`SAC.update`) reads top to bottom:
+1. the policy sample at s, and (without gradient) the next-state sample for the target and the
+   setpoint chi at s' and at a perturbed s_hat for eq. 4;
+2. critic regression to r + gamma (1 - done) (min_k Q'_k(s', a') - alpha log pi(a'|s'));
+3. actor loss alpha log pi - min_k Q_k plus lambda_T L_T + lambda_S L_S + lambda_f L_f;
+4. temperature loss toward the target entropy; 5. Polyak averaging of the target critics.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass
+
+import torch
+from torch import nn
+
+from mlpcpg.envs.jueying import OBS_ROBOT_DIM
+from mlpcpg.policies.base import sample_squashed
+from mlpcpg.rl.critic import TwinQ
+from mlpcpg.rl.frequency import reference_frequency
+
+
+@dataclass(frozen=True)
+class SACConfig:
+    """Table III, plus the choices the paper leaves open (marked "open")."""
+
+    discount: float = 0.95
+    target_smoothing: float = 0.999  # Polyak coefficient: target <- 0.999 target + 0.001 online
+    learning_rate: float = 3e-4
+    cpg_learning_rate: float = 3e-4  # open: learning rate of the coupling and phase bias
+    weight_decay: float = 1e-6
+    batch_size: int = 128
+    updates_per_step: int = 4  # "gradient update steps 4", read as updates per env step
+    temporal_weight: float = 1e-3  # lambda_T
+    spatial_weight: float = 1e-3  # lambda_S
+    spatial_noise_std: float = 0.05  # open: delta, std of the perturbation of the robot obs
+    frequency_weight: float = 1e-2  # lambda_f (used only when use_frequency_loss)
+    use_frequency_loss: bool = False
+    initial_temperature: float = 0.1  # open
+    target_entropy: float | None = None  # open: default -action_dim
+    critic_hidden: int = 256
+
+    def __post_init__(self) -> None:
+        for name in ("discount", "target_smoothing"):
+            value = getattr(self, name)
+            if not 0.0 < value < 1.0:
+                raise ValueError(f"sac.{name} must be in (0, 1), got {value!r}")
+        for name in ("learning_rate", "cpg_learning_rate", "initial_temperature"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"sac.{name} must be a finite number > 0, got {value!r}")
+        for name in ("batch_size", "updates_per_step", "critic_hidden"):
+            value = getattr(self, name)
+            if not (isinstance(value, int) and value >= 1):
+                raise ValueError(f"sac.{name} must be an int >= 1, got {value!r}")
+        for name in ("weight_decay", "temporal_weight", "spatial_weight", "spatial_noise_std",
+                     "frequency_weight"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"sac.{name} must be a finite number >= 0, got {value!r}")
+
+
+class SAC(nn.Module):
+    """Actor, twin critics, target critics and temperature, with their optimisers."""
+
+    def __init__(self, actor: nn.Module, obs_dim: int, action_dim: int, config: SACConfig):
+        super().__init__()
+        self.config, self.actor = config, actor
+        self.critic = TwinQ(self._feature_dim(obs_dim) + action_dim, config.critic_hidden)
+        self.target_critic = copy.deepcopy(self.critic).requires_grad_(False)
+        self.log_alpha = nn.Parameter(torch.tensor(math.log(config.initial_temperature)))
+        self.target_entropy = (
+            -float(action_dim) if config.target_entropy is None else config.target_entropy
+        )
+        cpg_ids = {id(p) for p in actor.cpg_parameters()}
+        groups = [{"params": [p for p in actor.parameters() if id(p) not in cpg_ids]}]
+        if cpg_ids:
+            groups.append({"params": actor.cpg_parameters(), "lr": config.cpg_learning_rate})
+        kw = {"lr": config.learning_rate, "weight_decay": config.weight_decay}
+        self.actor_opt = torch.optim.Adam(groups, **kw, fused=True)
+        self.critic_opt = torch.optim.Adam(self.critic.parameters(), **kw, fused=True)
+        self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=config.learning_rate)
+        self._online = list(self.critic.parameters())
+        self._target = list(self.target_critic.parameters())
+
+    def _feature_dim(self, obs_dim: int) -> int:
+        probe = self.actor.state_features(self.actor.initial_state(1))
+        return obs_dim + probe.shape[-1]
+
+    def critic_input(self, obs: torch.Tensor, state: torch.Tensor, action: torch.Tensor):
+        return torch.cat(
+            [obs * self.actor.obs_scale, self.actor.state_features(state), action], dim=-1
+        )
+
+    def update(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+        """One gradient step on every loss; returns detached scalar metrics."""
+        cfg = self.config
+        obs, state, action = batch["obs"], batch["state"], batch["action"]
+        next_obs, next_state = batch["next_obs"], batch["next_state"]
+        n = obs.shape[0]
+        alpha = self.log_alpha.exp().detach()
+
+        # 1. Policy at s (with gradient); next-state sample and the regularisers' neighbours
+        #    (s' and the perturbed s_hat) without: eq. 4 is applied with a stop-gradient on the
+        #    neighbour, which halves the actor's backward cost.
+        out = self.actor(obs, state)
+        action_pi, log_prob_pi = sample_squashed(out.mean, out.log_std)
+        with torch.no_grad():
+            out_next = self.actor(next_obs, next_state)
+            action_next, log_prob_next = sample_squashed(out_next.mean, out_next.log_std)
+            noise = torch.zeros_like(obs)
+            noise[:, :OBS_ROBOT_DIM] = cfg.spatial_noise_std * torch.randn(n, OBS_ROBOT_DIM)
+            setpoint_perturbed = self.actor.setpoint(obs + noise, state)
+
+        # 2. Critics.
+        with torch.no_grad():
+            q_next = self.target_critic(self.critic_input(next_obs, next_state, action_next))
+            soft_next = q_next.min(0).values - alpha * log_prob_next
+            target = batch["reward"] + cfg.discount * (1.0 - batch["done"]) * soft_next
+        q = self.critic(self.critic_input(obs, state, action))
+        critic_loss = ((q - target) ** 2).mean(-1).sum()
+        self.critic_opt.zero_grad(set_to_none=True)
+        critic_loss.backward()
+        self.critic_opt.step()
+
+        # 3. Actor with the smoothness regularisers (eq. 4) and the frequency loss (eq. 5).
+        q_pi = self.critic(self.critic_input(obs, state, action_pi), detach_params=True)
+        sac_loss = (alpha * log_prob_pi - q_pi.min(0).values).mean()
+        temporal = (out.setpoint - out_next.setpoint).pow(2).sum(-1).mean()
+        spatial = (out.setpoint - setpoint_perturbed).pow(2).sum(-1).mean()
+        frequency = out.frequency[:, 0]
+        f_ref = reference_frequency(obs[:, OBS_ROBOT_DIM : OBS_ROBOT_DIM + 2].norm(dim=-1))
+        frequency_loss = (frequency - f_ref).pow(2).mean()
+        actor_loss = sac_loss + cfg.temporal_weight * temporal + cfg.spatial_weight * spatial
+        if cfg.use_frequency_loss:
+            actor_loss = actor_loss + cfg.frequency_weight * frequency_loss
+        self.actor_opt.zero_grad(set_to_none=True)
+        actor_loss.backward()
+        self.actor_opt.step()
+
+        # 4. Temperature.
+        alpha_loss = -(self.log_alpha * (log_prob_pi.detach() + self.target_entropy)).mean()
+        self.alpha_opt.zero_grad(set_to_none=True)
+        alpha_loss.backward()
+        self.alpha_opt.step()
+
+        # 5. Target critics.
+        with torch.no_grad():
+            torch._foreach_lerp_(self._target, self._online, 1.0 - cfg.target_smoothing)
+
+        return {
+            "loss/critic": critic_loss.detach(), "loss/actor": sac_loss.detach(),
+            "loss/temporal": temporal.detach(), "loss/spatial": spatial.detach(),
+            "loss/frequency": frequency_loss.detach(), "loss/temperature": alpha_loss.detach(),
+            "temperature": alpha, "q_mean": q.detach().mean(),
+            "entropy": -log_prob_pi.detach().mean(), "frequency_mean": frequency.detach().mean(),
+        }

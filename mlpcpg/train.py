@@ -1,0 +1,270 @@
+"""Training loop: SAC on the quadruped with a stateless MLP-CPG (or baseline) actor.
+
+The loop carries the actor's recurrent CPG state from step to step and stores it with each
+transition. It logs per-interval metrics to `metrics.csv` (episode return, every reward term,
+losses, temperature, frequency), evaluates the deterministic policy at intervals, and writes an
+atomic checkpoint (`checkpoint.pt`) at the first episode boundary after every
+`checkpoint_interval` steps, so a killed run resumes exactly where the checkpoint left it.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+import time
+from collections import defaultdict
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from mlpcpg.checkpoint import CheckpointError, load_checkpoint, save_checkpoint
+from mlpcpg.configurations import get_configuration
+from mlpcpg.envs.config import TASKS, EnvConfig, InitDistribution
+from mlpcpg.envs.jueying import OBS_DIM, JueyingEnv
+from mlpcpg.evaluation.rollout import evaluate_walking
+from mlpcpg.io import atomic_write_json, atomic_write_text
+from mlpcpg.policies.base import sample_squashed
+from mlpcpg.provenance import now_iso, provenance
+from mlpcpg.rl.replay import ReplayBuffer
+from mlpcpg.rl.sac import SAC, SACConfig
+
+
+class DivergenceError(RuntimeError):
+    """A loss, parameter or observation became NaN or inf."""
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """One training run. Budgets are in environment (policy) steps of 0.04 s."""
+
+    configuration: str = "adaptive-curve"  # see mlpcpg.configurations.CONFIGURATIONS
+    seed: int = 0
+    steps: int = 200_000  # environment steps
+    task: str = "forward"  # "paper": section III-H distributions; "forward": 1 m/s forward
+    learning_starts: int = 5_000  # steps collected with the initial policy before updates
+    replay_capacity: int = 1_000_000
+    log_interval: int = 1_000
+    eval_interval: int = 10_000
+    eval_episodes: int = 5
+    checkpoint_interval: int = 10_000
+    threads: int = 1
+    sac: SACConfig = field(default_factory=SACConfig)
+
+    def __post_init__(self) -> None:
+        get_configuration(self.configuration)
+        if self.task not in TASKS:
+            raise ValueError(f"unknown task {self.task!r}; allowed: {', '.join(TASKS)}")
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name in ("configuration", "task", "sac", "seed"):
+                continue
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise ValueError(f"train.{f.name} must be an integer, got {value!r}")
+            minimum = 0 if f.name == "learning_starts" else 1
+            if value < minimum:
+                raise ValueError(f"train.{f.name} must be >= {minimum}, got {value}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ValueError(f"train.seed must be an integer >= 0, got {self.seed!r}")
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict) -> TrainConfig:
+        data = dict(data)
+        sac = SACConfig(**data.pop("sac", {}))
+        return cls(**data, sac=sac)
+
+
+def make_env(task: str) -> JueyingEnv:
+    return JueyingEnv(EnvConfig(init=InitDistribution.preset(task)))
+
+
+def _check_finite(step: int, **values: float) -> None:
+    for name, value in values.items():
+        if not math.isfinite(value):
+            raise DivergenceError(
+                f"{name} became {value} at step {step}; the run stopped, the last good "
+                f"checkpoint is kept"
+            )
+
+
+class Trainer:
+    """Owns the env, agent, buffer and RNGs of one run; `run()` trains to the budget."""
+
+    def __init__(self, config: TrainConfig, out: Path, resume: bool = False,
+                 progress: bool = True):
+        self.config, self.out, self.progress = config, Path(out), progress
+        self.out.mkdir(parents=True, exist_ok=True)
+        if not os.access(self.out, os.W_OK):
+            raise PermissionError(f"output directory is not writable: {self.out}")
+        self.checkpoint_path = self.out / "checkpoint.pt"
+        self.metrics_path = self.out / "metrics.csv"
+        torch.set_num_threads(config.threads)
+        torch.set_flush_denormal(True)
+        torch.manual_seed(config.seed)
+        self.policy = get_configuration(config.configuration)
+        self.env = make_env(config.task)
+        self.eval_env = make_env("forward")
+        self.actor = self.policy.make_actor(OBS_DIM)
+        sac_config = SACConfig(**{**asdict(config.sac),
+                                  "use_frequency_loss": self.policy.frequency_loss})
+        self.agent = SAC(self.actor, OBS_DIM, 12, sac_config)
+        self.buffer = ReplayBuffer(config.replay_capacity, OBS_DIM, self.actor.state_dim, 12)
+        self.generator = torch.Generator().manual_seed(config.seed)
+        self.step = 0
+        self.episodes = 0
+        self.rows: list[dict] = []
+        self.started = now_iso()
+        self.wall_time = 0.0
+        self.next_checkpoint = config.checkpoint_interval
+        if resume and self.checkpoint_path.exists():
+            self._restore(load_checkpoint(self.checkpoint_path, config.configuration))
+        self._seed_env = self.step == 0
+
+    # ------------------------------------------------------------------ checkpointing
+    def _payload(self) -> dict:
+        return {
+            "train_config": self.config.to_dict(),
+            "actor_type": self.policy.actor_type,
+            "agent": self.agent.state_dict(),
+            "optimizers": {name: getattr(self.agent, name).state_dict()
+                           for name in ("actor_opt", "critic_opt", "alpha_opt")},
+            "buffer": self.buffer.state_dict(),
+            "rng": {"torch": torch.get_rng_state(), "generator": self.generator.get_state(),
+                    "env": self.env.np_random.bit_generator.state},
+            "progress": {"step": self.step, "episodes": self.episodes, "rows": self.rows,
+                         "wall_time": self.wall_time, "next_checkpoint": self.next_checkpoint,
+                         "started": self.started},
+            "provenance": provenance(self.config.to_dict(), self.config.seed, self.started),
+        }
+
+    def save(self) -> None:
+        save_checkpoint(self.checkpoint_path, self._payload())
+
+    def _restore(self, payload: dict) -> None:
+        if payload["train_config"] != self.config.to_dict():
+            raise CheckpointError(
+                f"checkpoint {self.checkpoint_path} was written with another config; "
+                "use a new --out directory or the same settings"
+            )
+        self.agent.load_state_dict(payload["agent"])
+        for name, state in payload["optimizers"].items():
+            getattr(self.agent, name).load_state_dict(state)
+        self.buffer.load_state_dict(payload["buffer"])
+        torch.set_rng_state(payload["rng"]["torch"])
+        self.generator.set_state(payload["rng"]["generator"])
+        self.env.reset(seed=self.config.seed)  # creates np_random; state replaced next
+        self.env.np_random.bit_generator.state = payload["rng"]["env"]
+        progress = payload["progress"]
+        self.step, self.episodes, self.rows = progress["step"], progress["episodes"], progress["rows"]
+        self.wall_time, self.next_checkpoint = progress["wall_time"], progress["next_checkpoint"]
+        self.started = progress["started"]
+
+    # ------------------------------------------------------------------ logging
+    def _write_metrics(self) -> None:
+        keys: list[str] = []
+        for row in self.rows:
+            keys += [k for k in row if k not in keys]
+        buffer = io.StringIO()
+        writer = csv.DictWriter(buffer, fieldnames=keys)
+        writer.writeheader()
+        writer.writerows(self.rows)
+        atomic_write_text(self.metrics_path, buffer.getvalue())
+
+    # ------------------------------------------------------------------ loop
+    def _act(self, obs: np.ndarray, state: torch.Tensor):
+        with torch.no_grad():
+            out = self.actor(torch.as_tensor(obs).unsqueeze(0), state)
+            action, _ = sample_squashed(out.mean, out.log_std)
+        return action[0].numpy(), out.next_state, float(out.frequency[0, 0])
+
+    def run(self) -> Path:
+        cfg = self.config
+        interval: dict[str, list[float]] = defaultdict(list)
+        bar = tqdm(total=cfg.steps, initial=self.step, disable=not self.progress,
+                   desc=f"{cfg.configuration} seed {cfg.seed}", unit="step", smoothing=0.05)
+        t0 = time.perf_counter() - self.wall_time
+        while self.step < cfg.steps:
+            obs, _ = self.env.reset(seed=cfg.seed if self._seed_env else None)
+            self._seed_env = False
+            state = self.actor.initial_state(1, self.generator)
+            episode_return, episode_length, done = 0.0, 0, False
+            while not done and self.step < cfg.steps:
+                action, next_state, frequency = self._act(obs, state)
+                next_obs, reward, terminated, truncated, info = self.env.step(action)
+                _check_finite(self.step, observation=float(np.sum(next_obs)))
+                self.buffer.add(obs=obs, state=state[0], action=action, reward=reward,
+                                next_obs=next_obs, next_state=next_state[0],
+                                done=float(terminated))
+                obs, state, done = next_obs, next_state, terminated or truncated
+                episode_return += reward
+                episode_length += 1
+                self.step += 1
+                bar.update(1)
+                interval["train/frequency"].append(frequency)
+                for k, v in info.items():
+                    if k.startswith("reward/"):
+                        interval[k].append(v)
+                if self.step > cfg.learning_starts:
+                    self._learn(interval)
+                if self.step % cfg.log_interval == 0:
+                    self._log(interval, time.perf_counter() - t0, bar)
+            if done:
+                self.episodes += 1
+                interval["train/episode_return"].append(episode_return)
+                interval["train/episode_length"].append(episode_length)
+            if self.step >= self.next_checkpoint or self.step >= cfg.steps:
+                self.wall_time = time.perf_counter() - t0
+                self.save()
+                self.next_checkpoint = (self.step // cfg.checkpoint_interval + 1) * \
+                    cfg.checkpoint_interval
+        bar.close()
+        self.wall_time = time.perf_counter() - t0
+        self.save()
+        self._write_metrics()
+        atomic_write_json(self.out / "run.json", {
+            **provenance(cfg.to_dict(), cfg.seed, self.started),
+            "steps": self.step, "episodes": self.episodes, "wall_time_s": self.wall_time,
+        })
+        return self.checkpoint_path
+
+    def _learn(self, interval: dict[str, list[float]]) -> None:
+        cfg = self.config
+        for _ in range(cfg.sac.updates_per_step):
+            metrics = self.agent.update(self.buffer.sample(cfg.sac.batch_size, self.generator))
+        values = torch.stack(list(metrics.values())).tolist()
+        for k, v in zip(metrics, values, strict=True):
+            interval[k].append(v)
+        _check_finite(self.step, **{k: v for k, v in zip(metrics, values, strict=True)
+                                    if k.startswith("loss/")})
+
+    def _log(self, interval: dict[str, list[float]], elapsed: float, bar: tqdm) -> None:
+        cfg = self.config
+        row: dict[str, float | int | str] = {
+            "step": self.step, "episodes": self.episodes, "wall_time_s": round(elapsed, 2),
+            "steps_per_s": round(self.step / max(elapsed, 1e-9), 2),
+        }
+        for k, v in interval.items():
+            row[k] = float(np.mean(v))
+        if "train/frequency" in interval:
+            row["train/frequency_std"] = float(np.std(interval["train/frequency"]))
+        if self.step % cfg.eval_interval == 0 or self.step == cfg.steps:
+            report = evaluate_walking(self.actor, self.eval_env, cfg.eval_episodes,
+                                      seed=10_000 + cfg.seed)
+            row.update({f"eval/{k}": v for k, v in report.items()})
+        interval.clear()
+        self.rows.append(row)
+        self._write_metrics()
+        bar.set_postfix({k.split("/")[-1]: f"{row[k]:.2f}" for k in
+                         ("train/episode_return", "eval/distance_m") if k in row})
+
+
+def train(config: TrainConfig, out: Path, resume: bool = False, progress: bool = True) -> Path:
+    """Train one configuration and seed; returns the final checkpoint path."""
+    return Trainer(config, out, resume=resume, progress=progress).run()
