@@ -45,3 +45,32 @@ def load_checkpoint(path: Path, expected_configuration: str | None = None) -> di
             f"checkpoint {path} holds configuration {got!r}, expected {expected_configuration!r}"
         )
     return payload
+
+
+def load_policy(path: Path, expected_configuration: str | None = None):
+    """Rebuild the actor of a checkpoint (`checkpoint.pt` or `policy.pt`) in eval mode.
+
+    Returns (actor, payload). Raises `CheckpointError` for a missing, corrupt or foreign file.
+    """
+    from mlpcpg.configurations import CONFIGURATIONS
+    from mlpcpg.envs.jueying import OBS_DIM
+
+    payload = load_checkpoint(path, expected_configuration)
+    name = payload.get("train_config", {}).get("configuration")
+    if name not in CONFIGURATIONS:
+        raise CheckpointError(f"checkpoint {path} names an unknown configuration {name!r}")
+    policy = CONFIGURATIONS[name]
+    if payload.get("actor_type") != policy.actor_type:
+        raise CheckpointError(
+            f"checkpoint {path} holds a {payload.get('actor_type')!r} actor, but configuration "
+            f"{name!r} uses {policy.actor_type!r}"
+        )
+    actor = policy.make_actor(OBS_DIM)
+    state = payload["actor"] if "actor" in payload else {
+        k[len("actor."):]: v for k, v in payload["agent"].items() if k.startswith("actor.")
+    }
+    try:
+        actor.load_state_dict(state)
+    except RuntimeError as e:
+        raise CheckpointError(f"checkpoint {path} does not fit the {name!r} actor: {e}") from e
+    return actor.eval(), payload

@@ -3,8 +3,10 @@
 The loop carries the actor's recurrent CPG state from step to step and stores it with each
 transition. It logs per-interval metrics to `metrics.csv` (episode return, every reward term,
 losses, temperature, frequency), evaluates the deterministic policy at intervals, and writes an
-atomic checkpoint (`checkpoint.pt`) at the first episode boundary after every
-`checkpoint_interval` steps, so a killed run resumes exactly where the checkpoint left it.
+atomic checkpoint (`checkpoint.pt`: networks, optimisers, replay buffer, RNG states) at the
+first episode boundary after every `checkpoint_interval` steps, so a killed run resumes exactly
+where the checkpoint left it. At the end it writes `policy.pt` (the actor only, small, what the
+evaluations read) and `run.json` (provenance and wall time).
 """
 
 from __future__ import annotations
@@ -227,6 +229,11 @@ class Trainer:
         bar.close()
         self.wall_time = time.perf_counter() - t0
         self.save()
+        save_checkpoint(self.out / "policy.pt", {
+            "kind": "policy", "train_config": cfg.to_dict(), "actor_type": self.policy.actor_type,
+            "actor": self.actor.state_dict(),
+            "provenance": provenance(cfg.to_dict(), cfg.seed, self.started),
+        })
         self._write_metrics()
         atomic_write_json(self.out / "run.json", {
             **provenance(cfg.to_dict(), cfg.seed, self.started),

@@ -1,0 +1,79 @@
+"""The evaluation tables: file names and columns, the contract between evaluations and figures.
+
+Per trained run, `mlpcpg evaluate` writes these CSV files into one evaluation folder
+(`results/eval/<configuration>/seed<seed>/` in the pipeline). Every table has the columns
+`configuration` and `seed` first. Units: m, s, m/s, rad, rad/s, Hz, N m, J.
+`mlpcpg aggregate` reads many such folders and writes the across-seed tables.
+"""
+
+from __future__ import annotations
+
+ID_COLUMNS = ("configuration", "seed")
+
+#: File name -> columns (after ID_COLUMNS). `{leg}` expands to FL, FR, RL, RR.
+TABLES: dict[str, tuple[str, ...]] = {
+    # One row per commanded forward speed (section IV-A, Fig. 7B/C, Fig. 8).
+    "velocity_sweep.csv": (
+        "command_speed",  # [m/s] commanded v_x
+        "measured_speed",  # [m/s] steady-state mean v_x (heading frame)
+        "cost_of_transport",  # sum_j |tau_j qdot_j| dt / (m g distance), dimensionless
+        "step_frequency",  # [Hz] measured by time-frequency analysis of the gait
+        "frequency_feedback",  # [Hz] mean MLP frequency output f
+        "step_length_velocity",  # [m] measured_speed / step_frequency
+        "step_length_touchdown",  # [m] mean distance between successive touchdowns of a foot
+        "hip_amplitude",  # mean CPG amplitude r of the hip-pitch oscillators
+        "knee_amplitude",  # mean CPG amplitude r of the knee oscillators
+        "duty_FL", "duty_FR", "duty_RL", "duty_RR",  # stance fraction per leg
+        "fell",  # bool
+    ),
+    # One row per policy step of the velocity ramp (Fig. 7 D1-D6).
+    "velocity_ramp.csv": (
+        "time", "command_speed", "measured_speed", "frequency_feedback", "step_frequency",
+        "hip_amplitude", "knee_amplitude",
+        "tau_hip_roll", "tau_hip_pitch", "tau_knee",  # [N m], front-left leg
+        "qd_hip_roll", "qd_hip_pitch", "qd_knee",  # [rad/s], front-left leg
+    ),
+    # One row per policy step at each gait speed 1, 2, 3, 4 m/s (Fig. 9).
+    "gait.csv": (
+        "command_speed", "time",
+        "phase_FL", "phase_FR", "phase_RL", "phase_RR",  # [rad] hip-pitch CPG phase, wrapped
+        "contact_FL", "contact_FR", "contact_RL", "contact_RR",  # bool
+        "step_frequency",  # [Hz] measured at this speed (constant within a speed)
+    ),
+    # One row per policy step while following each trajectory (Fig. 10).
+    "trajectory.csv": (
+        "trajectory", "time", "target_x", "target_y", "x", "y",
+        "command_vx", "command_vy", "command_yaw_rate",  # bounded command of section IV-D
+        "vx", "vy", "yaw_rate",  # measured, heading frame
+    ),
+    # One row per trajectory (Fig. 10 summary).
+    "trajectory_summary.csv": (
+        "trajectory", "mean_distance_to_path", "max_distance_to_path",  # [m]
+        "velocity_tracking_error",  # [m/s] RMS of (command - measured) planar velocity
+        "fell",
+    ),
+    # One row per robustness trial (Fig. 11).
+    "robustness.csv": (
+        "scenario",  # uneven_terrain | perturbation | stairs | load
+        "trial", "trial_seed", "success", "distance",  # success: no fall for the episode
+        "velocity_tracking_error",  # [m/s] RMS forward-velocity error
+    ),
+    # Learned coupling eps_ij and phase bias phi_ij (long format) and per-joint CPG readings.
+    "cpg_matrices.csv": ("matrix", "i", "j", "value"),  # matrix: coupling | phase_bias
+    "cpg_joints.csv": (
+        "command_speed", "joint", "frequency", "amplitude", "phase",
+    ),
+}
+
+#: Across-seed tables written by `mlpcpg aggregate` into the tables folder.
+AGGREGATE_TABLES = (
+    "summary.csv",  # configuration, metric, n_seeds, iqm, iqm_ci_low, iqm_ci_high, mean, ...
+    "summary.md",
+    "per_seed.csv",  # configuration, seed, metric, value
+    "claims.csv",  # claim, evidence, verdict (reproduced | not reproduced | inconclusive)
+    "claims.md",
+)
+
+#: Training metrics per run: `metrics.csv` in the run folder (see mlpcpg/train.py), with
+#: columns step, wall_time_s, train/episode_return, reward/<term>, loss/<name>, eval/<name>.
+TRAINING_METRICS = "metrics.csv"
