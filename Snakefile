@@ -1,0 +1,46 @@
+"""MLP-CPG replication pipeline: train -> evaluate -> snapshots -> tables -> figures.
+
+    snakemake --cores 2 figures                                      # full experiment
+    snakemake --cores 2 figures --configfile workflows/config/smoke.yaml   # minutes
+
+Experiment facts are in workflows/config/ (validated by workflows/schemas/), machine facts
+(threads, resources, executor) in workflows/profiles/. See workflows/README.md.
+"""
+
+from snakemake.utils import min_version, validate
+
+min_version("9.0")
+
+
+configfile: os.path.join(workflow.basedir, "workflows/config/default.yaml")
+
+
+validate(config, "workflows/schemas/config.schema.yaml")
+
+
+report: "workflows/report/workflow.rst"
+
+
+include: "workflows/rules/common.smk"
+include: "workflows/rules/train.smk"
+include: "workflows/rules/evaluate.smk"
+include: "workflows/rules/snapshots.smk"
+include: "workflows/rules/aggregate.smk"
+include: "workflows/rules/figures.smk"
+
+
+rule all:
+    default_target: True
+    input:
+        figure_files(),
+        table_files(),
+
+
+rule figures:
+    input:
+        figure_files(),
+
+
+rule tables:
+    input:
+        table_files(),

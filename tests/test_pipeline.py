@@ -1,0 +1,178 @@
+"""The Snakemake pipeline (Snakefile, workflows/): DAG, config validation, rerun triggers.
+
+The default tests are dry runs in a temporary working directory (seconds each); the smoke run
+end to end is marked slow (`pytest -m slow tests/test_pipeline.py`).
+"""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEFILE = ROOT / "Snakefile"
+SCHEMA = ROOT / "workflows" / "schemas" / "config.schema.yaml"
+DEFAULT = ROOT / "workflows" / "config" / "default.yaml"
+SMOKE = ROOT / "workflows" / "config" / "smoke.yaml"
+
+pytest.importorskip("snakemake")
+
+
+def snakemake(workdir: Path, *args: str, timeout: float = 120) -> subprocess.CompletedProcess:
+    """Run Snakemake on the project's Snakefile with `workdir` as working directory."""
+    return subprocess.run(
+        [sys.executable, "-m", "snakemake", "--snakefile", str(SNAKEFILE),
+         "--directory", str(workdir), *args],
+        capture_output=True, text=True, timeout=timeout, check=False,
+    )
+
+
+def job_counts(output: str) -> dict[str, int]:
+    """The first 'Job stats' table of a Snakemake run: rule name -> number of jobs."""
+    counts: dict[str, int] = {}
+    lines = output.splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith("Job stats:"))
+    for line in lines[start + 3:]:
+        match = re.fullmatch(r"(\S+)\s+(\d+)", line.strip())
+        if not match or match.group(1) == "total":
+            break
+        counts[match.group(1)] = int(match.group(2))
+    return counts
+
+
+def write_config(path: Path, data: dict) -> Path:
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def expected_jobs(config: dict) -> dict[str, int]:
+    runs = len(config["configurations"]) * len(config["seeds"])
+    return {"train": runs, "evaluate": runs, "snapshots": 5, "aggregate": 1, "figure": 8,
+            "all": 1}
+
+
+@pytest.mark.parametrize("configfile", [None, SMOKE], ids=["default", "smoke"])
+def test_dry_run_lists_every_rule(tmp_path, configfile):
+    args = ["-n"] + ([] if configfile is None else ["--configfile", str(configfile)])
+    result = snakemake(tmp_path, *args)
+    assert result.returncode == 0, result.stderr
+    config = yaml.safe_load(DEFAULT.read_text())
+    if configfile is not None:
+        config.update(yaml.safe_load(configfile.read_text()))
+    assert job_counts(result.stdout) == expected_jobs(config)
+
+
+def test_default_config_meets_the_experiment_design():
+    config = yaml.safe_load(DEFAULT.read_text())
+    assert len(config["configurations"]) == 5
+    assert len(config["seeds"]) >= 3
+
+
+def test_schema_names_exactly_the_known_configurations():
+    from mlpcpg.configurations import CONFIGURATIONS
+
+    schema = yaml.safe_load(SCHEMA.read_text())
+    assert schema["properties"]["configurations"]["items"]["enum"] == list(CONFIGURATIONS)
+
+
+def test_schema_defaults_are_the_code_defaults():
+    """The schema's defaults document the CLI's: TrainConfig and EvalSettings fields."""
+    from dataclasses import fields
+
+    from mlpcpg.evaluation.settings import EvalSettings
+    from mlpcpg.train import TrainConfig
+
+    schema = yaml.safe_load(SCHEMA.read_text())["properties"]
+    train = {k: v["default"] for k, v in schema["train"]["properties"].items()}
+    assert train == {f.name: f.default for f in fields(TrainConfig) if f.name in train}
+    assert set(train) == {f.name for f in fields(TrainConfig)} - {
+        "configuration", "seed", "task", "threads", "sac"}  # wildcards, task, machine, code
+    evaluate = {k: v["default"] for k, v in schema["evaluate"]["properties"].items()}
+    assert evaluate == {f.name: f.default for f in fields(EvalSettings)}
+
+
+def test_dag_draws_every_figure_and_snapshot_scene(tmp_path):
+    """common.smk lists figures and scenes so parsing needs no pybullet; they must match."""
+    from mlpcpg.figures.make import FIGURES
+    from mlpcpg.figures.snapshots import SCENARIOS
+
+    result = snakemake(tmp_path, "-n", "-p")
+    assert result.returncode == 0, result.stderr
+    assert set(re.findall(r"mlpcpg figures --only (\S+)", result.stdout)) == set(FIGURES)
+    assert set(re.findall(r"--scenario (\S+)", result.stdout)) == set(SCENARIOS)
+
+
+@pytest.mark.parametrize(
+    ("bad", "field", "message"),
+    [
+        ({"trian": {"steps": 10}}, "trian", "Additional properties are not allowed"),
+        ({"train": {"steps": "many"}}, "['train']['steps']", "is not of type 'integer'"),
+        ({"configurations": ["fixed-2hz"]}, "fixed-2hz", "is not one of"),
+        ({"train": {"steps": 0}}, "['train']['steps']", "less than the minimum of 1"),
+    ],
+    ids=["unknown-key", "wrong-type", "unknown-configuration", "zero-budget"],
+)
+def test_invalid_config_is_rejected_naming_the_field(tmp_path, bad, field, message):
+    result = snakemake(tmp_path, "-n", "--configfile", str(write_config(tmp_path / "bad.yaml", bad)))
+    output = result.stdout + result.stderr  # Snakemake 9 logs errors to stdout off a terminal
+    assert result.returncode != 0
+    assert "Error validating config file" in output
+    assert message in output
+    assert field in output
+
+
+def test_changing_the_budget_reruns_training(tmp_path):
+    """Outputs recorded with one budget are stale under another: params trigger a rerun."""
+    target = "results/runs/adaptive-curve/seed0/policy.pt"
+    run_dir = tmp_path / "results" / "runs" / "adaptive-curve" / "seed0"
+    run_dir.mkdir(parents=True)
+    for name in ("policy.pt", "metrics.csv", "run.json"):
+        (run_dir / name).write_text("stand-in for a finished run\n")
+    small = {"configurations": ["adaptive-curve"], "seeds": [0], "train": {"steps": 100}}
+    config = write_config(tmp_path / "small.yaml", small)
+    # Record provenance for the stand-in outputs as if they had been made with this config.
+    recorded = snakemake(tmp_path, target, "--cores", "1", "--touch", "--forcerun", "train",
+                         "--configfile", str(config))
+    assert recorded.returncode == 0, recorded.stderr
+
+    same = snakemake(tmp_path, target, "-n", "--configfile", str(config))
+    assert same.returncode == 0, same.stderr
+    assert "Nothing to be done" in same.stdout + same.stderr
+
+    small["train"]["steps"] = 200
+    changed = snakemake(tmp_path, target, "-n", "--configfile", str(write_config(config, small)))
+    assert changed.returncode == 0, changed.stderr
+    assert job_counts(changed.stdout) == {"train": 1}
+    assert "Params have changed since last execution" in changed.stdout
+
+
+def test_lint_leaves_only_the_justified_warning(tmp_path):
+    """workflows/README.md explains the one lint left: no conda env or container per rule."""
+    result = snakemake(tmp_path, "--lint")
+    titles = set(re.findall(r"^\s+\* (.+?):$", result.stdout + result.stderr, re.MULTILINE))
+    assert titles <= {"Specify a conda environment or container for each rule."}
+
+
+@pytest.mark.slow
+def test_smoke_pipeline_end_to_end(tmp_path):
+    """Every rule runs on the smoke budget; the figures and the report come out."""
+    start = time.perf_counter()
+    result = snakemake(tmp_path, "figures", "tables", "--cores", "2", "--configfile", str(SMOKE),
+                       timeout=1200)
+    assert result.returncode == 0, result.stderr[-5000:]
+    assert time.perf_counter() - start < 900
+    figures = list((tmp_path / "paper_figures").glob("*.png"))
+    assert figures
+    assert (tmp_path / "results" / "tables" / "summary.csv").is_file()
+    again = snakemake(tmp_path, "figures", "tables", "-n", "--configfile", str(SMOKE))
+    assert "Nothing to be done" in again.stdout + again.stderr
+    report = snakemake(tmp_path, "--configfile", str(SMOKE), "--report",
+                       str(tmp_path / "report.html"))
+    assert report.returncode == 0, report.stderr[-5000:]
+    assert (tmp_path / "report.html").stat().st_size > 10_000

@@ -1,0 +1,38 @@
+# Experiment facts of the full replication (validated by workflows/schemas/config.schema.yaml).
+# Machine facts (threads, memory, executor) are in workflows/profiles/.
+configurations: [fixed-1.5hz, fixed-3hz, adaptive-curve, adaptive-free, baseline-phase-mlp]
+seeds: [0, 1, 2]
+task: forward
+train:
+  steps: 200000
+  learning_starts: 5000
+  eval_interval: 10000
+  eval_episodes: 5
+  log_interval: 1000
+  checkpoint_interval: 10000
+  replay_capacity: 1000000
+evaluate:  # section IV protocol (mlpcpg.evaluation.settings)
+  seed: 0
+  speed_step: 0.5  # [m/s] sweep 0, 0.5, ..., max_speed
+  max_speed: 4.0  # [m/s]
+  sweep_seconds: 10.0
+  warmup_seconds: 3.0
+  frequency_window_seconds: 4.0
+  ramp_seconds: 20.0
+  ramp_hold_seconds: 5.0
+  sliding_window_seconds: 3.0
+  trajectory_seconds: 35.0
+  target_speed: 0.6  # [m/s]
+  robustness_seconds: 10.0
+  robustness_speed: 1.0  # [m/s]
+  trials: 10  # per robustness scenario
+snapshots:  # Fig. 1 and 11
+  configuration: adaptive-curve
+  run_seed: 0
+  frames: 6
+  width: 320
+  height: 240
+  speed: 1.0  # [m/s]
+  seed: 0
+figures:
+  seed: null  # one-run panels: lowest seed

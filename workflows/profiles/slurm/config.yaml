@@ -1,0 +1,33 @@
+# Machine facts for a SLURM cluster, read by snakemake-executor-plugin-slurm:
+#   pip install snakemake-executor-plugin-slurm
+#   snakemake --workflow-profile workflows/profiles/slurm figures
+# Run it on the login node, with the project venv on a file system the nodes share. Each job
+# is one sbatch submission; the head process only schedules.
+executor: slurm
+jobs: 30  # jobs queued or running at once (15 training runs at the default config)
+latency-wait: 60  # [s] shared file systems may show outputs late
+printshellcmds: true
+show-failed-logs: true
+keep-going: true
+rerun-incomplete: true
+# A training job hit by its time limit or preempted is resubmitted and resumes from its
+# checkpoint.pt (the rule passes --resume), so retries lose at most one checkpoint interval.
+retries: 2
+default-resources:
+  # slurm_account: my_account    # the plugin guesses the account when not set
+  # slurm_partition: cpu         # default: the cluster's default partition
+  mem_mb: 2000
+  runtime: 30  # [min] evaluation, snapshots, tables and figures are short
+set-threads:
+  train: 2
+  evaluate: 1
+set-resources:
+  train:
+    mem_mb: 4000  # replay buffer (1M transitions, allocated lazily) plus the checkpoint copy
+    runtime: 480  # [min] 200k steps at ~25 steps/s is ~2.2 h; headroom for slower nodes
+    # Training runs on the CPU (pybullet dominates); a GPU would sit idle. If a later
+    # version trains on CUDA, request one here:
+    # gpu: 1
+    # gpu_model: a100
+  evaluate:
+    runtime: 120

@@ -1,0 +1,162 @@
+"""Helpers shared by all rules: wildcard constraints, target lists, the `mlpcpg` command.
+
+Path layout (results/ is git-ignored except results/reference/):
+    results/runs/<configuration>/seed<seed>/    training run (policy.pt, metrics.csv, run.json)
+    results/eval/<configuration>/seed<seed>/    evaluation tables of that run
+    results/snapshots/                          robot snapshots for the figures
+    results/tables/                             across-seed tables
+    paper_figures/                              the figures
+    results/logs/, results/benchmarks/          one log and one benchmark file per job
+"""
+
+import os
+import re
+import shlex
+import sys
+from pathlib import Path
+
+from mlpcpg.evaluation.schema import AGGREGATE_TABLES, TABLES
+
+# Jobs call the `mlpcpg` console script next to the interpreter that runs Snakemake (the
+# project venv), so `.venv/bin/snakemake ...` works without activating the venv.
+os.environ.update(
+    PATH=os.pathsep.join((str(Path(sys.executable).parent), os.environ.get("PATH", os.defpath)))
+)
+
+
+wildcard_constraints:
+    configuration="|".join(re.escape(name) for name in config["configurations"]),
+    seed=r"\d+",
+
+
+# Snapshot scenes of `mlpcpg snapshots` (mlpcpg/figures/snapshots.py SCENARIOS): Fig. 1 shows
+# `flat`, Fig. 11 the other four. Listed here so parsing the DAG does not import pybullet.
+SNAPSHOT_SCENARIOS = ("flat", "uneven_terrain", "perturbation", "stairs", "load")
+
+# Figure file stem (PNG and PDF each, names from mlpcpg/figures/) -> its `mlpcpg figures
+# --only` number and the inputs it reads (mlpcpg/figures/make.py FIGURES).
+FIGURES = {
+    "fig1_overlay": ("1", ("snapshots",)),
+    "fig2_cpg_oscillators": ("2", ()),
+    "fig5_frequency_curve": ("5", ()),
+    "fig7_comparison": ("7", ("evals", "runs")),
+    "fig8_step_length": ("8", ("evals",)),
+    "fig9_gait": ("9", ("evals",)),
+    "fig10_trajectory_following": ("10", ("evals",)),
+    "fig11_robustness": ("11", ("snapshots",)),
+}
+
+
+def check_config():
+    """Cross-field checks the JSON schema cannot express."""
+    shot = config["snapshots"]
+    if shot["configuration"] not in config["configurations"]:
+        raise ValueError(
+            f"config snapshots.configuration={shot['configuration']!r} is not trained: "
+            f"add it to configurations {config['configurations']}"
+        )
+    for key, value in (("snapshots.run_seed", shot["run_seed"]),
+                       ("figures.seed", config["figures"]["seed"])):
+        if value is not None and value not in config["seeds"]:
+            raise ValueError(f"config {key}={value} is not one of seeds {config['seeds']}")
+
+
+check_config()
+
+
+def cli_options(settings):
+    """Config keys as command line options: {"speed_step": 0.5} -> "--speed-step 0.5".
+
+    Passed as a rule's `params`, so changing any of the values reruns that rule."""
+    return " ".join(
+        f"--{key.replace('_', '-')} {shlex.quote(str(value))}"
+        for key, value in settings.items()
+        if value is not None
+    )
+
+
+def run_dirs():
+    """One training run folder per configured configuration and seed."""
+    return expand(
+        "results/runs/{configuration}/seed{seed}",
+        configuration=config["configurations"],
+        seed=config["seeds"],
+    )
+
+
+def eval_dirs():
+    """The evaluation folder of every run."""
+    return expand(
+        "results/eval/{configuration}/seed{seed}",
+        configuration=config["configurations"],
+        seed=config["seeds"],
+    )
+
+
+def eval_tables():
+    """Every evaluation table (mlpcpg/evaluation/schema.py TABLES) of every run."""
+    return [f"{folder}/{name}" for folder in eval_dirs() for name in TABLES]
+
+
+def eval_outputs(folder):
+    """The evaluation tables of one folder, named by table: {"velocity_sweep": ".../x.csv"}."""
+    return {Path(name).stem: f"{folder}/{name}" for name in TABLES}
+
+
+def table_outputs():
+    """The across-seed tables (schema.py AGGREGATE_TABLES), each in the report with its
+    caption workflows/report/<stem>.rst."""
+    return {
+        name.replace(".", "_"): report(
+            f"results/tables/{name}",
+            caption=f"../report/{Path(name).stem}.rst",
+            category="Tables",
+            labels={"table": name},
+        )
+        for name in AGGREGATE_TABLES
+    }
+
+
+def snapshot_policy():
+    shot = config["snapshots"]
+    return f"results/runs/{shot['configuration']}/seed{shot['run_seed']}/policy.pt"
+
+
+def figure_inputs(wildcards):
+    """What one figure reads (see FIGURES): evaluation tables, training curves, snapshots."""
+    needs = FIGURES[wildcards.figure][1]
+    inputs = {}
+    if "evals" in needs:
+        inputs["evals"] = eval_tables()
+    if "runs" in needs:
+        inputs["runs"] = [f"{run}/{name}" for run in run_dirs()
+                          for name in ("metrics.csv", "run.json")]
+    if "snapshots" in needs:
+        inputs["snapshots"] = expand("results/snapshots/{scenario}.npz",
+                                     scenario=SNAPSHOT_SCENARIOS)
+    return inputs
+
+
+def figure_options(wildcards):
+    """`mlpcpg figures` options naming the input folders of one figure."""
+    needs = FIGURES[wildcards.figure][1]
+    options = [f"--only {FIGURES[wildcards.figure][0]}"]
+    if "evals" in needs:
+        options.append("--evals " + " ".join(eval_dirs()))
+    if "runs" in needs:
+        options.append("--runs " + " ".join(run_dirs()))
+    if "snapshots" in needs:
+        options.append("--snapshots results/snapshots")
+    if config["figures"]["seed"] is not None:
+        options.append(f"--seed {config['figures']['seed']}")
+    return " ".join(options)
+
+
+def figure_files():
+    """Every figure, PNG and PDF: the `figures` target."""
+    return expand("paper_figures/{figure}.{ext}", figure=FIGURES, ext=("png", "pdf"))
+
+
+def table_files():
+    """Every across-seed table: the `tables` target."""
+    return expand("results/tables/{name}", name=AGGREGATE_TABLES)

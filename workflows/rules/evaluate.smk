@@ -1,0 +1,21 @@
+rule evaluate:
+    """Section IV evaluations of one trained policy: velocity sweep and ramp, gait,
+    trajectory following, robustness, learned CPG parameters (tables: schema.py TABLES)."""
+    input:
+        policy="results/runs/{configuration}/seed{seed}/policy.pt",
+    output:
+        **eval_outputs("results/eval/{configuration}/seed{seed}"),
+    params:
+        out=lambda wildcards, output: os.path.dirname(output.velocity_sweep),
+        options=cli_options(config["evaluate"]),
+    log:
+        "results/logs/evaluate/{configuration}/seed{seed}.log",
+    benchmark:
+        "results/benchmarks/evaluate/{configuration}/seed{seed}.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+    shell:
+        "mlpcpg evaluate --checkpoint {input.policy} --config {wildcards.configuration}"
+        " --out {params.out} {params.options}"
+        " > {log} 2>&1"

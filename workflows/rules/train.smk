@@ -1,0 +1,35 @@
+rule train:
+    """SAC training of one configuration and seed (section III-G).
+
+    `--resume` continues from the rolling results/runs/.../checkpoint.pt after a kill; that
+    checkpoint is deliberately not an output, so Snakemake keeps it when a job fails.
+    """
+    output:
+        policy="results/runs/{configuration}/seed{seed}/policy.pt",
+        metrics="results/runs/{configuration}/seed{seed}/metrics.csv",
+        run_info="results/runs/{configuration}/seed{seed}/run.json",
+    params:
+        out=lambda wildcards, output: os.path.dirname(output.policy),
+        task=config["task"],
+        steps=config["train"]["steps"],
+        learning_starts=config["train"]["learning_starts"],
+        eval_interval=config["train"]["eval_interval"],
+        eval_episodes=config["train"]["eval_episodes"],
+        log_interval=config["train"]["log_interval"],
+        checkpoint_interval=config["train"]["checkpoint_interval"],
+        replay_capacity=config["train"]["replay_capacity"],
+    log:
+        "results/logs/train/{configuration}/seed{seed}.log",
+    benchmark:
+        "results/benchmarks/train/{configuration}/seed{seed}.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+    shell:
+        "mlpcpg train --config {wildcards.configuration} --seed {wildcards.seed}"
+        " --task {params.task} --steps {params.steps} --out {params.out} --threads {threads}"
+        " --learning-starts {params.learning_starts} --eval-interval {params.eval_interval}"
+        " --eval-episodes {params.eval_episodes} --log-interval {params.log_interval}"
+        " --checkpoint-interval {params.checkpoint_interval}"
+        " --replay-capacity {params.replay_capacity}"
+        " --resume --no-progress > {log} 2>&1"
