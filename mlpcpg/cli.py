@@ -8,6 +8,8 @@ from pathlib import Path
 
 from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.envs.config import TASKS
+from mlpcpg.evaluation import cli as evaluation_cli
+from mlpcpg.figures.cli import add_subcommands as add_figure_subcommands
 
 
 def _add_train(sub: argparse._SubParsersAction) -> None:
@@ -51,10 +53,16 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="mlpcpg", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     _add_train(sub)
+    evaluation_cli.add_subcommands(sub)
+    add_figure_subcommands(sub)
     args = parser.parse_args(argv)
     try:
         if args.command == "train":
             _run_train(args)
+        elif args.command in evaluation_cli.COMMANDS:
+            evaluation_cli.run(args)
+        elif hasattr(args, "handler"):  # subcommands that register their own handler
+            args.handler(args)
     except (ValueError, PermissionError, FileNotFoundError) as e:
         print(f"mlpcpg {args.command}: error: {e}", file=sys.stderr)
         return 2

@@ -1,0 +1,68 @@
+"""Command line of the figures: `mlpcpg figures` and `mlpcpg snapshots`."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+
+def add_subcommands(sub: argparse._SubParsersAction) -> None:
+    """Register `figures` and `snapshots`; each sets `handler` to the function that runs it."""
+    from mlpcpg.figures.make import FIGURES
+    from mlpcpg.figures.snapshots import SCENARIOS
+
+    p = sub.add_parser(
+        "figures", help="draw the paper's figures (PNG and PDF) from the pipeline's tables",
+        description="Figures whose inputs were not given are skipped with a note, unless "
+                    "named with --only; an input given but incomplete is an error.",
+    )
+    p.add_argument("--evals", type=Path, nargs="+", default=[], metavar="DIR",
+                   help="evaluation folders (results/eval/<configuration>/seed<seed>), "
+                        "all configurations and seeds: Fig. 7-10")
+    p.add_argument("--runs", type=Path, nargs="+", default=[], metavar="DIR",
+                   help="training run folders (runs/<configuration>/seed<seed>, with "
+                        "metrics.csv): Fig. 7A")
+    p.add_argument("--snapshots", type=Path, default=None, metavar="DIR",
+                   help="folder written by `mlpcpg snapshots`: Fig. 1 and 11")
+    p.add_argument("--out", type=Path, default=Path("paper_figures"), help="output folder")
+    p.add_argument("--only", nargs="+", choices=list(FIGURES), default=None, metavar="FIG",
+                   help=f"make only these figures ({', '.join(FIGURES)})")
+    p.add_argument("--seed", type=int, default=None,
+                   help="seed of the one-run panels (Fig. 7D, 9, 10); default: lowest present")
+    p.set_defaults(handler=_run_figures)
+
+    p = sub.add_parser("snapshots", help="render frames of a policy for Fig. 1 and 11")
+    p.add_argument("--checkpoint", type=Path, required=True, help="policy.pt or checkpoint.pt")
+    p.add_argument("--out", type=Path, required=True, help="folder for <scenario>.npz")
+    p.add_argument("--scenario", nargs="+", choices=list(SCENARIOS), default=list(SCENARIOS),
+                   help="scenes to render (default: all)")
+    p.add_argument("--frames", type=int, default=6, help="frames per scene")
+    p.add_argument("--width", type=int, default=320, help="[px]")
+    p.add_argument("--height", type=int, default=240, help="[px]")
+    p.add_argument("--speed", type=float, default=1.0, help="forward command [m/s]")
+    p.add_argument("--seed", type=int, default=0, help="initial-state seed")
+    p.add_argument("--seconds", type=float, default=None,
+                   help="episode length [s] (default: per scenario)")
+    p.set_defaults(handler=_run_snapshots)
+
+
+def _run_figures(args: argparse.Namespace) -> None:
+    from mlpcpg.figures.make import FigureInputs, make_all_figures
+
+    inputs = FigureInputs(evals=args.evals, runs=args.runs, snapshots=args.snapshots,
+                          seed=args.seed)
+    report = make_all_figures(args.out, inputs, args.only)
+    for figure, why in report.skipped.items():
+        print(f"mlpcpg figures: skipped Fig. {figure}: {why}", file=sys.stderr)
+    for path in report.written:
+        print(path)
+
+
+def _run_snapshots(args: argparse.Namespace) -> None:
+    from mlpcpg.figures.snapshots import record_snapshots
+
+    for scenario in args.scenario:
+        print(record_snapshots(args.checkpoint, scenario, args.out, frames=args.frames,
+                               width=args.width, height=args.height, speed=args.speed,
+                               seed=args.seed, duration_s=args.seconds))

@@ -1,0 +1,76 @@
+"""Fig. 9: joint phase, step frequency and foot contact pattern at each gait speed.
+
+Input: `gait.csv` of the shown configuration (Adaptive Curve in the paper), one run (the lowest
+seed unless `seed` is given). One column of panels per commanded speed in the table (1, 2, 3,
+4 m/s in the paper), showing its last `window_s` seconds, where the gait is steady.
+"""
+
+from __future__ import annotations
+
+import string
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from matplotlib.axes import Axes
+
+from mlpcpg.figures import style
+from mlpcpg.figures.panels import legend_below
+from mlpcpg.figures.tables import one_seed, rows_of
+
+
+def break_wraps(time: np.ndarray, phase: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Insert NaN between samples where a wrapped phase jumps by more than pi, so the plotted
+    line does not draw the 2 pi -> 0 wrap as a vertical stroke."""
+    jumps = np.flatnonzero(np.abs(np.diff(phase)) > np.pi) + 1
+    return (np.insert(time.astype(float), jumps, np.nan),
+            np.insert(phase.astype(float), jumps, np.nan))
+
+
+def contact_intervals(time: np.ndarray, contact: np.ndarray) -> list[tuple[float, float]]:
+    """(start [s], duration [s]) of every run of consecutive contact samples; each sample
+    stands for one sampling interval."""
+    dt = float(np.median(np.diff(time))) if len(time) > 1 else 0.0
+    edges = np.diff(np.concatenate([[0], contact.astype(int), [0]]))
+    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+    return [(float(time[s]), (e - s) * dt) for s, e in zip(starts, ends, strict=True)]
+
+
+def gait_column(phase_ax: Axes, contact_ax: Axes, rows: pd.DataFrame) -> None:
+    """Hip-pitch CPG phase of each leg (top) and its stance intervals (bottom)."""
+    time = rows["time"].to_numpy(float) - float(rows["time"].iloc[0])
+    for k, leg in enumerate(style.LEGS):
+        c = style.LEG_COLORS[leg]
+        phase_ax.plot(*break_wraps(time, rows[f"phase_{leg}"].to_numpy(float)), color=c,
+                      linestyle=style.LEG_LINESTYLES[leg], label=leg)
+        contact_ax.broken_barh(contact_intervals(time, rows[f"contact_{leg}"].to_numpy()),
+                               (k - 0.4, 0.8), color=c)
+    phase_ax.set_ylim(0.0, 2 * np.pi)
+    phase_ax.set_yticks([0.0, np.pi, 2 * np.pi], ["0", r"$\pi$", r"$2\pi$"])
+    contact_ax.set_yticks(range(len(style.LEGS)), style.LEGS)
+    contact_ax.set_ylim(len(style.LEGS) - 0.5, -0.5)
+    contact_ax.set_xlabel("time [s]")
+
+
+def figure_9(out_dir: Path, gait: pd.DataFrame, seed: int | None = None,
+             configuration: str = "adaptive-curve", window_s: float = 2.0) -> list[Path]:
+    """Fig. 9 (double column)."""
+    run = one_seed(rows_of(gait, configuration, "gait.csv"), seed)
+    speeds = sorted(run["command_speed"].unique())
+    with style.paper_style():
+        fig = style.new_figure(style.DOUBLE_COLUMN, 2.6)
+        axes = fig.subplots(2, len(speeds), sharex=True, squeeze=False,
+                            gridspec_kw={"height_ratios": (1.4, 1.0)})
+        for column, (speed, letter) in enumerate(zip(speeds, string.ascii_uppercase,
+                                                     strict=False)):
+            rows = run[run["command_speed"] == speed]
+            rows = rows[rows["time"] >= rows["time"].max() - window_s]
+            gait_column(axes[0, column], axes[1, column], rows)
+            frequency = float(rows["step_frequency"].iloc[0])
+            style.panel_letter(axes[0, column], letter,
+                               f"{speed:g} m/s: {frequency:.1f} Hz step frequency")
+        axes[0, 0].set_ylabel("hip CPG phase [rad]")
+        axes[1, 0].set_ylabel("stance")
+        legend_below(fig, [axes[0, 0]], ncol=len(style.LEGS))
+        fig.suptitle(style.label(configuration), fontsize=7)
+        return style.save_figure(fig, out_dir, "fig9_gait")

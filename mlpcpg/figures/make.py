@@ -1,0 +1,98 @@
+"""Make the paper's figures from the pipeline's tables: `make_all_figures`.
+
+Inputs and what happens when they are missing:
+* Fig. 2 and Fig. 5 need nothing (the CPG model and eq. 6 themselves).
+* Fig. 7 needs evaluation folders and training run folders; Fig. 8, 9 and 10 need evaluation
+  folders; Fig. 1 and 11 need a snapshot folder (`mlpcpg snapshots`).
+* A figure whose kind of input was not given at all is skipped (reported in
+  `FigureReport.skipped`) when no figure list is given; when the figure was asked for by name,
+  that is an error. An input that was given but lacks a file, column or configuration is
+  always an error naming it: a half-finished pipeline must not pass for a finished one.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pandas as pd
+
+from mlpcpg.figures.comparison import figure_7
+from mlpcpg.figures.cpg_demo import figure_2
+from mlpcpg.figures.frequency_curve import figure_5
+from mlpcpg.figures.gait import figure_9
+from mlpcpg.figures.overlays import figure_1, figure_11
+from mlpcpg.figures.step_length import figure_8
+from mlpcpg.figures.tables import read_evaluations, read_learning_curves, without_falls
+from mlpcpg.figures.trajectory import figure_10
+
+
+@dataclass
+class FigureInputs:
+    """Where the tables are. `seed` picks the run of the one-run panels (None: lowest seed)."""
+
+    evals: Sequence[Path] = ()
+    runs: Sequence[Path] = ()
+    snapshots: Path | None = None
+    seed: int | None = None
+    _cache: dict[str, pd.DataFrame] = field(default_factory=dict, repr=False)
+
+    def evaluation(self, name: str) -> pd.DataFrame:
+        """Evaluation table `name` of all evaluation folders, read once."""
+        if name not in self._cache:
+            self._cache[name] = read_evaluations(self.evals, name)
+        return self._cache[name]
+
+    def sweep(self) -> pd.DataFrame:
+        return without_falls(self.evaluation("velocity_sweep.csv"))
+
+
+@dataclass(frozen=True)
+class FigureSpec:
+    needs: tuple[str, ...]  # FigureInputs fields that must be given: evals, runs, snapshots
+    make: Callable[[Path, FigureInputs], list[Path]]
+
+
+FIGURES: dict[str, FigureSpec] = {
+    "1": FigureSpec(("snapshots",), lambda out, i: figure_1(out, i.snapshots)),
+    "2": FigureSpec((), lambda out, i: figure_2(out)),
+    "5": FigureSpec((), lambda out, i: figure_5(out)),
+    "7": FigureSpec(("evals", "runs"), lambda out, i: figure_7(
+        out, read_learning_curves(i.runs), i.sweep(), i.evaluation("velocity_ramp.csv"),
+        seed=i.seed)),
+    "8": FigureSpec(("evals",), lambda out, i: figure_8(out, i.sweep())),
+    "9": FigureSpec(("evals",), lambda out, i: figure_9(out, i.evaluation("gait.csv"),
+                                                        seed=i.seed)),
+    "10": FigureSpec(("evals",), lambda out, i: figure_10(
+        out, i.evaluation("trajectory.csv"), i.evaluation("trajectory_summary.csv"),
+        seed=i.seed)),
+    "11": FigureSpec(("snapshots",), lambda out, i: figure_11(out, i.snapshots)),
+}
+
+
+@dataclass
+class FigureReport:
+    written: list[Path] = field(default_factory=list)
+    skipped: dict[str, str] = field(default_factory=dict)  # figure -> why
+
+
+def make_all_figures(out_dir: Path, inputs: FigureInputs,
+                     figures: Sequence[str] | None = None) -> FigureReport:
+    """Write the figures (all, or those named in `figures`, e.g. ["2", "7"]) as PNG and PDF
+    into `out_dir`. See the module docstring for how missing inputs are treated."""
+    unknown = [f for f in figures or () if f not in FIGURES]
+    if unknown:
+        raise ValueError(f"unknown figure(s) {', '.join(unknown)}; allowed: {', '.join(FIGURES)}")
+    report = FigureReport()
+    for name in figures or FIGURES:
+        spec = FIGURES[name]
+        lacking = [need for need in spec.needs if not getattr(inputs, need)]
+        if lacking:
+            why = "needs " + " and ".join(f"--{need}" for need in lacking)
+            if figures is not None:
+                raise ValueError(f"Fig. {name} {why}")
+            report.skipped[name] = why
+            continue
+        report.written += spec.make(Path(out_dir), inputs)
+    return report

@@ -1,0 +1,63 @@
+"""Fig. 10: trajectory following (A1-A4) and velocity tracking along the way (B1-B4).
+
+Inputs: `trajectory.csv` and `trajectory_summary.csv` of the shown configuration (Adaptive
+Curve in the paper), one run (the lowest seed unless `seed` is given). One column per
+trajectory, in the order the table lists them. The B panels show the bounded command of
+section IV-D (dashed) against the measured heading-frame velocity and yaw rate.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+
+from mlpcpg.figures import style
+from mlpcpg.figures.panels import legend_below, tracking_panel
+from mlpcpg.figures.tables import one_seed, rows_of
+
+TRACKED = (  # (command column, measured column, axis label)
+    ("command_vx", "vx", "$v_x$ [m/s]"),
+    ("command_vy", "vy", "$v_y$ [m/s]"),
+    ("command_yaw_rate", "yaw_rate", r"$\omega_{yaw}$ [rad/s]"),
+)
+
+
+def figure_10(out_dir: Path, trajectory: pd.DataFrame, summary: pd.DataFrame,
+              seed: int | None = None, configuration: str = "adaptive-curve") -> list[Path]:
+    """Fig. 10 (double column): path on top, the three tracked velocities below it."""
+    run = one_seed(rows_of(trajectory, configuration, "trajectory.csv"), seed)
+    results = one_seed(rows_of(summary, configuration, "trajectory_summary.csv"),
+                       int(run["seed"].iloc[0])).set_index("trajectory")
+    names = list(dict.fromkeys(run["trajectory"]))
+    missing = [n for n in names if n not in results.index]
+    if missing:
+        raise ValueError(f"trajectory_summary.csv lacks the trajectories {', '.join(missing)}")
+    c = style.color(configuration)
+    with style.paper_style():
+        fig = style.new_figure(style.DOUBLE_COLUMN, 5.2)
+        axes = fig.subplots(1 + len(TRACKED), len(names), squeeze=False,
+                            gridspec_kw={"height_ratios": (2.4, *[1.0] * len(TRACKED))})
+        for column, name in enumerate(names, start=1):
+            rows = run[run["trajectory"] == name]
+            path_ax, *velocity_axes = axes[:, column - 1]
+            path_ax.plot(rows["target_x"], rows["target_y"], label="target",
+                         **style.TARGET_STYLE)
+            path_ax.plot(rows["x"], rows["y"], color=c, label="measured")
+            path_ax.set_aspect("equal", adjustable="datalim")
+            path_ax.set_xlabel("x [m]")
+            path_ax.set_ylabel("y [m]")
+            result = results.loc[name]
+            fell = " (fell)" if bool(result["fell"]) else ""
+            style.panel_letter(path_ax, f"A{column}", f"{name.replace('_', ' ')}: mean "
+                               f"distance {result['mean_distance_to_path']:.2f} m{fell}")
+            for ax, (command, measured, ylabel) in zip(velocity_axes, TRACKED, strict=True):
+                tracking_panel(ax, rows["time"].to_numpy(), rows[command].to_numpy(),
+                               rows[measured].to_numpy(), c, ylabel)
+            for ax in velocity_axes[1:]:
+                ax.sharex(velocity_axes[0])
+            style.panel_letter(velocity_axes[0], f"B{column}")
+            velocity_axes[-1].set_xlabel("time [s]")
+        legend_below(fig, [axes[0, 0]], ncol=2)
+        fig.suptitle(style.label(configuration), fontsize=7)
+        return style.save_figure(fig, out_dir, "fig10_trajectory_following")
