@@ -6,11 +6,13 @@ from collections.abc import Callable
 
 import numpy as np
 import pandas as pd
+import pybullet as p
 import torch
 from torch import nn
 
 from mlpcpg.envs.jueying import JueyingEnv
 
+LEGS = ("FL", "FR", "RL", "RR")
 CommandFn = Callable[[float, dict], np.ndarray]  # (time [s], last info) -> command
 
 
@@ -22,7 +24,9 @@ def rollout(actor: nn.Module, env: JueyingEnv, seed: int, command: CommandFn | n
     info. Returns one row per policy step: time [s], commanded and measured base velocity
     (heading frame) [m/s], yaw rate [rad/s], base position (world) [m], yaw [rad], frequency f
     [Hz], CPG amplitude r_i and phase theta_i (MLP-CPG), joint angles [rad], torques [N m],
-    joint velocities [rad/s], foot contacts, mechanical energy of the step [J], `fell`.
+    joint velocities [rad/s], foot contacts, foot-centre positions (world) [m], mechanical
+    energy of the step [J], `fell`. The CPG state columns (`state_i`) and `frequency` are those
+    the step started from; every other measurement is taken at the end of the step.
     """
     generator = torch.Generator().manual_seed(seed)
     command_fn = command if callable(command) else (lambda t, info: np.asarray(command))
@@ -62,8 +66,11 @@ def _step_record(env: JueyingEnv, obs: np.ndarray, reward: float, info: dict,
         record[f"q_{i}"] = float(q[i])
         record[f"qd_{i}"] = float(qd[i])
         record[f"tau_{i}"] = float(info["joint_torque"][i])
-    for leg, contact in zip(("FL", "FR", "RL", "RR"), info["foot_contact"], strict=True):
+    feet = p.getLinkStates(env.robot, env.foot_links, physicsClientId=env.client)
+    for leg, contact, foot in zip(LEGS, info["foot_contact"], feet, strict=True):
         record[f"contact_{leg}"] = bool(contact)
+        for axis, value in zip("xyz", foot[0], strict=True):
+            record[f"foot_{axis}_{leg}"] = float(value)
     return record
 
 

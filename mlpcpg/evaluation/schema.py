@@ -74,6 +74,18 @@ AGGREGATE_TABLES = (
     "claims.md",
 )
 
+#: Columns of the across-seed CSV tables (metric names: mlpcpg/evaluation/metrics.py).
+SUMMARY_COLUMNS = (
+    "configuration", "metric",
+    "n_seeds",  # seeds with a finite value (the smallest stratum of a group metric)
+    "iqm", "iqm_ci_low", "iqm_ci_high",  # interquartile mean, 95 % stratified-bootstrap CI
+    "mean", "mean_ci_low", "mean_ci_high",
+    "strata",  # 1, or the number of member metrics of a group metric
+    "seeds",  # space-separated seeds with a finite value
+)
+PER_SEED_COLUMNS = ("configuration", "seed", "metric", "value")
+CLAIMS_COLUMNS = ("claim", "evidence", "verdict", "configurations", "metric", "criterion")
+
 #: Training metrics per run: `metrics.csv` in the run folder (see mlpcpg/train.py), with
 #: columns step, wall_time_s, train/episode_return, reward/<term>, loss/<name>, eval/<name>.
 TRAINING_METRICS = "metrics.csv"

@@ -1,0 +1,59 @@
+"""The `mlpcpg evaluate` and `mlpcpg aggregate` subcommands.
+
+    mlpcpg evaluate --checkpoint runs/x/policy.pt --out results/eval/x/seed0 \\
+        [--suite all|sweep|ramp|gait|trajectory|robustness|interpret ...] [--trials N] \\
+        [--seed N] [--trajectory NAME ...] [--config NAME] [--sweep-seconds S ...]
+    mlpcpg aggregate --evals DIR [DIR ...] --out TABLEDIR
+
+Every EvalSettings field is an option (`--speed-step`, `--ramp-seconds`, ...), so a CI smoke
+run can shrink every duration and trial count.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import MISSING, fields
+from pathlib import Path
+
+from mlpcpg.configurations import CONFIGURATIONS
+from mlpcpg.evaluation.evaluate import SUITES, evaluate
+from mlpcpg.evaluation.settings import EvalSettings
+from mlpcpg.evaluation.trajectory import CURVES
+
+COMMANDS = ("evaluate", "aggregate")
+
+
+def add_subcommands(sub: argparse._SubParsersAction) -> None:
+    """Register `evaluate` and `aggregate` on the `mlpcpg` subparsers."""
+    ev = sub.add_parser("evaluate", help="run the section IV evaluations on one checkpoint")
+    ev.add_argument("--checkpoint", type=Path, required=True,
+                    help="policy.pt or checkpoint.pt of a training run")
+    ev.add_argument("--out", type=Path, required=True, help="evaluation folder to write")
+    ev.add_argument("--suite", nargs="+", default=["all"], choices=["all", *SUITES],
+                    help="suites to run (default: all)")
+    ev.add_argument("--trajectory", nargs="+", default=list(CURVES), metavar="NAME",
+                    help=f"curves to follow, of: {', '.join(CURVES)} (default: all)")
+    ev.add_argument("--config", choices=list(CONFIGURATIONS), default=None,
+                    help="fail unless the checkpoint holds this configuration")
+    for f in fields(EvalSettings):
+        default = f.default if f.default is not MISSING else None
+        ev.add_argument(f"--{f.name.replace('_', '-')}", type=type(default), default=default,
+                        help=f"{f.metadata['help']} (default: {default})")
+    ag = sub.add_parser("aggregate", help="across-seed tables and claim verdicts")
+    ag.add_argument("--evals", type=Path, nargs="+", required=True,
+                    help="evaluation folders written by `mlpcpg evaluate`")
+    ag.add_argument("--out", type=Path, required=True, help="tables folder to write")
+
+
+def run(args: argparse.Namespace) -> None:
+    """Run a parsed `evaluate` or `aggregate` command; errors raise ValueError."""
+    if args.command == "evaluate":
+        settings = EvalSettings(**{f.name: getattr(args, f.name) for f in fields(EvalSettings)})
+        written = evaluate(args.checkpoint, args.out, args.suite, settings, args.trajectory,
+                           expected_configuration=args.config)
+    else:
+        from mlpcpg.evaluation.aggregate import aggregate
+
+        written = aggregate(args.evals, args.out)
+    for path in written:
+        print(path)

@@ -1,0 +1,95 @@
+"""`mlpcpg evaluate`: run the chosen section IV suites on one checkpoint, write the tables.
+
+Suites and the tables they write (schema.TABLES):
+  sweep -> velocity_sweep.csv, ramp -> velocity_ramp.csv, gait -> gait.csv,
+  trajectory -> trajectory.csv + trajectory_summary.csv, robustness -> robustness.csv,
+  interpret -> cpg_matrices.csv + cpg_joints.csv.
+The constant-speed episodes are shared by sweep, gait and interpret. The `configuration` and
+`seed` columns are the checkpoint's training configuration and seed. `provenance.json` records
+the checkpoint, settings, suites, definitions (power model, command law) and the source tree.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import asdict
+from pathlib import Path
+
+import pandas as pd
+import torch
+
+from mlpcpg.checkpoint import load_policy
+from mlpcpg.evaluation import interpret, locomotion, robustness, trajectory
+from mlpcpg.evaluation.settings import EvalSettings
+from mlpcpg.evaluation.tables import write_table
+from mlpcpg.io import atomic_write_json
+from mlpcpg.provenance import now_iso, provenance
+
+SUITES = ("sweep", "ramp", "gait", "trajectory", "robustness", "interpret")
+PROVENANCE = "provenance.json"
+
+
+def resolve_suites(names: Sequence[str]) -> tuple[str, ...]:
+    """Suite names in run order; `all` means every suite. ValueError for an unknown name."""
+    unknown = [n for n in names if n not in (*SUITES, "all")]
+    if unknown:
+        raise ValueError(f"unknown suite {unknown[0]!r}; allowed: all, {', '.join(SUITES)}")
+    if not names or "all" in names:
+        return SUITES
+    return tuple(s for s in SUITES if s in names)
+
+
+def evaluate(checkpoint: Path, out: Path, suites: Sequence[str] = ("all",),
+             settings: EvalSettings | None = None,
+             trajectories: Sequence[str] = tuple(trajectory.CURVES),
+             expected_configuration: str | None = None) -> list[Path]:
+    """Evaluate one checkpoint; returns the written files. Bad input (missing, corrupt or
+    foreign checkpoint, a checkpoint of another configuration than `expected_configuration`,
+    an unknown suite or trajectory) raises before any simulation."""
+    settings = settings or EvalSettings()
+    chosen = resolve_suites(suites)
+    curves = [trajectory.resolve_curve(name) for name in trajectories]
+    actor, payload = load_policy(checkpoint, expected_configuration)
+    torch.set_num_threads(1)
+    started = now_iso()
+    configuration = payload["train_config"]["configuration"]
+    seed = int(payload["train_config"]["seed"])
+    tables = _run_suites(actor, set(chosen), settings, curves)
+    written = [write_table(out, name, frame, configuration, seed)
+               for name, frame in tables.items()]
+    record = provenance(
+        {"checkpoint": str(Path(checkpoint).resolve()), "suites": list(chosen),
+         "trajectories": [name for name, _ in curves], "settings": asdict(settings),
+         "configuration": configuration, "train_seed": seed,
+         "definitions": {"cost_of_transport": locomotion.POWER_MODEL,
+                         "command_law": trajectory.COMMAND_LAW},
+         "checkpoint_provenance": payload.get("provenance")},
+        settings.seed, started)
+    written.append(atomic_write_json(Path(out) / PROVENANCE, record))
+    return written
+
+
+def _run_suites(actor: torch.nn.Module, suites: set[str], settings: EvalSettings,
+                curves: list[tuple[str, trajectory.Curve]]) -> dict[str, pd.DataFrame]:
+    tables: dict[str, pd.DataFrame] = {}
+    speeds = locomotion.required_speeds(settings, suites)
+    traces, mass_kg = locomotion.constant_speed_traces(actor, speeds, settings)
+    if "sweep" in suites:
+        tables["velocity_sweep.csv"] = locomotion.velocity_sweep(traces, actor, mass_kg,
+                                                                 settings)
+    if "ramp" in suites:
+        tables["velocity_ramp.csv"] = locomotion.velocity_ramp(actor, settings)
+    if "gait" in suites:
+        tables["gait.csv"] = locomotion.gait(traces, actor, settings)
+    if "trajectory" in suites:
+        rows = {name: trajectory.follow(actor, curve, settings) for name, curve in curves}
+        tables["trajectory.csv"] = pd.concat(rows.values(), ignore_index=True)
+        tables["trajectory_summary.csv"] = pd.DataFrame(
+            [trajectory.summarise(rows[name], curve) for name, curve in curves])
+    if "robustness" in suites:
+        tables["robustness.csv"] = robustness.robustness(actor, settings)
+    if "interpret" in suites:
+        tables["cpg_matrices.csv"] = interpret.cpg_matrices(actor)
+        tables["cpg_joints.csv"] = locomotion.cpg_joints(traces, actor, settings)
+    return tables
+

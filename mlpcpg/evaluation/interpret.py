@@ -1,0 +1,86 @@
+"""Interpretability readings of the MLP-CPG (section IV-C): what the CPG neurons say.
+
+Oscillator order: FL, FR, RL, RR x (hip roll, hip pitch, knee); the actor state is
+[r (12), theta (12)] (mlpcpg/policies/mlp_cpg.py). Readings are taken from a rollout record
+(`rollout.rollout`), whose `state_i` columns hold the CPG state each policy step started from.
+The phase-MLP baseline has no oscillators: every CPG quantity is NaN for it.
+
+Per joint i over a window of consecutive steps:
+* frequency [Hz]: mean phase velocity (d theta_i / dt) / 2 pi, i.e. f + (xi_i + coupling
+  term_i) / 2 pi as the policy integrated it (phase steps unwrapped to (-pi, pi]);
+* amplitude: mean r_i (pre-tanh action units, like eta and o);
+* phase [rad]: circular mean of theta_i - theta_(FL hip pitch), wrapped to [0, 2 pi).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+from torch import nn
+
+from mlpcpg.evaluation.rollout import LEGS
+from mlpcpg.policies.mlp_cpg import N_OSC, MLPCPGActor
+from mlpcpg.robot import JOINT_KINDS
+
+JOINT_NAMES = tuple(f"{leg}_{kind}" for leg in LEGS for kind in JOINT_KINDS)
+HIP_PITCH = tuple(JOINT_NAMES.index(f"{leg}_hip_pitch") for leg in LEGS)
+KNEE = tuple(JOINT_NAMES.index(f"{leg}_knee") for leg in LEGS)
+REFERENCE_JOINT = JOINT_NAMES.index("FL_hip_pitch")
+
+
+def has_cpg(actor: nn.Module) -> bool:
+    """Whether the actor carries the 12 Hopf oscillators of eq. 1-2."""
+    return isinstance(actor, MLPCPGActor)
+
+
+def amplitudes(trace: pd.DataFrame, actor: nn.Module) -> np.ndarray:
+    """CPG amplitudes r, shape (n_steps, 12); all NaN without a CPG."""
+    if not has_cpg(actor):
+        return np.full((len(trace), N_OSC), np.nan)
+    return trace[[f"state_{i}" for i in range(N_OSC)]].to_numpy(dtype=float)
+
+
+def phases(trace: pd.DataFrame, actor: nn.Module) -> np.ndarray:
+    """CPG phases theta wrapped to [0, 2 pi) [rad], shape (n_steps, 12); NaN without a CPG."""
+    if not has_cpg(actor):
+        return np.full((len(trace), N_OSC), np.nan)
+    theta = trace[[f"state_{N_OSC + i}" for i in range(N_OSC)]].to_numpy(dtype=float)
+    return np.mod(theta, 2 * np.pi)
+
+
+def mean_amplitude(trace: pd.DataFrame, actor: nn.Module, joints: tuple[int, ...]) -> np.ndarray:
+    """Per-step mean amplitude over `joints` (e.g. HIP_PITCH), shape (n_steps,)."""
+    return amplitudes(trace, actor)[:, list(joints)].mean(axis=1)
+
+
+def joint_readings(trace: pd.DataFrame, actor: nn.Module, dt: float) -> pd.DataFrame:
+    """Per-joint frequency [Hz], amplitude and relative phase [rad] over the trace (see module
+    docstring); columns joint, frequency, amplitude, phase; NaN without a CPG or < 2 steps."""
+    theta, r = phases(trace, actor), amplitudes(trace, actor)
+    if len(trace) >= 2:
+        steps = np.angle(np.exp(1j * np.diff(theta, axis=0)))
+        frequency = steps.mean(axis=0) / (2 * np.pi * dt)
+    else:
+        frequency = np.full(N_OSC, np.nan)
+    relative = np.exp(1j * (theta - theta[:, [REFERENCE_JOINT]]))
+    phase = np.mod(np.angle(relative.mean(axis=0)), 2 * np.pi)
+    return pd.DataFrame({
+        "joint": JOINT_NAMES, "frequency": frequency, "amplitude": r.mean(axis=0),
+        "phase": phase,
+    })
+
+
+def cpg_matrices(actor: nn.Module) -> pd.DataFrame:
+    """Learned coupling eps_ij and phase bias phi_ij [rad] in long format (matrix, i, j, value),
+    i the driven and j the driving oscillator; NaN values for an actor without a CPG."""
+    if has_cpg(actor):
+        values = {"coupling": actor.coupling.detach().numpy(),
+                  "phase_bias": actor.phase_bias.detach().numpy()}
+    else:
+        values = {"coupling": np.full((N_OSC, N_OSC), np.nan),
+                  "phase_bias": np.full((N_OSC, N_OSC), np.nan)}
+    i, j = np.meshgrid(np.arange(N_OSC), np.arange(N_OSC), indexing="ij")
+    return pd.concat([
+        pd.DataFrame({"matrix": name, "i": i.ravel(), "j": j.ravel(), "value": m.ravel()})
+        for name, m in values.items()
+    ], ignore_index=True)

@@ -1,0 +1,116 @@
+"""Per-seed scalar metrics from one evaluation folder (the input of `mlpcpg aggregate`).
+
+Metric names are `<suite>/<quantity>` or `<suite>/<quantity>@<task>`, the task being a
+commanded speed [m/s], a trajectory or a robustness scenario:
+* sweep/<column>@<v> for measured_speed, cost_of_transport, step_frequency,
+  frequency_feedback, step_length_velocity, step_length_touchdown, hip_amplitude,
+  knee_amplitude (units of velocity_sweep.csv) and fell (0/1);
+* sweep/speed_shortfall@<v> [m/s]: v - measured speed, = v when the robot fell (a robot
+  that falls does not track);
+* sweep/frequency_speed_slope [Hz per m/s]: least-squares slope of the measured step frequency
+  on the measured speed over the commanded speeds > 0 without a fall (NaN below 3 speeds);
+* sweep/step_length_<hip|knee>_amplitude_corr: Spearman correlation over the same speeds
+  between the touchdown step length and the mean hip-pitch (knee) CPG amplitude;
+* trajectory/<column>@<curve> for mean/max_distance_to_path, velocity_tracking_error, fell;
+* robustness/<success_rate|distance|velocity_tracking_error>@<scenario>: means over trials.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from scipy import stats
+
+from mlpcpg.evaluation.tables import read_table
+
+SWEEP_COLUMNS = ("measured_speed", "cost_of_transport", "step_frequency", "frequency_feedback",
+                 "step_length_velocity", "step_length_touchdown", "hip_amplitude",
+                 "knee_amplitude", "fell")
+TRAJECTORY_COLUMNS = ("mean_distance_to_path", "max_distance_to_path",
+                      "velocity_tracking_error", "fell")
+MIN_SPEEDS = 3  # commanded speeds needed for a slope or a correlation
+
+
+def speed_label(speed: float) -> str:
+    return f"{float(speed):g}"
+
+
+def sweep_metrics(sweep: pd.DataFrame) -> dict[str, float]:
+    """The sweep/ metrics of one velocity_sweep.csv (see module docstring)."""
+    out: dict[str, float] = {}
+    for row in sweep.itertuples(index=False):
+        v = speed_label(row.command_speed)
+        for column in SWEEP_COLUMNS:
+            out[f"sweep/{column}@{v}"] = float(getattr(row, column))
+        out[f"sweep/speed_shortfall@{v}"] = (
+            float(row.command_speed) if row.fell else row.command_speed - row.measured_speed
+        )
+    walking = sweep[(sweep["command_speed"] > 0) & ~sweep["fell"].astype(bool)]
+    out["sweep/frequency_speed_slope"] = _slope(walking["measured_speed"],
+                                                walking["step_frequency"])
+    for joint in ("hip", "knee"):
+        out[f"sweep/step_length_{joint}_amplitude_corr"] = _spearman(
+            walking[f"{joint}_amplitude"], walking["step_length_touchdown"])
+    return out
+
+
+def _usable(x: pd.Series, y: pd.Series) -> tuple[np.ndarray, np.ndarray]:
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    keep = np.isfinite(x) & np.isfinite(y)
+    return x[keep], y[keep]
+
+
+def _slope(x: pd.Series, y: pd.Series) -> float:
+    x, y = _usable(x, y)
+    if len(x) < MIN_SPEEDS or np.ptp(x) == 0:
+        return float("nan")
+    return float(np.polyfit(x, y, 1)[0])
+
+
+def _spearman(x: pd.Series, y: pd.Series) -> float:
+    x, y = _usable(x, y)
+    if len(x) < MIN_SPEEDS or np.ptp(x) == 0 or np.ptp(y) == 0:
+        return float("nan")
+    return float(stats.spearmanr(x, y).statistic)
+
+
+def trajectory_metrics(summary: pd.DataFrame) -> dict[str, float]:
+    return {f"trajectory/{column}@{row['trajectory']}": float(row[column])
+            for _, row in summary.iterrows() for column in TRAJECTORY_COLUMNS}
+
+
+def robustness_metrics(trials: pd.DataFrame) -> dict[str, float]:
+    out: dict[str, float] = {}
+    for scenario, group in trials.groupby("scenario", sort=False):
+        out[f"robustness/success_rate@{scenario}"] = float(group["success"].astype(float).mean())
+        out[f"robustness/distance@{scenario}"] = float(group["distance"].mean())
+        out[f"robustness/velocity_tracking_error@{scenario}"] = float(
+            group["velocity_tracking_error"].mean())
+    return out
+
+
+def folder_metrics(folder: Path) -> tuple[str, int, dict[str, float]]:
+    """(configuration, training seed, metrics) of one evaluation folder. Raises ValueError
+    for a missing folder, one with no evaluation tables, or mixed configurations/seeds."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise ValueError(f"evaluation folder not found: {folder}")
+    tables = {name: read_table(folder, name) for name in
+              ("velocity_sweep.csv", "trajectory_summary.csv", "robustness.csv")}
+    present = {name: t for name, t in tables.items() if t is not None and len(t)}
+    if not present:
+        raise ValueError(f"{folder} holds none of velocity_sweep.csv, trajectory_summary.csv, "
+                         "robustness.csv: is it an `mlpcpg evaluate` output folder?")
+    ids = pd.concat([t[["configuration", "seed"]] for t in present.values()]).drop_duplicates()
+    if len(ids) != 1:
+        raise ValueError(f"{folder} mixes configurations/seeds: {ids.to_dict('records')}")
+    metrics: dict[str, float] = {}
+    if "velocity_sweep.csv" in present:
+        metrics |= sweep_metrics(present["velocity_sweep.csv"])
+    if "trajectory_summary.csv" in present:
+        metrics |= trajectory_metrics(present["trajectory_summary.csv"])
+    if "robustness.csv" in present:
+        metrics |= robustness_metrics(present["robustness.csv"])
+    return str(ids["configuration"].iloc[0]), int(ids["seed"].iloc[0]), metrics

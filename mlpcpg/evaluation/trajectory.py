@@ -1,0 +1,178 @@
+"""Target following of section IV-D (Fig. 10): a moving target on a parametric curve.
+
+A curve maps a parameter u in [0, 1] (array, shape (n,)) to planar world points (n, 2) [m]
+and starts at the origin, where every episode starts the robot facing +x. Named curves are in
+CURVES; any such callable works as well. The target moves along the curve at a constant speed
+(arc length `target_speed * t`, computed on a dense sampling) and stops at its end.
+
+Command law (section IV-D). The paper writes v_x = -x_target^base, v_y = -y_target^base,
+omega = -arctan(y_target^base / x_target^base). Read with x_target^base as the target's
+coordinates in the base frame, the first two would drive the robot away from the target, so
+x_target^base must be the base's position relative to the target; under that reading the yaw
+term, whose ratio is unchanged by the sign flip, would turn the robot away. The reading used here
+moves the robot toward the target: with e = R(yaw)^T (p_target - p_base) the target in the
+base heading frame (planar, [m]),
+    v_x = clip(e_x, -1, 4) m/s,  v_y = clip(e_y, -0.75, 0.75) m/s,
+    omega = clip(atan2(e_y, e_x), -1, 1) rad/s,
+a proportional law with unit gain (1/s); atan2 equals the paper's arctan for a target ahead and
+keeps turning toward a target behind.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+import pandas as pd
+from torch import nn
+
+from mlpcpg.evaluation import signals
+from mlpcpg.evaluation.rollout import rollout
+from mlpcpg.evaluation.settings import EvalSettings, make_env
+
+Curve = Callable[[np.ndarray], np.ndarray]
+
+VX_BOUNDS = (-1.0, 4.0)  # [m/s]
+VY_BOUNDS = (-0.75, 0.75)  # [m/s]
+YAW_RATE_BOUNDS = (-1.0, 1.0)  # [rad/s]
+CURVE_SAMPLES = 4001  # dense sampling for arc length and distance to the path
+COMMAND_LAW = ("e = target in the base heading frame [m]; v_x = clip(e_x, -1, 4), "
+               "v_y = clip(e_y, -0.75, 0.75), yaw rate = clip(atan2(e_y, e_x), -1, 1)")
+
+
+def square_wave(u: np.ndarray) -> np.ndarray:
+    """Two periods of a 4 m long, 1 m high square wave along +x (a 12 m polyline)."""
+    corners = np.array([[0, 0], [2, 0], [2, 1], [4, 1], [4, 0], [6, 0], [6, 1], [8, 1],
+                        [8, 0]], dtype=float)
+    return _along_polyline(corners, u)
+
+
+def cosine_wave(u: np.ndarray) -> np.ndarray:
+    """y = 0.5 (cos(2 pi x / 4) - 1) m for x in [0, 8] m: two periods, 1 m peak to peak."""
+    x = 8.0 * np.asarray(u)
+    return np.stack([x, 0.5 * (np.cos(2 * np.pi * x / 4.0) - 1.0)], axis=-1)
+
+
+def figure_eight(u: np.ndarray) -> np.ndarray:
+    """A 1:2 Lissajous eight, 4 m x 2 m: (2 sin(2 pi u), sin(4 pi u)) m."""
+    phi = 2 * np.pi * np.asarray(u)
+    return np.stack([2.0 * np.sin(phi), np.sin(2 * phi)], axis=-1)
+
+
+def four_leaved_clover(u: np.ndarray) -> np.ndarray:
+    """The rose r = 2 sin(2 phi) m, phi in [0, 2 pi]: four 2 m petals around the origin."""
+    phi = 2 * np.pi * np.asarray(u)
+    r = 2.0 * np.sin(2 * phi)
+    return np.stack([r * np.cos(phi), r * np.sin(phi)], axis=-1)
+
+
+def _along_polyline(corners: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Points at fractions `u` of the arc length of a polyline."""
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(corners, axis=0), axis=1))])
+    at = np.asarray(u) * s[-1]
+    return np.stack([np.interp(at, s, corners[:, 0]), np.interp(at, s, corners[:, 1])], axis=-1)
+
+
+CURVES: dict[str, Curve] = {
+    "square_wave": square_wave, "cosine_wave": cosine_wave,
+    "figure_eight": figure_eight, "four_leaved_clover": four_leaved_clover,
+}
+
+
+def resolve_curve(curve: str | Curve) -> tuple[str, Curve]:
+    """(name, curve) of a named curve or of a callable; ValueError listing the allowed names
+    for an unknown name."""
+    if callable(curve):
+        return getattr(curve, "__name__", "custom"), curve
+    if curve not in CURVES:
+        raise ValueError(f"unknown trajectory {curve!r}; allowed: {', '.join(CURVES)}")
+    return curve, CURVES[curve]
+
+
+class MovingTarget:
+    """A target moving at `speed` [m/s] along `curve`, from its start to its end."""
+
+    def __init__(self, curve: Curve, speed: float):
+        self.path = np.asarray(curve(np.linspace(0.0, 1.0, CURVE_SAMPLES)), dtype=float)
+        if self.path.shape != (CURVE_SAMPLES, 2) or not np.all(np.isfinite(self.path)):
+            raise ValueError("a curve must map u (n,) to finite planar points (n, 2)")
+        self.arc = np.concatenate(
+            [[0.0], np.cumsum(np.linalg.norm(np.diff(self.path, axis=0), axis=1))]
+        )
+        self.speed = speed
+
+    def position(self, t: np.ndarray | float) -> np.ndarray:
+        """Target position(s) [m] at time(s) t [s], shape (..., 2)."""
+        s = np.minimum(self.speed * np.asarray(t, dtype=float), self.arc[-1])
+        return np.stack([np.interp(s, self.arc, self.path[:, 0]),
+                         np.interp(s, self.arc, self.path[:, 1])], axis=-1)
+
+
+def command_toward(target_xy: np.ndarray, base_xy: np.ndarray, yaw: float) -> np.ndarray:
+    """The bounded command (v_x [m/s], v_y [m/s], yaw rate [rad/s]) toward a world target."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    dx, dy = np.asarray(target_xy, dtype=float) - np.asarray(base_xy, dtype=float)[:2]
+    ex, ey = c * dx + s * dy, -s * dx + c * dy
+    return np.array([
+        np.clip(ex, *VX_BOUNDS), np.clip(ey, *VY_BOUNDS),
+        np.clip(math.atan2(ey, ex), *YAW_RATE_BOUNDS),
+    ])
+
+
+def distance_to_path(points: np.ndarray, path: np.ndarray, chunk: int = 64) -> np.ndarray:
+    """Shortest distance [m] from each point (n, 2) to the polyline `path` (m, 2); points are
+    processed `chunk` at a time to bound memory."""
+    a, ab = path[:-1], np.diff(path, axis=0)
+    length2 = np.maximum((ab**2).sum(axis=1), 1e-12)
+    out = np.empty(len(points))
+    for start in range(0, len(points), chunk):
+        p = points[start:start + chunk, None, :]
+        t = np.clip(((p - a) * ab).sum(axis=2) / length2, 0.0, 1.0)
+        out[start:start + chunk] = np.linalg.norm(p - (a + t[..., None] * ab), axis=2).min(1)
+    return out
+
+
+def follow(actor: nn.Module, curve: str | Curve, settings: EvalSettings) -> pd.DataFrame:
+    """trajectory.csv rows of one curve: per step the target the command was computed from,
+    the base position (world) [m], the bounded command and the measured velocities (heading
+    frame) [m/s, rad/s]. Before the first step the base is at the origin facing +x."""
+    name, curve = resolve_curve(curve)
+    target = MovingTarget(curve, settings.target_speed)
+
+    def command(t: float, info: dict) -> np.ndarray:
+        base = info.get("base_position", np.zeros(3))
+        return command_toward(target.position(t), base, info.get("base_yaw", 0.0))
+
+    env = make_env(settings.trajectory_seconds)
+    try:
+        trace = rollout(actor, env, settings.seed, command)
+    finally:
+        env.close()
+    goal = target.position(trace["time"].to_numpy())
+    return pd.DataFrame({
+        "trajectory": name, "time": trace["time"], "target_x": goal[:, 0],
+        "target_y": goal[:, 1], "x": trace["x"], "y": trace["y"],
+        "command_vx": trace["cmd_vx"], "command_vy": trace["cmd_vy"],
+        "command_yaw_rate": trace["cmd_yaw_rate"],
+        "vx": trace["vx"], "vy": trace["vy"], "yaw_rate": trace["yaw_rate"],
+        "fell": trace["fell"],
+    })
+
+
+def summarise(rows: pd.DataFrame, curve: str | Curve) -> dict[str, float | bool | str]:
+    """trajectory_summary.csv row of one followed curve (`follow` rows): mean and max distance
+    of the base to the whole path [m], RMS planar velocity tracking error |command - measured|
+    [m/s], whether the robot fell."""
+    name, curve = resolve_curve(curve)
+    path = MovingTarget(curve, 1.0).path
+    distance = distance_to_path(rows[["x", "y"]].to_numpy(dtype=float), path)
+    error = (rows[["command_vx", "command_vy"]].to_numpy(dtype=float)
+             - rows[["vx", "vy"]].to_numpy(dtype=float))
+    return {
+        "trajectory": name,
+        "mean_distance_to_path": float(distance.mean()) if len(distance) else float("nan"),
+        "max_distance_to_path": float(distance.max()) if len(distance) else float("nan"),
+        "velocity_tracking_error": signals.rms(error),
+        "fell": bool(rows["fell"].any()),
+    }
