@@ -30,7 +30,8 @@ def load_checkpoint(path: Path, expected_configuration: str | None = None) -> di
         raise CheckpointError(f"checkpoint not found: {path}")
     try:
         payload = torch.load(path, map_location="cpu", weights_only=False)
-    except (RuntimeError, EOFError, pickle.UnpicklingError, zipfile.BadZipFile, OSError) as e:
+    except (RuntimeError, ValueError, EOFError, pickle.UnpicklingError, zipfile.BadZipFile,
+            OSError) as e:
         raise CheckpointError(f"checkpoint {path} is corrupt or truncated: {e}") from e
     if not isinstance(payload, dict) or "format_version" not in payload:
         raise CheckpointError(f"{path} is not an mlpcpg checkpoint")

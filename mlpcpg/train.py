@@ -2,7 +2,8 @@
 
 The loop carries the actor's recurrent CPG state from step to step and stores it with each
 transition. It logs per-interval metrics to `metrics.csv` (episode return, every reward term,
-losses, temperature, frequency), evaluates the deterministic policy at intervals, and writes an
+losses, temperature, frequency; identical for the same config and seed) and wall-clock speed to
+`timing.csv`, evaluates the deterministic policy at intervals, and writes an
 atomic checkpoint (`checkpoint.pt`: networks, optimisers, replay buffer, RNG states) at the
 first episode boundary after every `checkpoint_interval` steps, so a killed run resumes exactly
 where the checkpoint left it. At the end it writes `policy.pt` (the actor only, small, what the
@@ -102,7 +103,10 @@ class Trainer:
     def __init__(self, config: TrainConfig, out: Path, resume: bool = False,
                  progress: bool = True):
         self.config, self.out, self.progress = config, Path(out), progress
-        self.out.mkdir(parents=True, exist_ok=True)
+        try:
+            self.out.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise PermissionError(f"output directory is not writable: {self.out} ({e})") from e
         if not os.access(self.out, os.W_OK):
             raise PermissionError(f"output directory is not writable: {self.out}")
         self.checkpoint_path = self.out / "checkpoint.pt"
@@ -121,7 +125,9 @@ class Trainer:
         self.generator = torch.Generator().manual_seed(config.seed)
         self.step = 0
         self.episodes = 0
-        self.rows: list[dict] = []
+        self.rows: list[dict] = []  # metrics.csv: deterministic for a given config and seed
+        self.timing: list[dict] = []  # timing.csv: wall-clock speed, differs between runs
+        self.interval: dict[str, list[float]] = defaultdict(list)  # values since the last row
         self.started = now_iso()
         self.wall_time = 0.0
         self.next_checkpoint = config.checkpoint_interval
@@ -141,6 +147,7 @@ class Trainer:
             "rng": {"torch": torch.get_rng_state(), "generator": self.generator.get_state(),
                     "env": self.env.np_random.bit_generator.state},
             "progress": {"step": self.step, "episodes": self.episodes, "rows": self.rows,
+                         "timing": self.timing, "interval": dict(self.interval),
                          "wall_time": self.wall_time, "next_checkpoint": self.next_checkpoint,
                          "started": self.started},
             "provenance": provenance(self.config.to_dict(), self.config.seed, self.started),
@@ -164,20 +171,16 @@ class Trainer:
         self.env.reset(seed=self.config.seed)  # creates np_random; state replaced next
         self.env.np_random.bit_generator.state = payload["rng"]["env"]
         progress = payload["progress"]
-        self.step, self.episodes, self.rows = progress["step"], progress["episodes"], progress["rows"]
+        self.step, self.episodes = progress["step"], progress["episodes"]
+        self.rows, self.timing = progress["rows"], progress["timing"]
+        self.interval = defaultdict(list, progress["interval"])
         self.wall_time, self.next_checkpoint = progress["wall_time"], progress["next_checkpoint"]
         self.started = progress["started"]
 
     # ------------------------------------------------------------------ logging
     def _write_metrics(self) -> None:
-        keys: list[str] = []
-        for row in self.rows:
-            keys += [k for k in row if k not in keys]
-        buffer = io.StringIO()
-        writer = csv.DictWriter(buffer, fieldnames=keys)
-        writer.writeheader()
-        writer.writerows(self.rows)
-        atomic_write_text(self.metrics_path, buffer.getvalue())
+        _write_csv(self.metrics_path, self.rows)
+        _write_csv(self.out / "timing.csv", self.timing)
 
     # ------------------------------------------------------------------ loop
     def _act(self, obs: np.ndarray, state: torch.Tensor):
@@ -187,8 +190,7 @@ class Trainer:
         return action[0].numpy(), out.next_state, float(out.frequency[0, 0])
 
     def run(self) -> Path:
-        cfg = self.config
-        interval: dict[str, list[float]] = defaultdict(list)
+        cfg, interval = self.config, self.interval
         bar = tqdm(total=cfg.steps, initial=self.step, disable=not self.progress,
                    desc=f"{cfg.configuration} seed {cfg.seed}", unit="step", smoothing=0.05)
         t0 = time.perf_counter() - self.wall_time
@@ -253,10 +255,9 @@ class Trainer:
 
     def _log(self, interval: dict[str, list[float]], elapsed: float, bar: tqdm) -> None:
         cfg = self.config
-        row: dict[str, float | int | str] = {
-            "step": self.step, "episodes": self.episodes, "wall_time_s": round(elapsed, 2),
-            "steps_per_s": round(self.step / max(elapsed, 1e-9), 2),
-        }
+        self.timing.append({"step": self.step, "wall_time_s": round(elapsed, 2),
+                            "steps_per_s": round(self.step / max(elapsed, 1e-9), 2)})
+        row: dict[str, float | int | str] = {"step": self.step, "episodes": self.episodes}
         for k, v in interval.items():
             row[k] = float(np.mean(v))
         if "train/frequency" in interval:
@@ -270,6 +271,17 @@ class Trainer:
         self._write_metrics()
         bar.set_postfix({k.split("/")[-1]: f"{row[k]:.2f}" for k in
                          ("train/episode_return", "eval/distance_m") if k in row})
+
+
+def _write_csv(path: Path, rows: list[dict]) -> None:
+    keys: list[str] = []
+    for row in rows:
+        keys += [k for k in row if k not in keys]
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=keys)
+    writer.writeheader()
+    writer.writerows(rows)
+    atomic_write_text(path, buffer.getvalue())
 
 
 def train(config: TrainConfig, out: Path, resume: bool = False, progress: bool = True) -> Path:

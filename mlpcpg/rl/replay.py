@@ -17,10 +17,10 @@ class ReplayBuffer:
     def __init__(self, capacity: int, obs_dim: int, state_dim: int, action_dim: int):
         if capacity < 1:
             raise ValueError(f"replay capacity must be >= 1, got {capacity}")
-        dims = {"obs": obs_dim, "state": state_dim, "action": action_dim, "reward": 0,
-                "next_obs": obs_dim, "next_state": state_dim, "done": 0}
+        shapes = {"obs": (obs_dim,), "state": (state_dim,), "action": (action_dim,),
+                  "reward": (), "next_obs": (obs_dim,), "next_state": (state_dim,), "done": ()}
         self.capacity = capacity
-        self.data = {k: torch.zeros((capacity, d) if d else (capacity,)) for k, d in dims.items()}
+        self.data = {k: torch.zeros((capacity, *shape)) for k, shape in shapes.items()}
         self.size = 0
         self.cursor = 0
 

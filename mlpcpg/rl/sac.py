@@ -66,9 +66,15 @@ class SACConfig:
 class SAC(nn.Module):
     """Actor, twin critics, target critics and temperature, with their optimisers."""
 
-    def __init__(self, actor: nn.Module, obs_dim: int, action_dim: int, config: SACConfig):
+    def __init__(self, actor: nn.Module, obs_dim: int, action_dim: int, config: SACConfig,
+                 perturbed_dims: int = OBS_ROBOT_DIM, command_slice: slice | None = None):
+        """`perturbed_dims`: leading observation entries perturbed by the spatial regulariser
+        (the robot observation, not the goal). `command_slice`: where the goal's (v_x, v_y)
+        sit in the observation, for f_ref of eq. 6 (default: right after the robot part)."""
         super().__init__()
         self.config, self.actor = config, actor
+        self.perturbed_dims = min(perturbed_dims, obs_dim)
+        self.command_slice = command_slice or slice(OBS_ROBOT_DIM, OBS_ROBOT_DIM + 2)
         self.critic = TwinQ(self._feature_dim(obs_dim) + action_dim, config.critic_hidden)
         self.target_critic = copy.deepcopy(self.critic).requires_grad_(False)
         self.log_alpha = nn.Parameter(torch.tensor(math.log(config.initial_temperature)))
@@ -112,7 +118,8 @@ class SAC(nn.Module):
             out_next = self.actor(next_obs, next_state)
             action_next, log_prob_next = sample_squashed(out_next.mean, out_next.log_std)
             noise = torch.zeros_like(obs)
-            noise[:, :OBS_ROBOT_DIM] = cfg.spatial_noise_std * torch.randn(n, OBS_ROBOT_DIM)
+            k = self.perturbed_dims
+            noise[:, :k] = cfg.spatial_noise_std * torch.randn(n, k)
             setpoint_perturbed = self.actor.setpoint(obs + noise, state)
 
         # 2. Critics.
@@ -132,7 +139,7 @@ class SAC(nn.Module):
         temporal = (out.setpoint - out_next.setpoint).pow(2).sum(-1).mean()
         spatial = (out.setpoint - setpoint_perturbed).pow(2).sum(-1).mean()
         frequency = out.frequency[:, 0]
-        f_ref = reference_frequency(obs[:, OBS_ROBOT_DIM : OBS_ROBOT_DIM + 2].norm(dim=-1))
+        f_ref = reference_frequency(obs[:, self.command_slice].norm(dim=-1))
         frequency_loss = (frequency - f_ref).pow(2).mean()
         actor_loss = sac_loss + cfg.temporal_weight * temporal + cfg.spatial_weight * spatial
         if cfg.use_frequency_loss:

@@ -1,0 +1,219 @@
+"""The quadruped environment: gymnasium contract, PD law, standing, reward, termination."""
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pybullet
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import mlpcpg
+from mlpcpg import robot
+from mlpcpg.envs import EnvConfig, InitDistribution, JueyingEnv
+from mlpcpg.envs.filters import ButterworthFilter
+from mlpcpg.envs.rewards import REWARD_TERMS, WEIGHT_DENOMINATOR, rbf
+
+NOMINAL_ACTION = np.tanh(np.tile(robot.CPG_OFFSET_PER_LEG, 4))
+
+
+@pytest.fixture(scope="module")
+def forward_env():
+    env = JueyingEnv(EnvConfig(init=InitDistribution.preset("forward")))
+    yield env
+    env.close()
+
+
+def test_robot_matches_table_one():
+    limits = robot.joint_limits()
+    assert limits.lower[:3].tolist() == [-0.523, -2.792, 0.698]
+    assert limits.upper[:3].tolist() == [0.523, 0.349, 2.792]
+    assert limits.torque[:3].tolist() == [75.0, 75.0, 130.0]
+    assert np.all(limits.velocity == 19.0)
+    env = JueyingEnv()
+    assert math.isclose(env.total_mass, 42.0, abs_tol=1e-6)
+    env.close()
+    q = robot.nominal_joint_angles()
+    assert math.isclose(q[1], -0.7929, abs_tol=1e-3) and math.isclose(q[2], 1.6406, abs_tol=1e-3)
+
+
+def test_check_env_passes():
+    env = gym.make(mlpcpg.ENV_ID)
+    check_env(env.unwrapped, skip_render_check=True)
+    env.close()
+
+
+def test_nominal_posture_stands_for_ten_seconds(forward_env):
+    _, info = forward_env.reset(seed=0, options={"joint_angles": robot.nominal_joint_angles()})
+    start = info["base_position"][2]
+    heights = []
+    for _ in range(250):
+        _, _, terminated, truncated, info = forward_env.step(NOMINAL_ACTION)
+        heights.append(info["base_position"][2])
+        assert not terminated
+    assert truncated
+    assert max(abs(h - start) for h in heights) < 0.05
+    assert info["tilt"] < math.radians(5)
+
+
+def test_pd_torques_follow_the_formula_at_every_physics_step(monkeypatch):
+    """Record the torque commanded before each 1 ms physics step and compare it with
+    clip(Kp (q_hat - q) - Kd qdot) from the joint state read independently at that moment
+    (PyBullet reports no applied torque in TORQUE_CONTROL mode, so the command is checked)."""
+    env = JueyingEnv(EnvConfig(action_filter_hz=None, init=InitDistribution.preset("forward")))
+    env.reset(seed=3)
+    action = np.random.default_rng(0).uniform(-1, 1, 12)
+    target = env.limits.to_joint_angles(action)
+    original_step, original_control = pybullet.stepSimulation, pybullet.setJointMotorControlArray
+    commanded, errors = [], []
+
+    def recording_control(*args, **kwargs):
+        if kwargs.get("controlMode", args[2] if len(args) > 2 else None) == pybullet.TORQUE_CONTROL:
+            commanded.append(np.array(kwargs["forces"]))
+        return original_control(*args, **kwargs)
+
+    def checking_step(*args, **kwargs):
+        states = pybullet.getJointStates(env.robot, env.joint_ids, physicsClientId=env.client)
+        q = np.array([s[0] for s in states])
+        qd = np.array([s[1] for s in states])
+        expected = np.clip(300.0 * (target - q) - 10.0 * qd, -env.limits.torque,
+                           env.limits.torque)
+        errors.append(np.max(np.abs(commanded[-1] - expected)))
+        return original_step(*args, **kwargs)
+
+    monkeypatch.setattr(pybullet, "stepSimulation", checking_step)
+    monkeypatch.setattr(pybullet, "setJointMotorControlArray", recording_control)
+    _, _, _, _, info = env.step(action)
+    env.close()
+    assert len(errors) == len(commanded) == 40  # 1 kHz physics under a 25 Hz policy
+    assert max(errors) < 1e-9
+    assert np.any(np.abs(commanded[0]) == env.limits.torque)  # the clip is exercised
+    assert np.allclose(info["joint_torque"], commanded[-1])
+
+
+def test_filter_hold_response_equals_sequential_steps():
+    a = ButterworthFilter(5.0, 1000.0, 3)
+    b = ButterworthFilter(5.0, 1000.0, 3)
+    a.reset(np.zeros(3))
+    b.reset(np.zeros(3))
+    u = np.array([1.0, -2.0, 0.5])
+    held = a.hold_response(u, 40)
+    stepped = np.stack([b.step(u) for _ in range(40)])
+    assert np.allclose(held, stepped)
+    assert np.allclose(a.hold_response(u, 40), [b.step(u) for _ in range(40)])
+
+
+def test_filter_gain_at_dc_and_cutoff():
+    f = ButterworthFilter(10.0, 25.0, 1)
+    f.reset(np.zeros(1))
+    assert np.allclose([f.step(np.ones(1)) for _ in range(200)][-1], 1.0, atol=1e-6)
+    f = ButterworthFilter(5.0, 1000.0, 1)
+    f.reset(np.zeros(1))
+    t = np.arange(4000) / 1000.0
+    out = np.array([f.step(np.array([math.sin(2 * math.pi * 5.0 * s)]))[0] for s in t])
+    assert math.isclose(np.abs(out[2000:]).max(), 1 / math.sqrt(2), abs_tol=0.01)
+    with pytest.raises(ValueError, match="Nyquist"):
+        ButterworthFilter(13.0, 25.0, 1)
+
+
+def test_reward_terms_weights_and_info(forward_env):
+    assert sum(w for _, w in REWARD_TERMS.values()) == WEIGHT_DENOMINATOR == 31
+    assert math.isclose(rbf(1.0, 3.0, -0.5), math.exp(-2.0))
+    assert math.isclose(rbf(np.array([1.0, 1.0]), np.zeros(2), -1.0), math.exp(-2.0))
+    forward_env.reset(seed=1)
+    _, reward, _, _, info = forward_env.step(NOMINAL_ACTION)
+    terms = {k: v for k, v in info.items() if k.startswith("reward/")}
+    assert set(terms) == {f"reward/{name}" for name in REWARD_TERMS}
+    assert math.isclose(sum(terms.values()), reward)
+    assert 0.0 <= reward <= 1.0
+    assert info["foot_contact"].shape == (4,) and info["joint_torque"].shape == (12,)
+    assert info["base_position"].shape == (3,)
+
+
+def test_body_contact_terminates(forward_env):
+    forward_env.reset(seed=0)
+    upside_down = pybullet.getQuaternionFromEuler([math.pi, 0, 0])
+    pybullet.resetBasePositionAndOrientation(forward_env.robot, [0, 0, 0.149], upside_down,
+                                             physicsClientId=forward_env.client)
+    _, _, terminated, truncated, info = forward_env.step(NOMINAL_ACTION)
+    assert terminated and not truncated
+    assert info["reward/ground_contact"] == 0.0
+
+
+def test_time_limit_is_truncation_not_termination():
+    env = JueyingEnv(EnvConfig(episode_seconds=0.4, init=InitDistribution.preset("forward")))
+    env.reset(seed=0)
+    results = [env.step(NOMINAL_ACTION)[2:4] for _ in range(10)]
+    env.close()
+    assert results[-1] == (False, True) and all(r == (False, False) for r in results[:-1])
+
+
+def test_paper_initialisation_ranges():
+    env = JueyingEnv()
+    commands, velocities = [], []
+    for seed in range(20):
+        obs, info = env.reset(seed=seed)
+        commands.append(info["command"])
+        velocities.append(obs[:2])
+    env.close()
+    commands = np.array(commands)
+    assert np.all((commands[:, 0] >= -1) & (commands[:, 0] <= 5))
+    assert np.all(np.abs(commands[:, 1]) <= 1)
+    assert np.all(np.abs(commands[:, 2]) <= math.pi / 2)
+    assert np.ptp(commands[:, 0]) > 2.0  # really sampled
+    assert np.ptp(np.array(velocities)[:, 0]) > 1.0  # initial base velocity U(-1, 5)
+
+
+def test_command_can_be_set_from_outside(forward_env):
+    obs, _ = forward_env.reset(seed=0, options={"command": [2.0, 0.5, -0.3]})
+    assert np.allclose(obs[-3:], [2.0, 0.5, -0.3])
+    forward_env.set_command([3.0, 0.0, 0.0])
+    obs, *_ = forward_env.step(NOMINAL_ACTION)
+    assert np.allclose(obs[-3:], [3.0, 0.0, 0.0])
+
+
+@pytest.mark.parametrize("action, message", [
+    (np.zeros(11), "shape"), (np.full(12, np.nan), "NaN"), (np.full(12, np.inf), "NaN"),
+])
+def test_bad_actions_are_rejected(forward_env, action, message):
+    forward_env.reset(seed=0)
+    with pytest.raises(ValueError, match=message):
+        forward_env.step(action)
+
+
+def test_unknown_terrain_is_rejected():
+    with pytest.raises(ValueError, match="unknown terrain 'lava'.*flat, bumps, stairs"):
+        EnvConfig(terrain="lava")
+
+
+@pytest.mark.parametrize("terrain", ["bumps", "stairs"])
+def test_test_terrains_have_the_documented_heights(terrain):
+    env = JueyingEnv(EnvConfig(terrain=terrain, init=InitDistribution.preset("forward")))
+    env.reset(seed=0)
+    heights = [env.terrain.height_at(x, 0.0) for x in np.linspace(1.0, 4.5, 200)]
+    env.step(NOMINAL_ACTION)
+    env.close()
+    if terrain == "bumps":
+        assert 0.0 <= min(heights) and max(heights) <= 0.1 and np.ptp(heights) > 0.05
+    else:
+        steps = np.unique(np.round(np.diff(sorted(set(np.round(heights, 4)))), 4))
+        assert steps.tolist() == [0.05]
+
+
+def test_cubes_are_thrown_every_interval_and_payload_adds_mass():
+    env = JueyingEnv(EnvConfig(cube_interval_s=0.2, payload_kg=20.0,
+                               init=InitDistribution.preset("forward")))
+    env.reset(seed=0)
+    for _ in range(11):  # 0.44 s
+        env.step(NOMINAL_ACTION)
+    assert env.cubes.thrown == 2
+    assert math.isclose(env.total_mass, 62.0)
+    env.close()
+
+
+def test_rgb_render():
+    env = JueyingEnv(render_mode="rgb_array")
+    env.reset(seed=0)
+    image = env.render()
+    env.close()
+    assert image.shape == (240, 320, 3) and image.dtype == np.uint8 and image.std() > 0

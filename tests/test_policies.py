@@ -1,0 +1,87 @@
+"""MLP-CPG and baseline actors: shapes, bounds, the stateless gradient path, tanh log-prob."""
+
+import math
+
+import pytest
+import torch
+
+from mlpcpg.configurations import CONFIGURATIONS, get_configuration
+from mlpcpg.envs.jueying import OBS_DIM
+from mlpcpg.policies.base import LOG_STD_MAX, LOG_STD_MIN, sample_squashed
+from mlpcpg.policies.mlp_cpg import KAPPA_BOUND, MAX_FREQUENCY, MLPCPGActor
+from mlpcpg.rl.sac import SAC, SACConfig
+
+
+def _batch(actor, n=8):
+    g = torch.Generator().manual_seed(0)
+    return torch.randn(n, OBS_DIM, generator=g), actor.initial_state(n, g)
+
+
+@pytest.mark.parametrize("name", list(CONFIGURATIONS))
+def test_output_shapes_and_bounds(name):
+    actor = get_configuration(name).make_actor(OBS_DIM)
+    obs, state = _batch(actor)
+    out = actor(obs, state)
+    assert out.mean.shape == (8, 12) and out.log_std.shape == (8, 12)
+    assert out.next_state.shape == state.shape
+    assert torch.all(out.log_std >= LOG_STD_MIN - 1e-6) and torch.all(out.log_std <= LOG_STD_MAX)
+    assert torch.all(out.frequency >= 0) and torch.all(out.frequency <= MAX_FREQUENCY)
+
+
+def test_fixed_frequency_is_constant():
+    actor = get_configuration("fixed-3hz").make_actor(OBS_DIM)
+    assert torch.all(actor(*_batch(actor)).frequency == 3.0)
+
+
+def test_initial_cpg_state_distribution():
+    actor = MLPCPGActor(OBS_DIM)
+    state = actor.initial_state(4000, torch.Generator().manual_seed(1))
+    r, theta = state[:, :12], state[:, 12:]
+    assert r.min() >= 0 and r.max() <= math.pi / 4 and abs(r.mean() - math.pi / 8) < 0.02
+    assert theta.min() >= 0 and theta.max() <= 2 * math.pi
+
+
+def test_phase_enters_the_network_wrapped():
+    actor = MLPCPGActor(OBS_DIM)
+    obs, state = _batch(actor)
+    shifted = state.clone()
+    shifted[:, 12:] += 2 * math.pi
+    assert torch.allclose(actor(obs, state).mean, actor(obs, shifted).mean, atol=1e-5)
+    assert torch.all(actor(obs, state).next_state[:, 12:] < 2 * math.pi)
+
+
+def test_kappa_respects_its_bound():
+    actor = MLPCPGActor(OBS_DIM)
+    with torch.no_grad():
+        actor.feedback[-1].bias += 100.0
+    kappa = actor.feedback_terms(*_batch(actor))["kappa"]
+    assert torch.all(kappa.abs() <= KAPPA_BOUND)
+
+
+def test_actor_loss_has_gradients_on_coupling_phase_bias_and_mlp_from_one_transition():
+    torch.manual_seed(0)
+    actor = MLPCPGActor(OBS_DIM)
+    with torch.no_grad():  # away from the zero initialisation, where sin(0) terms vanish
+        actor.coupling.normal_(0, 0.5)
+        actor.phase_bias.normal_(0, 0.5)
+    sac = SAC(actor, OBS_DIM, 12, SACConfig(use_frequency_loss=True))
+    obs, state = _batch(actor, 1)
+    batch = {"obs": obs, "state": state, "action": torch.zeros(1, 12),
+             "reward": torch.ones(1), "next_obs": obs, "next_state": state,
+             "done": torch.zeros(1)}
+    before = {n: p.detach().clone() for n, p in actor.named_parameters()}
+    sac.update(batch)
+    for name in ("coupling", "phase_bias", "feedback.0.weight", "feedback.4.weight"):
+        grad = dict(actor.named_parameters())[name].grad
+        assert grad is not None and grad.abs().sum() > 0, name
+        assert not torch.equal(before[name], dict(actor.named_parameters())[name]), name
+
+
+def test_tanh_log_prob_matches_change_of_variables():
+    torch.manual_seed(0)
+    mean, log_std = torch.randn(5, 3), torch.full((5, 3), -0.5)
+    action, log_prob = sample_squashed(mean, log_std)
+    base = torch.distributions.Normal(mean, log_std.exp())
+    pre = torch.atanh(action.clamp(-1 + 1e-6, 1 - 1e-6))
+    expected = (base.log_prob(pre) - torch.log(1 - action.pow(2))).sum(-1)
+    assert torch.allclose(log_prob, expected, atol=1e-3)

@@ -1,0 +1,129 @@
+"""SAC: replay buffer, one update's effects, the frequency loss, and a known task (Pendulum)."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+
+from mlpcpg.envs.jueying import OBS_DIM
+from mlpcpg.policies.base import sample_squashed
+from mlpcpg.policies.mlp import GaussianMLPActor
+from mlpcpg.policies.mlp_cpg import MLPCPGActor
+from mlpcpg.rl.frequency import reference_frequency
+from mlpcpg.rl.replay import ReplayBuffer
+from mlpcpg.rl.sac import SAC, SACConfig
+
+
+def test_reference_frequency_of_eq6():
+    assert np.isclose(reference_frequency(1.0), 1.066 + 0.876 * np.log(1.289))
+    assert reference_frequency(0.0) == 0.0  # 1.066 + 0.876 ln 0.289 < 0, floored
+    assert torch.isclose(reference_frequency(torch.tensor(4.0)),
+                         torch.tensor(1.066 + 0.876 * np.log(4.289), dtype=torch.float32))
+
+
+def test_replay_buffer_wraps_and_round_trips():
+    buffer = ReplayBuffer(5, obs_dim=2, state_dim=1, action_dim=1)
+    for i in range(7):
+        buffer.add(obs=[i, i], state=[i], action=[i], reward=i, next_obs=[i, i],
+                   next_state=[i], done=0.0)
+    assert buffer.size == 5 and buffer.cursor == 2
+    assert sorted(buffer.data["reward"].tolist()) == [2, 3, 4, 5, 6]
+    copy = ReplayBuffer(5, 2, 1, 1)
+    copy.load_state_dict(buffer.state_dict())
+    g1, g2 = torch.Generator().manual_seed(0), torch.Generator().manual_seed(0)
+    assert torch.equal(buffer.sample(4, g1)["obs"], copy.sample(4, g2)["obs"])
+    with pytest.raises(ValueError, match="capacity"):
+        ReplayBuffer(0, 1, 1, 1)
+
+
+def _locomotion_batch(actor, n=128, command_speed=2.0):
+    g = torch.Generator().manual_seed(0)
+    obs = torch.randn(n, OBS_DIM, generator=g)
+    obs[:, 33:36] = torch.tensor([command_speed, 0.0, 0.0])
+    state = actor.initial_state(n, g)
+    return {"obs": obs, "state": state, "action": torch.rand(n, 12, generator=g) * 2 - 1,
+            "reward": torch.rand(n, generator=g), "next_obs": obs, "next_state": state,
+            "done": torch.zeros(n)}
+
+
+def test_update_moves_target_critics_by_polyak_average():
+    torch.manual_seed(0)
+    actor = MLPCPGActor(OBS_DIM)
+    sac = SAC(actor, OBS_DIM, 12, SACConfig())
+    target_before = [p.clone() for p in sac.target_critic.parameters()]
+    sac.update(_locomotion_batch(actor))
+    for old, online, new in zip(target_before, sac.critic.parameters(),
+                                sac.target_critic.parameters(), strict=True):
+        assert torch.allclose(new, 0.999 * old + 0.001 * online, atol=1e-6)
+
+
+def test_frequency_loss_pulls_f_toward_reference():
+    torch.manual_seed(0)
+    actor = MLPCPGActor(OBS_DIM)
+    config = SACConfig(use_frequency_loss=True, frequency_weight=10.0, learning_rate=1e-3)
+    sac = SAC(actor, OBS_DIM, 12, config)
+    batch = _locomotion_batch(actor, command_speed=3.0)
+    f_ref = float(reference_frequency(3.0))
+    start = sac.update(batch)["loss/frequency"].item()
+    for _ in range(150):
+        metrics = sac.update(batch)
+    assert metrics["loss/frequency"].item() < 0.2 * start
+    assert abs(metrics["frequency_mean"].item() - f_ref) < 0.3
+
+
+def test_temperature_falls_when_entropy_exceeds_target():
+    torch.manual_seed(0)
+    actor = MLPCPGActor(OBS_DIM)
+    sac = SAC(actor, OBS_DIM, 12, SACConfig(target_entropy=-1000.0))
+    alpha = sac.log_alpha.exp().item()
+    sac.update(_locomotion_batch(actor))
+    assert sac.log_alpha.exp().item() < alpha
+
+
+def test_invalid_sac_config():
+    with pytest.raises(ValueError, match="sac.discount"):
+        SACConfig(discount=1.5)
+    with pytest.raises(ValueError, match="sac.batch_size"):
+        SACConfig(batch_size=0)
+
+
+@pytest.mark.slow
+def test_sac_solves_pendulum():
+    """Pendulum-v1 with the same SAC update: mean return >= -250 within 15k steps."""
+    torch.manual_seed(0)
+    torch.set_num_threads(1)
+    env = gym.make("Pendulum-v1")
+    actor = GaussianMLPActor(3, 1)
+    sac = SAC(actor, 3, 1, SACConfig(discount=0.99, initial_temperature=1.0,
+                                     updates_per_step=1, temporal_weight=0, spatial_weight=0),
+              perturbed_dims=0, command_slice=slice(0, 0))
+    buffer = ReplayBuffer(20_000, 3, 0, 1)
+    generator = torch.Generator().manual_seed(0)
+    obs, _ = env.reset(seed=0)
+    empty = torch.zeros(1, 0)
+    returns, episode_return = [], 0.0
+    for step in range(15_000):
+        with torch.no_grad():
+            out = actor(torch.as_tensor(obs, dtype=torch.float32)[None], empty)
+            action = sample_squashed(out.mean, out.log_std)[0][0].numpy()
+        next_obs, reward, terminated, truncated, _ = env.step(2.0 * action)
+        buffer.add(obs=obs, state=empty[0], action=action, reward=reward, next_obs=next_obs,
+                   next_state=empty[0], done=float(terminated))
+        obs, episode_return = next_obs, episode_return + reward
+        if terminated or truncated:
+            returns.append(episode_return)
+            obs, episode_return = env.reset()[0], 0.0
+        if step >= 1000:
+            sac.update(buffer.sample(128, generator))
+    # deterministic evaluation
+    scores = []
+    for seed in range(10):
+        obs, _ = env.reset(seed=100 + seed)
+        total, done = 0.0, False
+        while not done:
+            with torch.no_grad():
+                out = actor(torch.as_tensor(obs, dtype=torch.float32)[None], empty)
+            obs, reward, terminated, truncated, _ = env.step(2.0 * torch.tanh(out.mean)[0].numpy())
+            total, done = total + reward, terminated or truncated
+        scores.append(total)
+    assert np.mean(scores) >= -250, (np.mean(scores), returns[-5:])

@@ -1,0 +1,155 @@
+"""The training entry point: outputs, provenance, determinism, resume after SIGKILL, bad input."""
+
+import json
+import math
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import replace
+
+import pandas as pd
+import pytest
+import torch
+
+from mlpcpg.checkpoint import CheckpointError, load_checkpoint, load_policy, save_checkpoint
+from mlpcpg.cli import main
+from mlpcpg.rl.sac import SACConfig
+from mlpcpg.train import DivergenceError, TrainConfig, Trainer, train
+
+TINY = TrainConfig(steps=240, learning_starts=80, log_interval=40, eval_interval=120,
+                   eval_episodes=1, checkpoint_interval=60, replay_capacity=1000)
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("run")
+    train(TINY, out, progress=False)
+    return out
+
+
+def test_outputs_and_provenance(tiny_run):
+    for name in ("checkpoint.pt", "policy.pt", "metrics.csv", "timing.csv", "run.json"):
+        assert (tiny_run / name).stat().st_size > 0, name
+    metrics = pd.read_csv(tiny_run / "metrics.csv")
+    assert metrics["step"].tolist() == [40, 80, 120, 160, 200, 240]
+    for column in ("train/episode_return", "reward/forward_velocity", "reward/foot_placement",
+                   "loss/critic", "loss/actor", "loss/frequency", "temperature",
+                   "train/frequency", "eval/distance_m", "eval/walk_success_rate"):
+        assert column in metrics.columns, column
+    assert metrics["loss/critic"].iloc[-1] > 0
+    run = json.loads((tiny_run / "run.json").read_text())
+    for key in ("config", "seed", "package_version", "git_commit", "started", "finished"):
+        assert key in run, key
+    assert run["config"]["configuration"] == "adaptive-curve" and run["steps"] == 240
+    actor, payload = load_policy(tiny_run / "policy.pt", "adaptive-curve")
+    assert payload["provenance"]["seed"] == 0
+    assert type(actor).__name__ == "MLPCPGActor"
+
+
+def test_same_seed_same_metrics_and_different_seed_differs(tiny_run, tmp_path):
+    train(TINY, tmp_path / "again", progress=False)
+    train(replace(TINY, seed=1), tmp_path / "other", progress=False)
+    reference = (tiny_run / "metrics.csv").read_text()
+    assert (tmp_path / "again" / "metrics.csv").read_text() == reference
+    assert (tmp_path / "other" / "metrics.csv").read_text() != reference
+
+
+def test_sigkill_then_resume_matches_uninterrupted_run(tiny_run, tmp_path):
+    out = tmp_path / "killed"
+    args = [sys.executable, "-m", "mlpcpg.cli", "train", "--config", "adaptive-curve",
+            "--steps", "240", "--out", str(out), "--learning-starts", "80",
+            "--log-interval", "40", "--eval-interval", "120", "--eval-episodes", "1",
+            "--checkpoint-interval", "60", "--replay-capacity", "1000", "--no-progress"]
+    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    while not (out / "checkpoint.pt").exists() and time.time() < deadline:
+        time.sleep(0.05)
+    time.sleep(random.uniform(0.0, 2.0))  # an arbitrary moment after the first checkpoint
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    step_at_kill = load_checkpoint(out / "checkpoint.pt")["progress"]["step"]
+    assert step_at_kill < 240, "the run finished before it could be killed"
+    subprocess.run([*args, "--resume"], check=True, timeout=300)
+    assert (out / "metrics.csv").read_text() == (tiny_run / "metrics.csv").read_text()
+
+
+def test_resume_with_another_config_is_refused(tiny_run):
+    with pytest.raises(CheckpointError, match="another config"):
+        Trainer(replace(TINY, steps=480), tiny_run, resume=True, progress=False)
+
+
+def test_divergence_stops_with_the_step_and_keeps_the_checkpoint(tmp_path, monkeypatch):
+    trainer = Trainer(TINY, tmp_path, progress=False)
+    original = trainer.agent.update
+
+    def poisoned(batch):
+        metrics = original(batch)
+        if trainer.step >= 100:
+            metrics["loss/critic"] = torch.tensor(math.nan)
+        return metrics
+
+    monkeypatch.setattr(trainer.agent, "update", poisoned)
+    with pytest.raises(DivergenceError, match="loss/critic became nan at step 100"):
+        trainer.run()
+    assert load_checkpoint(tmp_path / "checkpoint.pt")["progress"]["step"] >= 60
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"steps": 0}, "train.steps must be >= 1"),
+    ({"steps": -5}, "train.steps must be >= 1"),
+    ({"steps": 1.5}, "train.steps must be an integer"),
+    ({"configuration": "fixed-2hz"}, "unknown configuration 'fixed-2hz'; allowed: fixed-1.5hz"),
+    ({"task": "moon"}, "unknown task 'moon'; allowed: paper, forward"),
+    ({"seed": -1}, "train.seed must be an integer >= 0"),
+    ({"learning_starts": -1}, "train.learning_starts must be >= 0"),
+])
+def test_bad_train_config(kwargs, message):
+    with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(".", r"\.")):
+        replace(TINY, **kwargs)
+
+
+def test_nan_in_a_config_value_is_rejected():
+    with pytest.raises(ValueError, match=r"sac\.learning_rate must be a finite number > 0, got nan"):
+        SACConfig(learning_rate=math.nan)
+
+
+def test_cli_reports_bad_input_clearly(tmp_path, capsys):
+    assert main(["train", "--config", "adaptive-curve", "--steps", "0",
+                 "--out", str(tmp_path)]) == 2
+    assert "train.steps must be >= 1" in capsys.readouterr().err
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    os.chmod(locked, 0o500)
+    if os.access(locked, os.W_OK):  # root ignores permissions: use a path under a file
+        locked = tmp_path / "a_file"
+        locked.write_text("")
+        locked = locked / "run"
+    assert main(["train", "--config", "adaptive-curve", "--steps", "10",
+                 "--out", str(locked)]) == 2
+    err = capsys.readouterr().err
+    assert "mlpcpg train: error:" in err and str(locked) in err
+
+
+def test_corrupt_truncated_and_foreign_checkpoints(tiny_run, tmp_path):
+    data = (tiny_run / "policy.pt").read_bytes()
+    truncated = tmp_path / "truncated.pt"
+    truncated.write_bytes(data[: len(data) // 2])
+    with pytest.raises(CheckpointError, match="corrupt or truncated"):
+        load_policy(truncated)
+    with pytest.raises(CheckpointError, match="not found"):
+        load_policy(tmp_path / "missing.pt")
+    with pytest.raises(CheckpointError, match="holds configuration 'adaptive-curve'"):
+        load_policy(tiny_run / "policy.pt", "fixed-3hz")
+    payload = torch.load(tiny_run / "policy.pt", weights_only=False)
+    payload["actor_type"] = "phase-mlp"
+    save_checkpoint(tmp_path / "foreign.pt", {k: v for k, v in payload.items()
+                                              if k != "format_version"})
+    with pytest.raises(CheckpointError, match="holds a 'phase-mlp' actor"):
+        load_policy(tmp_path / "foreign.pt")
+    payload["format_version"] = 99
+    torch.save(payload, tmp_path / "future.pt")
+    with pytest.raises(CheckpointError, match="format version 99"):
+        load_policy(tmp_path / "future.pt")
