@@ -65,8 +65,8 @@ def _image_panel(ax, snapshots: Snapshots, letter: str = "") -> None:
     """The overlay, captioned with the scene, the policy and the time span of the frames."""
     ax.imshow(overlay(snapshots.frames, snapshots.background))
     ax.set_axis_off()
-    caption = (f"{SCENARIOS[snapshots.scenario].title}, {style.label(snapshots.configuration)}"
-               f"\n{snapshots.times[0]:.1f}-{snapshots.times[-1]:.1f} s")
+    caption = (f"{SCENARIOS[snapshots.scenario].title}\n{style.label(snapshots.configuration)}, "
+               f"{snapshots.times[0]:.2f}-{snapshots.times[-1]:.2f} s")
     if letter:
         style.panel_letter(ax, letter, caption)
     else:
@@ -78,7 +78,8 @@ def figure_1(out_dir: Path, snapshot_dir: Path) -> list[Path]:
     snapshots = read_snapshots(snapshot_dir, "flat")
     h, w = snapshots.background.shape[:2]
     with style.paper_style():
-        fig = style.new_figure(style.SINGLE_COLUMN, style.SINGLE_COLUMN * h / w + 0.2)
+        height = style.SINGLE_COLUMN * h / w + 0.2
+        fig = style.new_figure(style.SINGLE_COLUMN, height, "compressed")
         _image_panel(fig.subplots(), snapshots)
         return style.save_figure(fig, out_dir, "fig1_overlay")
 
@@ -89,7 +90,8 @@ def figure_11(out_dir: Path, snapshot_dir: Path) -> list[Path]:
     panels = [read_snapshots(snapshot_dir, s) for s in FIG11_SCENARIOS]
     h, w = panels[0].background.shape[:2]
     with style.paper_style():
-        fig = style.new_figure(style.SINGLE_COLUMN, style.SINGLE_COLUMN * h / w + 0.4)
+        height = style.SINGLE_COLUMN * h / w + 0.4
+        fig = style.new_figure(style.SINGLE_COLUMN, height, "compressed")
         for ax, snapshots, letter in zip(fig.subplots(2, 2).flat, panels,
                                          string.ascii_uppercase, strict=False):
             _image_panel(ax, snapshots, letter)

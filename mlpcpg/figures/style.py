@@ -65,7 +65,7 @@ LEG_LINESTYLES = dict(zip(LEGS, ("-", "-", "--", "--"), strict=True))
 JOINTS = ("hip_roll", "hip_pitch", "knee")
 JOINT_LABELS = {"hip_roll": "hip roll", "hip_pitch": "hip pitch", "knee": "knee"}
 JOINT_COLORS = dict(zip(JOINTS, ("#66a61e", "#e6ab02", "#a6761d"), strict=True))
-TARGET_STYLE = {"color": "black", "linestyle": "--", "linewidth": 0.8}
+TARGET_STYLE = {"color": "black", "linestyle": "--", "linewidth": 0.8, "zorder": 3}
 TRANSLUCENT_THICK = {"linewidth": 3.0, "alpha": 0.35}
 
 
@@ -90,12 +90,12 @@ def paper_style() -> Iterator[None]:
         yield
 
 
-def new_figure(width: float, height: float) -> Figure:
-    """A figure of `width` x `height` inches with constrained layout.
+def new_figure(width: float, height: float, layout: str = "constrained") -> Figure:
+    """A figure of `width` x `height` inches; `layout="compressed"` packs image panels.
 
     A bare `Figure` (no pyplot): no GUI backend, no global figure list to leak into.
     """
-    return Figure(figsize=(width, height), layout="constrained")
+    return Figure(figsize=(width, height), layout=layout)
 
 
 def panel_letter(ax: Axes, letter: str, text: str = "") -> None:

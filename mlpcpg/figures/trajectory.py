@@ -49,8 +49,8 @@ def figure_10(out_dir: Path, trajectory: pd.DataFrame, summary: pd.DataFrame,
             path_ax.set_ylabel("y [m]")
             result = results.loc[name]
             fell = " (fell)" if bool(result["fell"]) else ""
-            style.panel_letter(path_ax, f"A{column}", f"{name.replace('_', ' ')}: mean "
-                               f"distance {result['mean_distance_to_path']:.2f} m{fell}")
+            style.panel_letter(path_ax, f"A{column}", f"{name.replace('_', ' ')}\nmean "
+                               f"distance to path {result['mean_distance_to_path']:.2f} m{fell}")
             for ax, (command, measured, ylabel) in zip(velocity_axes, TRACKED, strict=True):
                 tracking_panel(ax, rows["time"].to_numpy(), rows[command].to_numpy(),
                                rows[measured].to_numpy(), c, ylabel)
