@@ -67,8 +67,9 @@ def sweep_row(trace: pd.DataFrame, command_speed: float, actor: nn.Module, mass_
     return {
         "command_speed": command_speed,
         "measured_speed": speed,
-        "cost_of_transport": signals.cost_of_transport(float(steady["energy"].sum()), mass_kg,
-                                                       distance),
+        # row k's energy moved the base from row k-1 to row k: skip the first row's energy
+        "cost_of_transport": signals.cost_of_transport(float(steady["energy"].iloc[1:].sum()),
+                                                       mass_kg, distance),
         "step_frequency": frequency,
         "frequency_feedback": float(steady["frequency"].mean()) if len(steady) else np.nan,
         "step_length_velocity": speed / frequency if frequency > 0 else float("nan"),

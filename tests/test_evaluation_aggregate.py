@@ -1,0 +1,210 @@
+"""Across-seed statistics, per-seed metrics, claim verdicts and the aggregate tables."""
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from mlpcpg.evaluation import claims, metrics, statistics
+from mlpcpg.evaluation.aggregate import aggregate, per_seed_table
+from mlpcpg.evaluation.schema import (
+    AGGREGATE_TABLES,
+    CLAIMS_COLUMNS,
+    PER_SEED_COLUMNS,
+    SUMMARY_COLUMNS,
+    TABLES,
+)
+from mlpcpg.evaluation.tables import write_table
+
+# ---------------------------------------------------------------- statistics
+
+
+def test_iqm_of_known_numbers():
+    assert statistics.iqm(np.arange(1.0, 9.0)) == pytest.approx(4.5)  # mean of 3..6
+    assert statistics.iqm(np.array([0.0, 1, 1, 1, 1, 1, 1, 100])) == pytest.approx(1.0)
+
+
+def test_bootstrap_interval_is_fixed_and_brackets_the_estimate():
+    values = np.array([1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0])
+    first = statistics.estimate([values], statistics.mean)
+    again = statistics.estimate([values], statistics.mean)
+    assert first == again  # fixed random_state
+    assert first.value == pytest.approx(4.5) and first.n == 8
+    assert 2.5 < first.ci_low < 4.5 < first.ci_high < 6.5
+
+
+def test_degenerate_and_tiny_samples():
+    one = statistics.estimate([np.array([3.0, np.nan])])
+    assert one.value == 3.0 and one.n == 1 and math.isnan(one.ci_low)
+    flat = statistics.estimate([np.array([1.0, 1.0, 1.0])])
+    assert (flat.value, flat.ci_low, flat.ci_high) == (1.0, 1.0, 1.0)
+    assert math.isnan(statistics.estimate([np.array([np.nan])]).value)
+
+
+def test_stratified_bootstrap_resamples_within_strata():
+    """Two strata far apart: a pooled mean always mixes 3 values of each, so its interval
+    stays near the middle (an unstratified resample could draw all from one stratum)."""
+    low, high = np.array([0.0, 0.1, 0.2]), np.array([10.0, 10.1, 10.2])
+    est = statistics.estimate([low, high], statistics.mean)
+    assert est.value == pytest.approx(5.1) and est.n == 3
+    assert 5.0 <= est.ci_low <= est.ci_high <= 5.2
+
+
+def test_difference_of_groups():
+    est = statistics.difference([np.array([3.0, 3.1, 2.9]), np.array([4.0, 4.2, 3.8])],
+                                [np.array([1.0, 1.1, 0.9])])
+    assert est.value == pytest.approx(2.5)
+    assert 2.0 < est.ci_low < 2.5 < est.ci_high < 3.0
+
+
+# ---------------------------------------------------------------- per-seed metrics
+
+
+def sweep_table(frequency_gain=0.5, fell_at_4=False, amplitude_gain=0.1):
+    speeds = np.arange(0.0, 4.01, 1.0)
+    return pd.DataFrame({
+        "command_speed": speeds, "measured_speed": 0.9 * speeds,
+        "cost_of_transport": 1.0 + 0.1 * speeds, "step_frequency": 1.0 + frequency_gain * speeds,
+        "frequency_feedback": 1.0 + frequency_gain * speeds,
+        "step_length_velocity": 0.2 + 0.1 * speeds, "step_length_touchdown": 0.2 + 0.1 * speeds,
+        "hip_amplitude": 0.3 + amplitude_gain * speeds, "knee_amplitude": 0.2 + 0.05 * speeds,
+        **{f"duty_{leg}": 0.6 for leg in ("FL", "FR", "RL", "RR")},
+        "fell": [False] * 4 + [fell_at_4],
+    })
+
+
+def test_sweep_metrics_of_a_known_table():
+    m = metrics.sweep_metrics(sweep_table())
+    assert m["sweep/frequency_speed_slope"] == pytest.approx(0.5 / 0.9)
+    assert m["sweep/step_length_hip_amplitude_corr"] == pytest.approx(1.0)
+    assert m["sweep/speed_shortfall@4"] == pytest.approx(0.4)
+    assert m["sweep/cost_of_transport@1"] == pytest.approx(1.1)
+    fallen = metrics.sweep_metrics(sweep_table(fell_at_4=True))
+    assert fallen["sweep/speed_shortfall@4"] == 4.0  # a fall does not track
+    negative = metrics.sweep_metrics(sweep_table(amplitude_gain=-0.1))
+    assert negative["sweep/step_length_hip_amplitude_corr"] == pytest.approx(-1.0)
+
+
+def test_robustness_metrics_average_trials():
+    trials = pd.DataFrame({"scenario": ["stairs"] * 4, "trial": range(4),
+                           "success": [True, True, False, True], "distance": [4.0, 5, 1, 6],
+                           "velocity_tracking_error": [0.1, 0.2, 0.3, 0.2]})
+    m = metrics.robustness_metrics(trials)
+    assert m["robustness/success_rate@stairs"] == 0.75
+    assert m["robustness/distance@stairs"] == 4.0
+
+
+# ---------------------------------------------------------------- claims
+
+
+def per_seed(values: dict[tuple[str, str], list[float]]) -> pd.DataFrame:
+    """(configuration, metric) -> per-seed values, as a per_seed table."""
+    return pd.DataFrame([{"configuration": c, "seed": s, "metric": m, "value": v}
+                         for (c, m), vs in values.items() for s, v in enumerate(vs)],
+                        columns=list(PER_SEED_COLUMNS))
+
+
+SLOPE = "sweep/frequency_speed_slope"
+SLOPE_CLAIM = claims.CLAIMS[0]
+
+
+@pytest.mark.parametrize(("curve", "free", "verdict"), [
+    ([0.4, 0.5, 0.6], [0.3, 0.5, 0.4], claims.REPRODUCED),
+    ([0.4, 0.5, 0.6], [-0.3, -0.5, -0.4], claims.NOT_REPRODUCED),
+    ([0.4, 0.5, 0.6], [-0.5, 0.6, 0.1], claims.INCONCLUSIVE),  # interval straddles 0
+    ([0.4, 0.5, 0.6], [0.5], claims.INCONCLUSIVE),  # one seed
+    ([0.4, 0.5, 0.6], [], claims.INCONCLUSIVE),  # missing configuration
+])
+def test_threshold_claim_verdicts(curve, free, verdict):
+    data = per_seed({("adaptive-curve", SLOPE): curve, ("adaptive-free", SLOPE): free})
+    evidence, got = SLOPE_CLAIM.judge(data)
+    assert got == verdict
+    assert "adaptive-free" in evidence
+
+
+COT = "sweep/cost_of_transport@low"
+
+
+@pytest.mark.parametrize(("fixed", "adaptive", "configs", "verdict"), [
+    ([2.0, 2.1, 1.9], [1.0, 1.1, 0.9], claims.CPG_CONFIGURATIONS, claims.REPRODUCED),
+    ([1.0, 1.1, 0.9], [2.0, 2.1, 1.9], claims.CPG_CONFIGURATIONS, claims.NOT_REPRODUCED),
+    ([2.0, 2.1, 1.9], [1.0, 1.1, 0.9], ("fixed-1.5hz", *claims.ADAPTIVE),
+     claims.INCONCLUSIVE),
+])
+def test_difference_claim_verdicts(fixed, adaptive, configs, verdict):
+    values = {(c, COT): fixed if c in claims.FIXED else adaptive for c in configs}
+    evidence, got = claims.CLAIMS[2].judge(per_seed(values))
+    assert got == verdict
+    assert ("difference" in evidence) == (verdict != claims.INCONCLUSIVE)
+
+
+def test_robustness_claim_and_claims_table():
+    scenarios = [f"robustness/success_rate@{s}" for s in
+                 ("uneven_terrain", "perturbation", "stairs", "load")]
+    passing = {(c, m): [1.0, 1.0, 0.9] for c in claims.CPG_CONFIGURATIONS for m in scenarios}
+    assert claims.CLAIMS[4].judge(per_seed(passing))[1] == claims.REPRODUCED
+    failing = {**passing, ("fixed-1.5hz", scenarios[2]): [0.0, 0.1, 0.0]}
+    assert claims.CLAIMS[4].judge(per_seed(failing))[1] == claims.NOT_REPRODUCED
+    table = claims.judge(per_seed(passing))
+    assert table.columns.tolist() == list(CLAIMS_COLUMNS)
+    assert len(table) == len(claims.CLAIMS)
+    assert set(table["verdict"]) == {claims.REPRODUCED, claims.INCONCLUSIVE}
+
+
+# ---------------------------------------------------------------- aggregate
+
+
+def write_eval(folder, configuration, seed, frequency_gain):
+    write_table(folder, "velocity_sweep.csv", sweep_table(frequency_gain), configuration, seed)
+    trials = pd.DataFrame({"scenario": ["stairs", "load"], "trial": [0, 0],
+                           "trial_seed": [0, 0], "success": [True, True],
+                           "distance": [5.0, 6.0], "velocity_tracking_error": [0.1, 0.2]})
+    write_table(folder, "robustness.csv", trials, configuration, seed)
+    return folder
+
+
+def test_aggregate_writes_every_table(tmp_path):
+    folders = [write_eval(tmp_path / f"{c}{s}", c, s, 0.4 + 0.05 * s)
+               for c in ("adaptive-curve", "adaptive-free") for s in range(3)]
+    written = aggregate(folders, tmp_path / "tables")
+    assert sorted(p.name for p in written) == sorted(AGGREGATE_TABLES)
+    summary = pd.read_csv(tmp_path / "tables" / "summary.csv")
+    assert summary.columns.tolist() == list(SUMMARY_COLUMNS)
+    slope = summary[(summary["metric"] == SLOPE)
+                    & (summary["configuration"] == "adaptive-curve")].iloc[0]
+    assert slope["n_seeds"] == 3 and slope["iqm_ci_low"] > 0
+    group = summary[summary["metric"] == "robustness/success_rate"].iloc[0]
+    assert group["strata"] == 2 and group["iqm"] == 1.0
+    claims_table = pd.read_csv(tmp_path / "tables" / "claims.csv")
+    assert claims_table.loc[0, "verdict"] == claims.REPRODUCED
+    assert (claims_table.loc[1:, "verdict"] == claims.INCONCLUSIVE).all()  # others missing
+    md = (tmp_path / "tables" / "summary.md").read_text()
+    assert "## adaptive-curve (n = 3 seeds: 0, 1, 2)" in md and "Power model" in md
+    assert "adaptive-free: 3" in (tmp_path / "tables" / "claims.md").read_text()
+
+
+def test_aggregate_rejects_bad_folders(tmp_path):
+    a = write_eval(tmp_path / "a", "adaptive-curve", 0, 0.5)
+    b = write_eval(tmp_path / "b", "adaptive-curve", 0, 0.5)
+    with pytest.raises(ValueError, match="evaluated twice"):
+        per_seed_table([a, b])
+    with pytest.raises(ValueError, match="not found"):
+        per_seed_table([tmp_path / "missing"])
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(ValueError, match="holds none of"):
+        per_seed_table([tmp_path / "empty"])
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    (bad / "velocity_sweep.csv").write_text("configuration,seed,command_speed\nx,0,1.0\n")
+    with pytest.raises(ValueError, match="lacks the schema columns"):
+        per_seed_table([bad])
+
+
+def test_write_table_enforces_the_schema(tmp_path):
+    with pytest.raises(ValueError, match="lacks the schema columns"):
+        write_table(tmp_path, "robustness.csv", pd.DataFrame({"scenario": ["load"]}), "c", 0)
+    frame = pd.DataFrame({c: [0] for c in reversed(TABLES["cpg_joints.csv"])}).assign(extra=1)
+    path = write_table(tmp_path, "cpg_joints.csv", frame, "adaptive-curve", 2)
+    header = path.read_text().splitlines()[0].split(",")
+    assert header == ["configuration", "seed", *TABLES["cpg_joints.csv"], "extra"]

@@ -1,0 +1,140 @@
+"""`mlpcpg evaluate` / `mlpcpg aggregate` end to end on tiny checkpoints, and bad input."""
+
+import json
+
+import pandas as pd
+import pytest
+import torch
+
+from mlpcpg.checkpoint import save_checkpoint
+from mlpcpg.cli import main
+from mlpcpg.configurations import CONFIGURATIONS
+from mlpcpg.envs.jueying import OBS_DIM
+from mlpcpg.evaluation.schema import AGGREGATE_TABLES, ID_COLUMNS, TABLES
+from mlpcpg.train import TrainConfig
+
+TINY = ["--sweep-seconds", "2", "--warmup-seconds", "0.5", "--speed-step", "2",
+        "--frequency-window-seconds", "1", "--ramp-seconds", "1", "--ramp-hold-seconds", "1",
+        "--sliding-window-seconds", "1", "--trajectory-seconds", "1",
+        "--robustness-seconds", "1", "--trials", "2"]
+
+
+def policy_file(folder, configuration, seed=0, actor_type=None):
+    """A policy.pt as the trainer writes it, with an untrained actor."""
+    policy = CONFIGURATIONS[configuration]
+    torch.manual_seed(seed)
+    return save_checkpoint(folder / f"{configuration}-{seed}.pt", {
+        "kind": "policy",
+        "train_config": TrainConfig(configuration=configuration, seed=seed).to_dict(),
+        "actor_type": actor_type or policy.actor_type,
+        "actor": policy.make_actor(OBS_DIM).state_dict(),
+    })
+
+
+@pytest.fixture(scope="module")
+def evaluated(tmp_path_factory):
+    root = tmp_path_factory.mktemp("eval")
+    checkpoint = policy_file(root, "adaptive-curve", seed=4)
+    out = root / "out"
+    assert main(["evaluate", "--checkpoint", str(checkpoint), "--out", str(out), *TINY]) == 0
+    return out
+
+
+def test_evaluate_writes_every_table_with_the_schema_columns(evaluated):
+    for name, columns in TABLES.items():
+        table = pd.read_csv(evaluated / name)
+        assert table.columns.tolist()[:len(ID_COLUMNS) + len(columns)] == \
+            [*ID_COLUMNS, *columns], name
+        assert len(table) > 0, name
+        assert (table["configuration"] == "adaptive-curve").all()
+        assert (table["seed"] == 4).all()
+    sweep = pd.read_csv(evaluated / "velocity_sweep.csv")
+    assert sweep["command_speed"].tolist() == [0.0, 2.0, 4.0]
+    gait = pd.read_csv(evaluated / "gait.csv")
+    assert set(gait["command_speed"]) <= {1.0, 2.0, 3.0, 4.0}
+    summary = pd.read_csv(evaluated / "trajectory_summary.csv")
+    assert summary["trajectory"].tolist() == ["square_wave", "cosine_wave", "figure_eight",
+                                              "four_leaved_clover"]
+    robust = pd.read_csv(evaluated / "robustness.csv")
+    assert len(robust) == 4 * 2 and robust["trial_seed"].nunique() == 2
+    matrices = pd.read_csv(evaluated / "cpg_matrices.csv")
+    assert len(matrices) == 2 * 144
+    record = json.loads((evaluated / "provenance.json").read_text())
+    assert record["config"]["settings"]["trials"] == 2
+    assert "cost_of_transport" in record["config"]["definitions"]
+    assert record["git_commit"]
+
+
+def test_evaluate_is_deterministic(evaluated, tmp_path):
+    checkpoint = policy_file(tmp_path, "adaptive-curve", seed=4)
+    args = ["evaluate", "--checkpoint", str(checkpoint), "--out", str(tmp_path / "again"),
+            "--suite", "sweep", *TINY]
+    assert main(args) == 0
+    pd.testing.assert_frame_equal(pd.read_csv(evaluated / "velocity_sweep.csv"),
+                                  pd.read_csv(tmp_path / "again" / "velocity_sweep.csv"))
+    assert not (tmp_path / "again" / "gait.csv").exists()
+
+
+def test_phase_mlp_writes_nan_cpg_quantities(tmp_path):
+    checkpoint = policy_file(tmp_path, "baseline-phase-mlp")
+    out = tmp_path / "out"
+    assert main(["evaluate", "--checkpoint", str(checkpoint), "--out", str(out),
+                 "--suite", "sweep", "interpret", *TINY]) == 0
+    sweep = pd.read_csv(out / "velocity_sweep.csv")
+    assert sweep["hip_amplitude"].isna().all() and sweep["knee_amplitude"].isna().all()
+    assert pd.read_csv(out / "cpg_matrices.csv")["value"].isna().all()
+    assert pd.read_csv(out / "cpg_joints.csv")["amplitude"].isna().all()
+
+
+def test_aggregate_cli_on_evaluations(evaluated, tmp_path):
+    assert main(["aggregate", "--evals", str(evaluated), "--out", str(tmp_path)]) == 0
+    for name in AGGREGATE_TABLES:
+        assert (tmp_path / name).is_file()
+    verdicts = pd.read_csv(tmp_path / "claims.csv")["verdict"]
+    assert (verdicts == "inconclusive").all()  # one seed of one configuration
+
+
+def corrupt_file(folder):
+    (folder / "bad.pt").write_text("not a checkpoint")
+    return folder / "bad.pt"
+
+
+def foreign_file(folder):
+    torch.save({"weights": 1}, folder / "foreign.pt")
+    return folder / "foreign.pt"
+
+
+@pytest.mark.parametrize(("make", "extra", "message"), [
+    (lambda d: d / "missing.pt", [], "checkpoint not found"),
+    (corrupt_file, [], "corrupt or truncated"),
+    (foreign_file, [], "not an mlpcpg checkpoint"),
+    (lambda d: policy_file(d, "adaptive-curve", actor_type="phase-mlp"), [],
+     "holds a 'phase-mlp' actor"),
+    (lambda d: policy_file(d, "adaptive-curve"), ["--config", "fixed-3hz"],
+     "expected 'fixed-3hz'"),
+    (lambda d: policy_file(d, "adaptive-curve"), ["--trajectory", "spiral"],
+     "unknown trajectory 'spiral'; allowed: square_wave"),
+    (lambda d: policy_file(d, "adaptive-curve"), ["--trials", "0"], "trials"),
+])
+def test_bad_input_fails_at_once_naming_the_problem(tmp_path, capsys, make, extra, message):
+    checkpoint = make(tmp_path)
+    out = tmp_path / "out"
+    assert main(["evaluate", "--checkpoint", str(checkpoint), "--out", str(out), *extra]) == 2
+    assert message in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_unknown_suite_is_refused(tmp_path, capsys):
+    with pytest.raises(SystemExit) as stop:
+        main(["evaluate", "--checkpoint", "x.pt", "--out", str(tmp_path), "--suite", "walk"])
+    assert stop.value.code == 2
+    assert "invalid choice: 'walk'" in capsys.readouterr().err
+
+
+def test_library_rejects_unknown_suite():
+    from mlpcpg.evaluation.evaluate import resolve_suites
+
+    with pytest.raises(ValueError, match="unknown suite 'walk'; allowed: all, sweep"):
+        resolve_suites(["sweep", "walk"])
+    assert resolve_suites(["interpret", "sweep"]) == ("sweep", "interpret")
+    assert len(resolve_suites(["all"])) == 6
