@@ -66,7 +66,7 @@ def sweep_table(frequency_gain=0.5, fell_at_4=False, amplitude_gain=0.1):
     return pd.DataFrame({
         "command_speed": speeds, "measured_speed": 0.9 * speeds,
         "cost_of_transport": 1.0 + 0.1 * speeds, "step_frequency": 1.0 + frequency_gain * speeds,
-        "frequency_feedback": 1.0 + frequency_gain * speeds,
+        "frequency_feedback": 1.2 + frequency_gain * speeds,
         "step_length_velocity": 0.2 + 0.1 * speeds, "step_length_touchdown": 0.2 + 0.1 * speeds,
         "hip_amplitude": 0.3 + amplitude_gain * speeds, "knee_amplitude": 0.2 + 0.05 * speeds,
         **{f"duty_{leg}": 0.6 for leg in ("FL", "FR", "RL", "RR")},
@@ -80,6 +80,7 @@ def test_sweep_metrics_of_a_known_table():
     assert m["sweep/step_length_hip_amplitude_corr"] == pytest.approx(1.0)
     assert m["sweep/speed_shortfall@4"] == pytest.approx(0.4)
     assert m["sweep/cost_of_transport@1"] == pytest.approx(1.1)
+    assert m["sweep/frequency_mismatch"] == pytest.approx(0.2)
     fallen = metrics.sweep_metrics(sweep_table(fell_at_4=True))
     assert fallen["sweep/speed_shortfall@4"] == 4.0  # a fall does not track
     negative = metrics.sweep_metrics(sweep_table(amplitude_gain=-0.1))

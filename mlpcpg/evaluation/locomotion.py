@@ -2,12 +2,12 @@
 
 Protocol (see EvalSettings): one deterministic episode per commanded forward speed (0 to
 max_speed in speed_step), `sweep_seconds` long; the first `warmup_seconds` are discarded and
-every statistic is taken over the rest (the steady state). A robot that falls before the end
-of the warm-up has no steady state: its statistics are NaN, `fell` is True.
+every statistic is taken over the rest (the steady state). A robot that falls keeps the
+statistics of the steps it walked after the warm-up (NaN if none) and `fell` = True.
 
 Power model of the cost of transport: mechanical power sum_j |tau_j qdot_j| over the 12 joints,
-integrated at the 1 kHz physics rate (`info["energy"]`), so
-    CoT = sum over steady steps of energy / (m g d),
+integrated at the 1 kHz physics rate (`info["energy"]` of each step), so
+    CoT = (energy of the steady steps) / (m g d),
 with m the robot's total mass (incl. any payload) and d the planar path length of the base over
 the same steps (so heading drift does not shorten the distance).
 """

@@ -11,6 +11,8 @@ commanded speed [m/s], a trajectory or a robustness scenario:
   on the measured speed over the commanded speeds > 0 without a fall (NaN below 3 speeds);
 * sweep/step_length_<hip|knee>_amplitude_corr: Spearman correlation over the same speeds
   between the touchdown step length and the mean hip-pitch (knee) CPG amplitude;
+* sweep/frequency_mismatch [Hz]: mean |measured step frequency - MLP frequency f| over the
+  same speeds (how well f predicts the real gait frequency);
 * trajectory/<column>@<curve> for mean/max_distance_to_path, velocity_tracking_error, fell;
 * robustness/<success_rate|distance|velocity_tracking_error>@<scenario>: means over trials.
 """
@@ -50,6 +52,8 @@ def sweep_metrics(sweep: pd.DataFrame) -> dict[str, float]:
     walking = sweep[(sweep["command_speed"] > 0) & ~sweep["fell"].astype(bool)]
     out["sweep/frequency_speed_slope"] = _slope(walking["measured_speed"],
                                                 walking["step_frequency"])
+    mismatch = (walking["step_frequency"] - walking["frequency_feedback"]).abs().dropna()
+    out["sweep/frequency_mismatch"] = float(mismatch.mean()) if len(mismatch) else float("nan")
     for joint in ("hip", "knee"):
         out[f"sweep/step_length_{joint}_amplitude_corr"] = _spearman(
             walking[f"{joint}_amplitude"], walking["step_length_touchdown"])
