@@ -31,12 +31,17 @@ def _low_speed_cot(metric: str) -> bool:
             and 0 < float(task) <= LOW_SPEED_MAX)
 
 
+def _any_task_of(base: str) -> Callable[[str], bool]:
+    """Predicate: the metric is `base@<task>` for some task."""
+    return lambda metric: metric.startswith(f"{base}@")
+
+
 #: Group metric -> which per-task metrics are its strata.
 GROUPS: dict[str, Callable[[str], bool]] = {
     "sweep/cost_of_transport@low": _low_speed_cot,
-    **{f"{suite}/{q}": (lambda m, p=f"{suite}/{q}@": m.startswith(p)) for suite, q in (
-        ("robustness", "success_rate"), ("robustness", "velocity_tracking_error"),
-        ("trajectory", "mean_distance_to_path"), ("trajectory", "velocity_tracking_error"),
+    **{base: _any_task_of(base) for base in (
+        "robustness/success_rate", "robustness/velocity_tracking_error",
+        "trajectory/mean_distance_to_path", "trajectory/velocity_tracking_error",
     )},
 }
 

@@ -47,6 +47,9 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> None:
     """Run a parsed `evaluate` or `aggregate` command; errors raise ValueError."""
+    import torch
+
+    torch.set_num_threads(1)  # one small network per step: threads only add overhead
     if args.command == "evaluate":
         settings = EvalSettings(**{f.name: getattr(args, f.name) for f in fields(EvalSettings)})
         written = evaluate(args.checkpoint, args.out, args.suite, settings, args.trajectory,

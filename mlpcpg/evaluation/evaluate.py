@@ -50,7 +50,6 @@ def evaluate(checkpoint: Path, out: Path, suites: Sequence[str] = ("all",),
     chosen = resolve_suites(suites)
     curves = [trajectory.resolve_curve(name) for name in trajectories]
     actor, payload = load_policy(checkpoint, expected_configuration)
-    torch.set_num_threads(1)
     started = now_iso()
     configuration = payload["train_config"]["configuration"]
     seed = int(payload["train_config"]["seed"])
