@@ -182,7 +182,7 @@ def test_bad_actions_are_rejected(forward_env, action, message):
 
 
 def test_unknown_terrain_is_rejected():
-    with pytest.raises(ValueError, match="unknown terrain 'lava'.*flat, bumps, stairs"):
+    with pytest.raises(ValueError, match=r"unknown terrain 'lava'.*flat, bumps, stairs"):
         EnvConfig(terrain="lava")
 
 
@@ -194,7 +194,7 @@ def test_test_terrains_have_the_documented_heights(terrain):
     env.step(NOMINAL_ACTION)
     env.close()
     if terrain == "bumps":
-        assert 0.0 <= min(heights) and max(heights) <= 0.1 and np.ptp(heights) > 0.05
+        assert min(heights) >= 0.0 and max(heights) <= 0.1 and np.ptp(heights) > 0.05
     else:
         steps = np.unique(np.round(np.diff(sorted(set(np.round(heights, 4)))), 4))
         assert steps.tolist() == [0.05]
@@ -209,6 +209,17 @@ def test_cubes_are_thrown_every_interval_and_payload_adds_mass():
     assert env.cubes.thrown == 2
     assert math.isclose(env.total_mass, 62.0)
     env.close()
+
+
+def test_robot_stands_with_the_payload():
+    env = JueyingEnv(EnvConfig(payload_kg=20.0, init=InitDistribution.preset("forward")))
+    _, info = env.reset(seed=0, options={"joint_angles": robot.nominal_joint_angles()})
+    start = info["base_position"][2]
+    for _ in range(50):
+        _, _, terminated, _, info = env.step(NOMINAL_ACTION)
+        assert not terminated
+    env.close()
+    assert abs(info["base_position"][2] - start) < 0.1
 
 
 def test_rgb_render():

@@ -81,9 +81,9 @@ def test_temperature_falls_when_entropy_exceeds_target():
 
 
 def test_invalid_sac_config():
-    with pytest.raises(ValueError, match="sac.discount"):
+    with pytest.raises(ValueError, match=r"sac\.discount"):
         SACConfig(discount=1.5)
-    with pytest.raises(ValueError, match="sac.batch_size"):
+    with pytest.raises(ValueError, match=r"sac\.batch_size"):
         SACConfig(batch_size=0)
 
 

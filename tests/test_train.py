@@ -112,7 +112,8 @@ def test_bad_train_config(kwargs, message):
 
 
 def test_nan_in_a_config_value_is_rejected():
-    with pytest.raises(ValueError, match=r"sac\.learning_rate must be a finite number > 0, got nan"):
+    message = r"sac\.learning_rate must be a finite number > 0, got nan"
+    with pytest.raises(ValueError, match=message):
         SACConfig(learning_rate=math.nan)
 
 

@@ -21,7 +21,7 @@ import os
 import tempfile
 from dataclasses import replace
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -31,7 +31,7 @@ from mlpcpg import robot
 from mlpcpg.envs.config import EnvConfig
 from mlpcpg.envs.filters import ButterworthFilter
 from mlpcpg.envs.rewards import RewardInputs, compute_reward
-from mlpcpg.envs.scenarios import CubeThrower, attach_payload
+from mlpcpg.envs.scenarios import CubeThrower, Payload
 from mlpcpg.envs.terrain import make_terrain
 
 OBS_ROBOT_DIM = 33
@@ -49,9 +49,10 @@ def yaw_rotation(yaw: float) -> np.ndarray:
 class JueyingEnv(gym.Env):
     """Flat-ground (or test-terrain) velocity-tracking locomotion with the Table V reward."""
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
+    metadata: ClassVar[dict] = {"render_modes": ["rgb_array"], "render_fps": 25}
 
-    def __init__(self, config: EnvConfig | None = None, render_mode: str | None = None, **overrides):
+    def __init__(self, config: EnvConfig | None = None, render_mode: str | None = None,
+                 **overrides):
         config = replace(config or EnvConfig(), **overrides)
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
@@ -103,8 +104,8 @@ class JueyingEnv(gym.Env):
             p.getDynamicsInfo(self.robot, link, physicsClientId=cid)[0]
             for link in range(-1, p.getNumJoints(self.robot, physicsClientId=cid))
         )
-        if cfg.payload_kg > 0:
-            attach_payload(cid, self.robot, cfg.payload_kg)
+        self.payload = Payload(cid, self.robot, cfg.payload_kg) if cfg.payload_kg > 0 else None
+        if self.payload is not None:
             self.total_mass += cfg.payload_kg
         self.cubes = CubeThrower(cid, self.robot, cfg.cube_interval_s)
         self.obs_filter = (
@@ -125,7 +126,7 @@ class JueyingEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         options = options or {}
-        cfg, init, rng, cid = self.config, self.config.init, self.np_random, self.client
+        init, rng, cid = self.config.init, self.np_random, self.client
         q0 = np.clip(self.nominal_q + rng.normal(0.0, init.joint_std, N_JOINTS),
                      self.limits.lower, self.limits.upper)
         if "joint_angles" in options:
@@ -143,6 +144,8 @@ class JueyingEnv(gym.Env):
         velocity = [rng.uniform(*init.base_vx), rng.uniform(*init.base_vy), 0.0]
         yaw_rate = rng.uniform(*init.base_yaw_rate)
         p.resetBaseVelocity(self.robot, velocity, [0, 0, yaw_rate], physicsClientId=cid)
+        if self.payload is not None:
+            self.payload.place()
         command = options.get("command")
         if command is None:
             command = [rng.uniform(*init.command_vx), rng.uniform(*init.command_vy),

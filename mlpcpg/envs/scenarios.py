@@ -63,14 +63,26 @@ class CubeThrower:
         self.thrown += 1
 
 
-def attach_payload(client: int, robot: int, mass_kg: float) -> int:
-    """Fix a 0.4 x 0.25 x 0.10 m box of `mass_kg` on top of the trunk; returns its body id."""
-    half = [0.2, 0.125, 0.05]
-    shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=client)
-    base, _ = p.getBasePositionAndOrientation(robot, physicsClientId=client)
-    top = 0.15 + half[2]
-    load = p.createMultiBody(mass_kg, shape, basePosition=[base[0], base[1], base[2] + top],
-                             physicsClientId=client)
-    p.createConstraint(robot, -1, load, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, top], [0, 0, 0],
-                       physicsClientId=client)
-    return load
+class Payload:
+    """A 0.4 x 0.25 x 0.10 m box of `mass_kg` fixed on top of the trunk (section IV-E)."""
+
+    HALF_EXTENTS = (0.2, 0.125, 0.05)  # [m]
+
+    def __init__(self, client: int, robot: int, mass_kg: float):
+        self.client, self.robot = client, robot
+        self.offset = 0.15 + self.HALF_EXTENTS[2]  # [m] above the trunk centre
+        shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=list(self.HALF_EXTENTS),
+                                       physicsClientId=client)
+        self.body = p.createMultiBody(mass_kg, shape, physicsClientId=client)
+        self.place()
+        p.createConstraint(robot, -1, self.body, -1, p.JOINT_FIXED, [0, 0, 0],
+                           [0, 0, self.offset], [0, 0, 0], physicsClientId=client)
+
+    def place(self) -> None:
+        """Put the box back on the trunk at rest (after the robot was reset)."""
+        cid = self.client
+        base, orn = p.getBasePositionAndOrientation(self.robot, physicsClientId=cid)
+        rot = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        position = np.array(base) + rot @ np.array([0.0, 0.0, self.offset])
+        p.resetBasePositionAndOrientation(self.body, position.tolist(), orn, physicsClientId=cid)
+        p.resetBaseVelocity(self.body, [0, 0, 0], [0, 0, 0], physicsClientId=cid)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import torch
@@ -20,10 +21,12 @@ class TwinQ(nn.Module):
         dims = [in_dim, hidden, hidden, 1]
         self.weights = nn.ParameterList()
         self.biases = nn.ParameterList()
-        for d_in, d_out in zip(dims[:-1], dims[1:], strict=True):
+        for d_in, d_out in itertools.pairwise(dims):
             bound = 1.0 / math.sqrt(d_in)
-            self.weights.append(nn.Parameter(torch.empty(n_critics, d_in, d_out).uniform_(-bound, bound)))
-            self.biases.append(nn.Parameter(torch.empty(n_critics, 1, d_out).uniform_(-bound, bound)))
+            weight = torch.empty(n_critics, d_in, d_out).uniform_(-bound, bound)
+            bias = torch.empty(n_critics, 1, d_out).uniform_(-bound, bound)
+            self.weights.append(nn.Parameter(weight))
+            self.biases.append(nn.Parameter(bias))
 
     def forward(self, x: torch.Tensor, detach_params: bool = False) -> torch.Tensor:
         """Q-values of both critics, shape (n_critics, B). With `detach_params` no gradient
