@@ -56,18 +56,17 @@ def mean_amplitude(trace: pd.DataFrame, actor: nn.Module, joints: tuple[int, ...
 def joint_readings(trace: pd.DataFrame, actor: nn.Module, dt: float) -> pd.DataFrame:
     """Per-joint frequency [Hz], amplitude and relative phase [rad] over the trace (see module
     docstring); columns joint, frequency, amplitude, phase; NaN without a CPG or < 2 steps."""
+    frame = pd.DataFrame({"joint": JOINT_NAMES, "frequency": np.nan, "amplitude": np.nan,
+                          "phase": np.nan})
+    if not has_cpg(actor) or len(trace) < 2:
+        return frame
     theta, r = phases(trace, actor), amplitudes(trace, actor)
-    if len(trace) >= 2:
-        steps = np.angle(np.exp(1j * np.diff(theta, axis=0)))
-        frequency = steps.mean(axis=0) / (2 * np.pi * dt)
-    else:
-        frequency = np.full(N_OSC, np.nan)
+    steps = np.angle(np.exp(1j * np.diff(theta, axis=0)))
     relative = np.exp(1j * (theta - theta[:, [REFERENCE_JOINT]]))
-    phase = np.mod(np.angle(relative.mean(axis=0)), 2 * np.pi)
-    return pd.DataFrame({
-        "joint": JOINT_NAMES, "frequency": frequency, "amplitude": r.mean(axis=0),
-        "phase": phase,
-    })
+    frame["frequency"] = steps.mean(axis=0) / (2 * np.pi * dt)
+    frame["amplitude"] = r.mean(axis=0)
+    frame["phase"] = np.mod(np.angle(relative.mean(axis=0)), 2 * np.pi)
+    return frame
 
 
 def cpg_matrices(actor: nn.Module) -> pd.DataFrame:
