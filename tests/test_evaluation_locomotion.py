@@ -127,3 +127,22 @@ def test_settings_reject_bad_values():
         EvalSettings(sweep_seconds=2.0, warmup_seconds=3.0)
     with pytest.raises(ValueError, match="ramp_seconds"):
         EvalSettings(ramp_seconds=float("nan"))
+
+
+def test_rollout_records_foot_positions_on_the_ground(cpg_actor):
+    from mlpcpg.evaluation.rollout import rollout
+    from mlpcpg.evaluation.settings import make_env
+    from mlpcpg.robot import FOOT
+
+    env = make_env(1.0)
+    try:
+        trace = rollout(cpg_actor, env, 0, np.array([1.0, 0.0, 0.0]), steps=10)
+    finally:
+        env.close()
+    for leg in LEGS:
+        stance = trace[trace[f"contact_{leg}"]]
+        assert len(stance) > 0
+        # a foot in contact has its sphere centre one radius above the flat ground
+        np.testing.assert_allclose(stance[f"foot_z_{leg}"], FOOT[0], atol=0.01)
+    front = trace["foot_x_FL"] - trace["x"]
+    assert (front > 0.1).all()  # the front-left foot is ahead of the base
