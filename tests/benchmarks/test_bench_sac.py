@@ -1,0 +1,110 @@
+"""SAC updates per second at the paper's sizes, against the compute floor and SB3, one core.
+
+Floor: the matmul FLOPs of one update (counted below from the layer sizes) divided by this
+machine's fp32 matmul rate at the same sizes, measured in the same run.
+"""
+
+import itertools
+import time
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+
+from mlpcpg.envs.jueying import OBS_DIM
+from mlpcpg.policies.mlp_cpg import MLPCPGActor
+from mlpcpg.rl.sac import SAC, SACConfig
+
+pytestmark = pytest.mark.benchmark
+
+BATCH, HIDDEN, ACTION_DIM = 128, 256, 12
+UPDATES = 200
+
+
+def _linear_flops(rows: int, dims: list[int]) -> int:
+    return sum(2 * rows * a * b for a, b in itertools.pairwise(dims))
+
+
+def update_flops(actor_in: int, actor_out: int, critic_in: int) -> int:
+    """Matmul FLOPs of one `SAC.update` (forward = F; weight + input gradients = 2F)."""
+    actor = [actor_in, HIDDEN, HIDDEN, actor_out]
+    critic = [critic_in, HIDDEN, HIDDEN, 1]
+    f_actor = _linear_flops(BATCH, actor)
+    f_critics = 2 * _linear_flops(BATCH, critic)  # both critics
+    return (
+        3 * f_actor  # policy at s: forward + backward
+        + 2 * f_actor  # no-grad passes at s' and at the perturbed s
+        + f_critics  # target critics at s'
+        + 3 * f_critics  # online critics: forward + backward
+        + 2 * f_critics  # critics at the policy action: forward + input gradients
+    )
+
+
+def matmul_flops_per_second() -> float:
+    a, b = torch.randn(BATCH, HIDDEN), torch.randn(HIDDEN, HIDDEN)
+    for _ in range(50):
+        a @ b
+    n = 2000
+    start = time.perf_counter()
+    for _ in range(n):
+        a @ b
+    return 2 * BATCH * HIDDEN * HIDDEN * n / (time.perf_counter() - start)
+
+
+def _batch(actor):
+    g = torch.Generator().manual_seed(0)
+    obs = torch.randn(BATCH, OBS_DIM, generator=g)
+    state = actor.initial_state(BATCH, g)
+    return {"obs": obs, "state": state, "action": torch.rand(BATCH, ACTION_DIM) * 2 - 1,
+            "reward": torch.rand(BATCH), "next_obs": obs, "next_state": state,
+            "done": torch.zeros(BATCH)}
+
+
+class _BoxEnv(gym.Env):
+    """A gymnasium env with the locomotion policy's input/output sizes, for SB3's setup."""
+
+    def __init__(self, obs_dim: int):
+        self.observation_space = gym.spaces.Box(-1, 1, (obs_dim,), np.float32)
+        self.action_space = gym.spaces.Box(-1, 1, (ACTION_DIM,), np.float32)
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        return self.observation_space.sample(), {}
+
+    def step(self, action):
+        return self.observation_space.sample(), 0.0, False, False, {}
+
+
+def sb3_seconds_per_update(obs_dim: int) -> float:
+    sb3 = pytest.importorskip("stable_baselines3")
+    model = sb3.SAC("MlpPolicy", _BoxEnv(obs_dim), batch_size=BATCH, learning_starts=0,
+                    policy_kwargs={"net_arch": [HIDDEN, HIDDEN]}, device="cpu", seed=0)
+    model.learn(total_timesteps=BATCH + 10)
+    model.train(gradient_steps=20, batch_size=BATCH)
+    start = time.perf_counter()
+    model.train(gradient_steps=UPDATES, batch_size=BATCH)
+    return (time.perf_counter() - start) / UPDATES
+
+
+def test_sac_update_speed(benchmark):
+    torch.set_num_threads(1)
+    torch.set_flush_denormal(True)
+    torch.manual_seed(0)
+    actor = MLPCPGActor(OBS_DIM)
+    sac = SAC(actor, OBS_DIM, ACTION_DIM, SACConfig(use_frequency_loss=True))
+    batch = _batch(actor)
+    benchmark.pedantic(sac.update, args=(batch,), rounds=UPDATES, warmup_rounds=20)
+    ours = benchmark.stats.stats.median
+    actor_in = OBS_DIM + actor.state_dim
+    flops = update_flops(actor_in, 1 + 4 * 12, actor_in + ACTION_DIM)
+    floor = flops / matmul_flops_per_second()
+    sb3 = sb3_seconds_per_update(actor_in)
+    benchmark.extra_info.update({
+        "updates_per_s": 1 / ours, "flops_per_update": flops, "floor_s": floor,
+        "fraction_of_floor": floor / ours, "sb3_updates_per_s": 1 / sb3,
+        "speedup_over_sb3": sb3 / ours,
+    })
+    print(f"\nours {1 / ours:.0f} updates/s ({ours * 1e3:.2f} ms), floor {floor * 1e3:.2f} ms "
+          f"({floor / ours:.0%} of floor), SB3 {1 / sb3:.0f} updates/s, "
+          f"speed-up {sb3 / ours:.2f}x (targets: >= 70 % of floor, >= 2x SB3)")
