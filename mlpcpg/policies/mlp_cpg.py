@@ -21,7 +21,12 @@ from torch import nn
 
 from mlpcpg.cpg import CPGConstants, hopf_step, wrap_phase
 from mlpcpg.policies.base import (
-    LOG_STD_MAX, LOG_STD_MIN, OBS_SCALE, ActorOutput, bounded, mlp,
+    LOG_STD_MAX,
+    LOG_STD_MIN,
+    OBS_SCALE,
+    ActorOutput,
+    bounded,
+    mlp,
 )
 from mlpcpg.robot import CPG_OFFSET_PER_LEG
 

@@ -14,7 +14,12 @@ import torch
 from torch import nn
 
 from mlpcpg.policies.base import (
-    LOG_STD_MAX, LOG_STD_MIN, OBS_SCALE, ActorOutput, bounded, mlp,
+    LOG_STD_MAX,
+    LOG_STD_MIN,
+    OBS_SCALE,
+    ActorOutput,
+    bounded,
+    mlp,
 )
 from mlpcpg.robot import CPG_OFFSET_PER_LEG
 
