@@ -68,6 +68,14 @@ def test_dry_run_lists_every_rule(tmp_path, configfile):
     assert job_counts(result.stdout) == expected_jobs(config)
 
 
+def test_dry_run_with_the_default_profile(tmp_path):
+    profile = ROOT / "workflows" / "profiles" / "default"
+    result = snakemake(tmp_path, "-n", "-p", "--workflow-profile", str(profile))
+    assert result.returncode == 0, result.stderr
+    assert "mlpcpg train --config adaptive-curve --seed 0" in result.stdout
+    assert "--threads 1 " in result.stdout
+
+
 def test_default_config_meets_the_experiment_design():
     config = yaml.safe_load(DEFAULT.read_text())
     assert len(config["configurations"]) == 5
@@ -119,7 +127,8 @@ def test_dag_draws_every_figure_and_snapshot_scene(tmp_path):
     ids=["unknown-key", "wrong-type", "unknown-configuration", "zero-budget"],
 )
 def test_invalid_config_is_rejected_naming_the_field(tmp_path, bad, field, message):
-    result = snakemake(tmp_path, "-n", "--configfile", str(write_config(tmp_path / "bad.yaml", bad)))
+    config = write_config(tmp_path / "bad.yaml", bad)
+    result = snakemake(tmp_path, "-n", "--configfile", str(config))
     output = result.stdout + result.stderr  # Snakemake 9 logs errors to stdout off a terminal
     assert result.returncode != 0
     assert "Error validating config file" in output

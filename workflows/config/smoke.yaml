@@ -14,7 +14,7 @@ train:
 evaluate:
   speed_step: 2.0  # sweep 0, 2, 4 m/s
   sweep_seconds: 2.0
-  warmup_seconds: 0.5
+  warmup_seconds: 0.1  # untrained policies fall within ~0.3 s: keep steady-state rows
   frequency_window_seconds: 1.0
   ramp_seconds: 2.0
   ramp_hold_seconds: 1.0

@@ -67,10 +67,11 @@ check_config()
 def cli_options(settings):
     """Config keys as command line options: {"speed_step": 0.5} -> "--speed-step 0.5".
 
-    Passed as a rule's `params`, so changing any of the values reruns that rule."""
+    Passed as a rule's `params`, so changing any of the values reruns that rule; sorted, so
+    reordering the keys of a config file does not."""
     return " ".join(
         f"--{key.replace('_', '-')} {shlex.quote(str(value))}"
-        for key, value in settings.items()
+        for key, value in sorted(settings.items())
         if value is not None
     )
 

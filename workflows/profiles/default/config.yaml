@@ -13,13 +13,9 @@ rerun-incomplete: true
 # Global limits the scheduler packs jobs into.
 resources:
   mem_mb: 8000
-default-resources:
-  mem_mb: 1000
-  runtime: 60  # [min]; ignored by the local executor, kept for consistency
 set-threads:
-  train: 1  # SAC on small networks: the physics dominates, one thread per run is best
+  train: 1  # two single-thread runs side by side use both cores
   evaluate: 1
 set-resources:
   train:
-    mem_mb: 2000
-    runtime: 240  # [min] 200k steps at ~25 steps/s
+    mem_mb: 2000  # peak ~0.5 GB at the smoke budget, ~1 GB with a 200k-step replay buffer

@@ -16,8 +16,8 @@ retries: 2
 default-resources:
   # slurm_account: my_account    # the plugin guesses the account when not set
   # slurm_partition: cpu         # default: the cluster's default partition
-  mem_mb: 2000
-  runtime: 30  # [min] evaluation, snapshots, tables and figures are short
+  runtime: 30  # [min] snapshots, tables and figures take seconds to minutes
+  # mem_mb: the rules declare their own (1-2 GB); raise one with set-resources below
 set-threads:
   train: 2
   evaluate: 1
