@@ -79,9 +79,16 @@ class TrainConfig:
 
     @classmethod
     def from_dict(cls, data: dict) -> TrainConfig:
+        """Build from plain data (a YAML/JSON config); unknown keys fail with their name."""
         data = dict(data)
-        sac = SACConfig(**data.pop("sac", {}))
-        return cls(**data, sac=sac)
+        sac = dict(data.pop("sac", {}))
+        for keys, where, allowed in ((data, "train", cls), (sac, "sac", SACConfig)):
+            names = {f.name for f in fields(allowed)}
+            unknown = sorted(set(keys) - names)
+            if unknown:
+                raise ValueError(f"unknown {where} config key(s) {unknown}; allowed: "
+                                 f"{', '.join(sorted(names))}")
+        return cls(**data, sac=SACConfig(**sac))
 
 
 def make_env(task: str) -> JueyingEnv:
@@ -154,6 +161,13 @@ class Trainer:
         }
 
     def save(self) -> None:
+        """Write the rolling checkpoint, never over the last good one with broken weights."""
+        for name, value in self.agent.state_dict().items():
+            if value.is_floating_point() and not torch.isfinite(value).all():
+                raise DivergenceError(
+                    f"parameter {name} is not finite at step {self.step}; the run stopped, "
+                    "the last good checkpoint is kept"
+                )
         save_checkpoint(self.checkpoint_path, self._payload())
 
     def _restore(self, payload: dict) -> None:

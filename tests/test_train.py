@@ -111,6 +111,25 @@ def test_bad_train_config(kwargs, message):
         replace(TINY, **kwargs)
 
 
+def test_unknown_config_key_is_named():
+    with pytest.raises(ValueError, match=r"unknown train config key\(s\) \['stepz'\]"):
+        TrainConfig.from_dict({"stepz": 10})
+    with pytest.raises(ValueError, match=r"unknown sac config key\(s\) \['gamma'\]"):
+        TrainConfig.from_dict({"sac": {"gamma": 0.9}})
+    assert TrainConfig.from_dict(TINY.to_dict()) == TINY
+
+
+def test_non_finite_parameters_never_overwrite_the_checkpoint(tmp_path):
+    trainer = Trainer(TINY, tmp_path, progress=False)
+    trainer.save()
+    good = (tmp_path / "checkpoint.pt").read_bytes()
+    with torch.no_grad():
+        trainer.actor.coupling[0, 0] = math.inf
+    with pytest.raises(DivergenceError, match=r"parameter actor\.coupling is not finite at step 0"):
+        trainer.save()
+    assert (tmp_path / "checkpoint.pt").read_bytes() == good
+
+
 def test_nan_in_a_config_value_is_rejected():
     message = r"sac\.learning_rate must be a finite number > 0, got nan"
     with pytest.raises(ValueError, match=message):
