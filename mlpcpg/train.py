@@ -16,6 +16,7 @@ import csv
 import io
 import math
 import os
+import sys
 import time
 from collections import defaultdict
 from dataclasses import asdict, dataclass, field, fields
@@ -25,7 +26,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from mlpcpg.checkpoint import CheckpointError, load_checkpoint, save_checkpoint
+from mlpcpg.checkpoint import load_checkpoint, save_checkpoint
 from mlpcpg.configurations import get_configuration
 from mlpcpg.envs.config import TASKS, EnvConfig, InitDistribution
 from mlpcpg.envs.jueying import OBS_DIM, JueyingEnv
@@ -139,7 +140,16 @@ class Trainer:
         self.wall_time = 0.0
         self.next_checkpoint = config.checkpoint_interval
         if resume and self.checkpoint_path.exists():
-            self._restore(load_checkpoint(self.checkpoint_path, config.configuration))
+            payload = load_checkpoint(self.checkpoint_path, config.configuration)
+            changed = _changed_settings(payload["train_config"], config.to_dict())
+            if changed:
+                stale = self.checkpoint_path.with_name("checkpoint.stale.pt")
+                self.checkpoint_path.replace(stale)
+                print(f"mlpcpg train: {self.checkpoint_path} was written with other settings "
+                      f"({', '.join(changed)}); moved to {stale.name}, starting afresh",
+                      file=sys.stderr)
+            else:
+                self._restore(payload)
         self._seed_env = self.step == 0
 
     # ------------------------------------------------------------------ checkpointing
@@ -171,11 +181,6 @@ class Trainer:
         save_checkpoint(self.checkpoint_path, self._payload())
 
     def _restore(self, payload: dict) -> None:
-        if payload["train_config"] != self.config.to_dict():
-            raise CheckpointError(
-                f"checkpoint {self.checkpoint_path} was written with another config; "
-                "use a new --out directory or the same settings"
-            )
         self.agent.load_state_dict(payload["agent"])
         for name, state in payload["optimizers"].items():
             getattr(self.agent, name).load_state_dict(state)
@@ -285,6 +290,22 @@ class Trainer:
         self._write_metrics()
         bar.set_postfix({k.split("/")[-1]: f"{row[k]:.2f}" for k in
                          ("train/episode_return", "eval/distance_m") if k in row})
+
+
+#: Machine facts that may change between a run and its resumption.
+RESUMABLE_ACROSS = ("threads",)
+
+
+def _changed_settings(saved: dict, current: dict) -> list[str]:
+    """Names of the settings (other than machine facts) that differ, e.g. ['steps']."""
+    def flat(d: dict, prefix: str = "") -> dict:
+        out = {}
+        for k, v in d.items():
+            out.update(flat(v, f"{prefix}{k}.") if isinstance(v, dict) else {prefix + k: v})
+        return out
+    a, b = flat(saved), flat(current)
+    return sorted(k for k in a.keys() | b.keys()
+                  if k not in RESUMABLE_ACROSS and a.get(k) != b.get(k))
 
 
 def _write_csv(path: Path, rows: list[dict]) -> None:

@@ -76,9 +76,18 @@ def test_sigkill_then_resume_matches_uninterrupted_run(tiny_run, tmp_path):
     assert (out / "metrics.csv").read_text() == (tiny_run / "metrics.csv").read_text()
 
 
-def test_resume_with_another_config_is_refused(tiny_run):
-    with pytest.raises(CheckpointError, match="another config"):
-        Trainer(replace(TINY, steps=480), tiny_run, resume=True, progress=False)
+def test_resume_after_a_settings_change_starts_afresh_and_keeps_the_old_checkpoint(
+        tiny_run, tmp_path, capsys):
+    out = tmp_path / "changed"
+    out.mkdir()
+    (out / "checkpoint.pt").write_bytes((tiny_run / "checkpoint.pt").read_bytes())
+    trainer = Trainer(replace(TINY, steps=480, threads=2), out, resume=True, progress=False)
+    assert trainer.step == 0
+    assert "other settings (steps); moved to checkpoint.stale.pt" in capsys.readouterr().err
+    assert (out / "checkpoint.stale.pt").exists() and not (out / "checkpoint.pt").exists()
+    # a machine fact alone (threads) does not invalidate a checkpoint
+    resumed = Trainer(replace(TINY, threads=2), tiny_run, resume=True, progress=False)
+    assert resumed.step == 240
 
 
 def test_divergence_stops_with_the_step_and_keeps_the_checkpoint(tmp_path, monkeypatch):
