@@ -49,16 +49,54 @@ def _run_train(args: argparse.Namespace) -> None:
     print(f"checkpoint: {path}")
 
 
+def _add_walk_check(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("walk-check", help="does a trained policy walk? (the acceptance check)")
+    p.add_argument("--checkpoint", type=Path, required=True, help="policy.pt or checkpoint.pt")
+    p.add_argument("--episodes", type=int, default=10)
+    p.add_argument("--speed", type=float, default=1.0, help="[m/s] forward command")
+    p.add_argument("--seed", type=int, default=10_000, help="seed of the first episode")
+    p.add_argument("--out", type=Path, help="write the per-episode table and summary (JSON)")
+
+
+def _run_walk_check(args: argparse.Namespace) -> None:
+    from mlpcpg.checkpoint import load_policy
+    from mlpcpg.evaluation.rollout import walking_episodes
+    from mlpcpg.io import atomic_write_json
+    from mlpcpg.provenance import provenance
+    from mlpcpg.train import make_env
+
+    if args.episodes < 1:
+        raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
+    actor, payload = load_policy(args.checkpoint)
+    table = walking_episodes(actor, make_env("forward"), args.episodes, args.seed, args.speed)
+    print(table.to_string(index=False))
+    summary = {"episodes": args.episodes, "walked": int(table["walked"].sum()),
+               "fell": int(table["fell"].sum()),
+               "mean_distance_m": float(table["distance_m"].mean()),
+               "checkpoint_step": payload.get("progress", {}).get("step")}
+    print(f"walked {summary['walked']} of {args.episodes} episodes "
+          f"(>= {7.0 * args.speed:.1f} m along the initial heading without falling)")
+    if args.out:
+        atomic_write_json(args.out, {
+            **provenance({"checkpoint": str(args.checkpoint), "speed": args.speed},
+                         args.seed),
+            "summary": summary, "episodes": table.to_dict(orient="records"),
+        })
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="mlpcpg", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     _add_train(sub)
+    _add_walk_check(sub)
     evaluation_cli.add_subcommands(sub)
     add_figure_subcommands(sub)
     args = parser.parse_args(argv)
     try:
         if args.command == "train":
             _run_train(args)
+        elif args.command == "walk-check":
+            _run_walk_check(args)
         elif args.command in evaluation_cli.COMMANDS:
             evaluation_cli.run(args)
         elif hasattr(args, "handler"):  # subcommands that register their own handler

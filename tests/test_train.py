@@ -182,3 +182,15 @@ def test_corrupt_truncated_and_foreign_checkpoints(tiny_run, tmp_path):
     torch.save(payload, tmp_path / "future.pt")
     with pytest.raises(CheckpointError, match="format version 99"):
         load_policy(tmp_path / "future.pt")
+
+
+def test_walk_check_cli(tiny_run, tmp_path, capsys):
+    out = tmp_path / "walking.json"
+    assert main(["walk-check", "--checkpoint", str(tiny_run / "policy.pt"), "--episodes", "2",
+                 "--out", str(out)]) == 0
+    report = json.loads(out.read_text())
+    assert report["summary"]["episodes"] == 2 and len(report["episodes"]) == 2
+    assert report["summary"]["walked"] == sum(e["walked"] for e in report["episodes"])
+    assert "walked" in capsys.readouterr().out
+    assert main(["walk-check", "--checkpoint", str(tmp_path / "none.pt")]) == 2
+    assert "checkpoint not found" in capsys.readouterr().err

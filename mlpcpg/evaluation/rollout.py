@@ -82,24 +82,40 @@ def distance_along_initial_heading(trace: pd.DataFrame) -> float:
     return float(trace["x"].iloc[-1]) if len(trace) else 0.0
 
 
-def evaluate_walking(actor: nn.Module, env: JueyingEnv, episodes: int, seed: int,
-                     speed: float = 1.0) -> dict[str, float]:
-    """The walking check: commanded `speed` m/s forward for one episode from random joint and
-    CPG states; returns mean return, survival, distance along the initial heading [m], the
-    fraction of episodes with >= 7 m and no fall, and mean forward velocity [m/s]."""
-    returns, lengths, distances, falls, walked, velocities = [], [], [], [], [], []
+WALK_DISTANCE_PER_SPEED = 7.0  # [m per m/s] the check: >= 7 m in 10 s at 1 m/s
+
+
+def walking_episodes(actor: nn.Module, env: JueyingEnv, episodes: int, seed: int,
+                     speed: float = 1.0) -> pd.DataFrame:
+    """The walking check, one row per episode: `speed` m/s forward commanded for one episode
+    from random joint and CPG states (episode i uses seed + i). Columns: episode seed, return,
+    length_s, distance_m (along the initial heading, world frame), final heading drift [rad],
+    forward_velocity (mean, heading frame) [m/s], fell, walked (no fall and distance >= 7 m per
+    1 m/s commanded)."""
+    rows = []
     for i in range(episodes):
         trace = rollout(actor, env, seed + i, np.array([speed, 0.0, 0.0]))
         fell = bool(trace["fell"].any())
         distance = distance_along_initial_heading(trace)
-        returns.append(trace["reward"].sum())
-        lengths.append(len(trace) * env.config.policy_dt)
-        distances.append(distance)
-        falls.append(fell)
-        walked.append((not fell) and distance >= 7.0 * speed)
-        velocities.append(trace["vx"].mean())
+        rows.append({
+            "seed": seed + i, "return": float(trace["reward"].sum()),
+            "length_s": len(trace) * env.config.policy_dt, "distance_m": distance,
+            "heading_drift_rad": float(trace["yaw"].iloc[-1]),
+            "forward_velocity": float(trace["vx"].mean()), "fell": fell,
+            "walked": (not fell) and distance >= WALK_DISTANCE_PER_SPEED * speed,
+        })
+    return pd.DataFrame(rows)
+
+
+def evaluate_walking(actor: nn.Module, env: JueyingEnv, episodes: int, seed: int,
+                     speed: float = 1.0) -> dict[str, float]:
+    """Means over `walking_episodes`: return, length_s, distance_m, fall_rate,
+    walk_success_rate, forward_velocity."""
+    table = walking_episodes(actor, env, episodes, seed, speed)
     return {
-        "return": float(np.mean(returns)), "length_s": float(np.mean(lengths)),
-        "distance_m": float(np.mean(distances)), "fall_rate": float(np.mean(falls)),
-        "walk_success_rate": float(np.mean(walked)), "forward_velocity": float(np.mean(velocities)),
+        "return": float(table["return"].mean()), "length_s": float(table["length_s"].mean()),
+        "distance_m": float(table["distance_m"].mean()),
+        "fall_rate": float(table["fell"].mean()),
+        "walk_success_rate": float(table["walked"].mean()),
+        "forward_velocity": float(table["forward_velocity"].mean()),
     }
