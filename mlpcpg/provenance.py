@@ -27,10 +27,14 @@ def now_iso() -> str:
     return dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds")
 
 
-def provenance(config: dict, seed: int | None, started: str | None = None) -> dict:
-    """Config, seed, package version, git commit, machine and start/end times."""
+def provenance(config: dict, seed: int | None, started: str | None = None,
+               commit: str | None = None) -> dict:
+    """Config, seed, package version, git commit, machine and start/end times.
+
+    `commit`: the commit the code was loaded from, taken when the work started (a long run
+    must not report a commit checked out while it ran); default: the current one."""
     return {
         "config": config, "seed": seed, "package_version": mlpcpg.__version__,
-        "git_commit": git_commit(), "python": platform.python_version(),
+        "git_commit": commit or git_commit(), "python": platform.python_version(),
         "machine": platform.machine(), "started": started or now_iso(), "finished": now_iso(),
     }

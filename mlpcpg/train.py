@@ -33,7 +33,7 @@ from mlpcpg.envs.jueying import OBS_DIM, JueyingEnv
 from mlpcpg.evaluation.rollout import evaluate_walking
 from mlpcpg.io import atomic_write_json, atomic_write_text
 from mlpcpg.policies.base import sample_squashed
-from mlpcpg.provenance import now_iso, provenance
+from mlpcpg.provenance import git_commit, now_iso, provenance
 from mlpcpg.rl.replay import ReplayBuffer
 from mlpcpg.rl.sac import SAC, SACConfig
 
@@ -137,6 +137,7 @@ class Trainer:
         self.timing: list[dict] = []  # timing.csv: wall-clock speed, differs between runs
         self.interval: dict[str, list[float]] = defaultdict(list)  # values since the last row
         self.started = now_iso()
+        self.commit = git_commit()  # of the code this process runs
         self.wall_time = 0.0
         self.next_checkpoint = config.checkpoint_interval
         if resume and self.checkpoint_path.exists():
@@ -167,7 +168,8 @@ class Trainer:
                          "timing": self.timing, "interval": dict(self.interval),
                          "wall_time": self.wall_time, "next_checkpoint": self.next_checkpoint,
                          "started": self.started},
-            "provenance": provenance(self.config.to_dict(), self.config.seed, self.started),
+            "provenance": provenance(self.config.to_dict(), self.config.seed, self.started,
+                                     self.commit),
         }
 
     def save(self) -> None:
@@ -253,11 +255,11 @@ class Trainer:
         save_checkpoint(self.out / "policy.pt", {
             "kind": "policy", "train_config": cfg.to_dict(), "actor_type": self.policy.actor_type,
             "actor": self.actor.state_dict(),
-            "provenance": provenance(cfg.to_dict(), cfg.seed, self.started),
+            "provenance": provenance(cfg.to_dict(), cfg.seed, self.started, self.commit),
         })
         self._write_metrics()
         atomic_write_json(self.out / "run.json", {
-            **provenance(cfg.to_dict(), cfg.seed, self.started),
+            **provenance(cfg.to_dict(), cfg.seed, self.started, self.commit),
             "steps": self.step, "episodes": self.episodes, "wall_time_s": self.wall_time,
         })
         return self.checkpoint_path
