@@ -62,9 +62,11 @@ def bounded(raw: torch.Tensor, low: float, high: float) -> torch.Tensor:
 
 def sample_squashed(mean: torch.Tensor, log_std: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     """Reparameterised tanh-Gaussian sample in (-1, 1) and its log-probability, shape (B,)."""
-    std = log_std.exp()
-    pre = mean + std * torch.randn_like(mean)
-    log_prob = (-0.5 * ((pre - mean) / std) ** 2 - log_std - 0.5 * math.log(2 * math.pi)).sum(-1)
-    # log |d tanh(u)/du| = 2 (log 2 - u - softplus(-2u)), numerically stable
-    log_prob -= (2.0 * (math.log(2.0) - pre - nn.functional.softplus(-2.0 * pre))).sum(-1)
+    noise = torch.randn_like(mean)
+    pre = torch.addcmul(mean, log_std.exp(), noise)
+    # log N(pre; mean, std) = -noise^2 / 2 - log std - log(2 pi) / 2, and
+    # log |d tanh(u)/du| = 2 (log 2 - u - softplus(-2u)) (numerically stable)
+    per_dim = 0.5 * noise.square() + log_std + 2.0 * (
+        math.log(2.0) - pre - nn.functional.softplus(-2.0 * pre))
+    log_prob = -per_dim.sum(-1) - mean.shape[-1] * 0.5 * math.log(2 * math.pi)
     return torch.tanh(pre), log_prob

@@ -25,7 +25,6 @@ from mlpcpg.policies.base import (
     LOG_STD_MIN,
     OBS_SCALE,
     ActorOutput,
-    bounded,
     mlp,
 )
 from mlpcpg.robot import CPG_OFFSET_PER_LEG
@@ -65,6 +64,14 @@ class MLPCPGActor(nn.Module):
         self.register_buffer("amplitude", torch.tensor(AMPLITUDE_PER_LEG * 4))  # eta
         self.register_buffer("offset", torch.tensor(CPG_OFFSET_PER_LEG * 4))  # o
         self.register_buffer("obs_scale", OBS_SCALE.clone())
+        # Every output is bounded as low + (tanh + 1) / 2 (high - low): one tanh and one
+        # affine map over all 49 outputs (f, kappa, xi, chi, log sigma).
+        bounds = ([(0.0, MAX_FREQUENCY)] + [(-KAPPA_BOUND, KAPPA_BOUND)] * N_OSC
+                  + [(-XI_BOUND, XI_BOUND)] * N_OSC + [(-CHI_BOUND, CHI_BOUND)] * N_OSC
+                  + [(LOG_STD_MIN, LOG_STD_MAX)] * N_OSC)
+        low, high = torch.tensor(bounds).T
+        self.register_buffer("output_centre", (low + high) / 2)
+        self.register_buffer("output_half_range", (high - low) / 2)
 
     def cpg_parameters(self) -> list[nn.Parameter]:
         return [self.coupling, self.phase_bias]
@@ -82,18 +89,13 @@ class MLPCPGActor(nn.Module):
     def feedback_terms(self, obs: torch.Tensor, state: torch.Tensor) -> dict[str, torch.Tensor]:
         """The MLP's bounded outputs f [Hz], kappa, xi [rad/s], chi and log sigma."""
         x = torch.cat([obs * self.obs_scale, self.state_features(state)], dim=-1)
-        raw_f, kappa, xi, chi, log_std = self.feedback(x).split([1] + [N_OSC] * 4, dim=-1)
-        if self.fixed_frequency is None:
-            frequency = bounded(raw_f, 0.0, MAX_FREQUENCY)
-        else:
-            frequency = torch.full_like(raw_f, self.fixed_frequency)
-        return {
-            "frequency": frequency,
-            "kappa": KAPPA_BOUND * torch.tanh(kappa),
-            "xi": XI_BOUND * torch.tanh(xi),
-            "chi": CHI_BOUND * torch.tanh(chi),
-            "log_std": bounded(log_std, LOG_STD_MIN, LOG_STD_MAX),
-        }
+        out = torch.addcmul(self.output_centre, self.output_half_range,
+                            torch.tanh(self.feedback(x)))
+        frequency, kappa, xi, chi, log_std = out.split([1] + [N_OSC] * 4, dim=-1)
+        if self.fixed_frequency is not None:
+            frequency = torch.full_like(frequency, self.fixed_frequency)
+        return {"frequency": frequency, "kappa": kappa, "xi": xi, "chi": chi,
+                "log_std": log_std}
 
     def setpoint(self, obs: torch.Tensor, state: torch.Tensor) -> torch.Tensor:
         """chi, the output the smoothness regularisers act on."""
