@@ -193,8 +193,9 @@ class Trainer:
         self.env.np_random.bit_generator.state = payload["rng"]["env"]
         progress = payload["progress"]
         self.step, self.episodes = progress["step"], progress["episodes"]
-        self.rows, self.timing = progress["rows"], progress["timing"]
-        self.interval = defaultdict(list, progress["interval"])
+        # `timing` and `interval` were added to format version 1 during its development
+        self.rows, self.timing = progress["rows"], progress.get("timing", [])
+        self.interval = defaultdict(list, progress.get("interval", {}))
         self.wall_time, self.next_checkpoint = progress["wall_time"], progress["next_checkpoint"]
         self.started = progress["started"]
 
