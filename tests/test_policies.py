@@ -85,3 +85,10 @@ def test_tanh_log_prob_matches_change_of_variables():
     pre = torch.atanh(action.clamp(-1 + 1e-6, 1 - 1e-6))
     expected = (base.log_prob(pre) - torch.log(1 - action.pow(2))).sum(-1)
     assert torch.allclose(log_prob, expected, atol=1e-3)
+
+
+def test_checkpointed_state_holds_parameters_and_paper_constants_only():
+    """Derived constants are not persisted, so checkpoints survive refactors of them."""
+    keys = set(MLPCPGActor(OBS_DIM).state_dict())
+    assert {"coupling", "phase_bias", "amplitude", "offset", "obs_scale"} <= keys
+    assert not any(k.startswith("output_") for k in keys)

@@ -70,8 +70,8 @@ class MLPCPGActor(nn.Module):
                   + [(-XI_BOUND, XI_BOUND)] * N_OSC + [(-CHI_BOUND, CHI_BOUND)] * N_OSC
                   + [(LOG_STD_MIN, LOG_STD_MAX)] * N_OSC)
         low, high = torch.tensor(bounds).T
-        self.register_buffer("output_centre", (low + high) / 2)
-        self.register_buffer("output_half_range", (high - low) / 2)
+        self.register_buffer("output_centre", (low + high) / 2, persistent=False)
+        self.register_buffer("output_half_range", (high - low) / 2, persistent=False)
 
     def cpg_parameters(self) -> list[nn.Parameter]:
         return [self.coupling, self.phase_bias]
