@@ -143,6 +143,8 @@ class Trainer:
         if resume and self.checkpoint_path.exists():
             payload = load_checkpoint(self.checkpoint_path, config.configuration)
             changed = _changed_settings(payload["train_config"], config.to_dict())
+            if payload["progress"]["step"] > config.steps:
+                changed.append("steps (below the checkpoint's step)")
             if changed:
                 stale = self.checkpoint_path.with_name("checkpoint.stale.pt")
                 self.checkpoint_path.replace(stale)
@@ -295,8 +297,10 @@ class Trainer:
                          ("train/episode_return", "eval/distance_m") if k in row})
 
 
-#: Machine facts that may change between a run and its resumption.
-RESUMABLE_ACROSS = ("threads",)
+#: Settings that may change between a run and its resumption: threads (a machine fact) and the
+#: budget `steps`, which a resumed run may extend (the first `steps` of a run do not depend on
+#: its budget), but not cut below the checkpoint's step.
+RESUMABLE_ACROSS = ("threads", "steps")
 
 
 def _changed_settings(saved: dict, current: dict) -> list[str]:

@@ -81,13 +81,29 @@ def test_resume_after_a_settings_change_starts_afresh_and_keeps_the_old_checkpoi
     out = tmp_path / "changed"
     out.mkdir()
     (out / "checkpoint.pt").write_bytes((tiny_run / "checkpoint.pt").read_bytes())
-    trainer = Trainer(replace(TINY, steps=480, threads=2), out, resume=True, progress=False)
+    trainer = Trainer(replace(TINY, log_interval=20, threads=2), out, resume=True,
+                      progress=False)
     assert trainer.step == 0
-    assert "other settings (steps); moved to checkpoint.stale.pt" in capsys.readouterr().err
+    assert "other settings (log_interval); moved to checkpoint.stale.pt" in \
+        capsys.readouterr().err
     assert (out / "checkpoint.stale.pt").exists() and not (out / "checkpoint.pt").exists()
     # a machine fact alone (threads) does not invalidate a checkpoint
     resumed = Trainer(replace(TINY, threads=2), tiny_run, resume=True, progress=False)
     assert resumed.step == 240
+
+
+def test_a_resumed_run_can_extend_its_budget_but_not_cut_it(tiny_run, tmp_path, capsys):
+    out = tmp_path / "extended"
+    out.mkdir()
+    (out / "checkpoint.pt").write_bytes((tiny_run / "checkpoint.pt").read_bytes())
+    trainer = Trainer(replace(TINY, steps=280), out, resume=True, progress=False)
+    assert trainer.step == 240
+    trainer.run()
+    metrics = pd.read_csv(out / "metrics.csv")
+    assert metrics["step"].tolist()[-2:] == [240, 280]
+    (out / "checkpoint.stale.pt").unlink(missing_ok=True)
+    Trainer(replace(TINY, steps=200), out, resume=True, progress=False)
+    assert "steps (below the checkpoint's step)" in capsys.readouterr().err
 
 
 def test_divergence_stops_with_the_step_and_keeps_the_checkpoint(tmp_path, monkeypatch):
