@@ -49,6 +49,13 @@ def _run_train(args: argparse.Namespace) -> None:
     print(f"checkpoint: {path}")
 
 
+def _add_export(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("export-policy", help="the actor of a training checkpoint as policy.pt "
+                       "(with its metrics.csv and timing.csv when written to another folder)")
+    p.add_argument("--checkpoint", type=Path, required=True, help="a run's checkpoint.pt")
+    p.add_argument("--out", type=Path, required=True, help="policy file to write")
+
+
 def _add_walk_check(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("walk-check", help="does a trained policy walk? (the acceptance check)")
     p.add_argument("--checkpoint", type=Path, required=True, help="policy.pt or checkpoint.pt")
@@ -89,6 +96,7 @@ def main(argv: list[str] | None = None) -> int:
     sub = parser.add_subparsers(dest="command", required=True)
     _add_train(sub)
     _add_walk_check(sub)
+    _add_export(sub)
     evaluation_cli.add_subcommands(sub)
     add_figure_subcommands(sub)
     args = parser.parse_args(argv)
@@ -97,6 +105,10 @@ def main(argv: list[str] | None = None) -> int:
             _run_train(args)
         elif args.command == "walk-check":
             _run_walk_check(args)
+        elif args.command == "export-policy":
+            from mlpcpg.train import export_policy
+
+            print(f"policy: {export_policy(args.checkpoint, args.out)}")
         elif args.command in evaluation_cli.COMMANDS:
             evaluation_cli.run(args)
         elif hasattr(args, "handler"):  # subcommands that register their own handler

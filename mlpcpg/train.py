@@ -255,11 +255,7 @@ class Trainer:
         bar.close()
         self.wall_time = time.perf_counter() - t0
         self.save()
-        save_checkpoint(self.out / "policy.pt", {
-            "kind": "policy", "train_config": cfg.to_dict(), "actor_type": self.policy.actor_type,
-            "actor": self.actor.state_dict(),
-            "provenance": provenance(cfg.to_dict(), cfg.seed, self.started, self.commit),
-        })
+        export_policy(self.checkpoint_path, self.out / "policy.pt")
         self._write_metrics()
         atomic_write_json(self.out / "run.json", {
             **provenance(cfg.to_dict(), cfg.seed, self.started, self.commit),
@@ -313,6 +309,27 @@ def _changed_settings(saved: dict, current: dict) -> list[str]:
     a, b = flat(saved), flat(current)
     return sorted(k for k in a.keys() | b.keys()
                   if k not in RESUMABLE_ACROSS and a.get(k) != b.get(k))
+
+
+def export_policy(checkpoint: Path, out: Path) -> Path:
+    """Write the actor of a training checkpoint as a small `policy.pt` (what evaluations read),
+    with the checkpoint's config, provenance and step; beside it, when `out` is in another
+    folder, the checkpoint's `metrics.csv` and `timing.csv` rows up to that step."""
+    payload = load_checkpoint(checkpoint)
+    if "agent" not in payload:
+        raise ValueError(f"{checkpoint} is not a training checkpoint (it holds no agent)")
+    actor = {k[len("actor."):]: v for k, v in payload["agent"].items() if k.startswith("actor.")}
+    progress = payload["progress"]
+    save_checkpoint(out, {
+        "kind": "policy", "train_config": payload["train_config"],
+        "actor_type": payload["actor_type"], "actor": actor,
+        "provenance": payload["provenance"],
+        "progress": {"step": progress["step"], "wall_time": progress["wall_time"]},
+    })
+    if Path(out).resolve().parent != Path(checkpoint).resolve().parent:
+        _write_csv(Path(out).parent / "metrics.csv", progress["rows"])
+        _write_csv(Path(out).parent / "timing.csv", progress.get("timing", []))
+    return Path(out)
 
 
 def _write_csv(path: Path, rows: list[dict]) -> None:

@@ -200,6 +200,20 @@ def test_corrupt_truncated_and_foreign_checkpoints(tiny_run, tmp_path):
         load_policy(tmp_path / "future.pt")
 
 
+def test_export_policy_from_a_training_checkpoint(tiny_run, tmp_path):
+    out = tmp_path / "exported" / "policy.pt"
+    assert main(["export-policy", "--checkpoint", str(tiny_run / "checkpoint.pt"),
+                 "--out", str(out)]) == 0
+    actor, payload = load_policy(out, "adaptive-curve")
+    reference, _ = load_policy(tiny_run / "policy.pt")
+    for a, b in zip(actor.state_dict().values(), reference.state_dict().values(), strict=True):
+        assert torch.equal(a, b)
+    assert payload["progress"]["step"] == 240
+    assert (out.parent / "metrics.csv").read_text() == (tiny_run / "metrics.csv").read_text()
+    assert main(["export-policy", "--checkpoint", str(tiny_run / "policy.pt"),
+                 "--out", str(tmp_path / "x.pt")]) == 2
+
+
 def test_walk_check_cli(tiny_run, tmp_path, capsys):
     out = tmp_path / "walking.json"
     assert main(["walk-check", "--checkpoint", str(tiny_run / "policy.pt"), "--episodes", "2",
