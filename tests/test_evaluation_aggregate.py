@@ -1,5 +1,6 @@
 """Across-seed statistics, per-seed metrics, claim verdicts and the aggregate tables."""
 
+import json
 import math
 
 import numpy as np
@@ -169,7 +170,10 @@ def test_aggregate_writes_every_table(tmp_path):
     folders = [write_eval(tmp_path / f"{c}{s}", c, s, 0.4 + 0.05 * s)
                for c in ("adaptive-curve", "adaptive-free") for s in range(3)]
     written = aggregate(folders, tmp_path / "tables")
-    assert sorted(p.name for p in written) == sorted(AGGREGATE_TABLES)
+    assert sorted(p.name for p in written) == sorted([*AGGREGATE_TABLES, "provenance.json"])
+    record = json.loads((tmp_path / "tables" / "provenance.json").read_text())
+    assert {"git_commit", "package_version", "started", "finished"} <= set(record)
+    assert len(record["sources"]) == len(folders)
     summary = pd.read_csv(tmp_path / "tables" / "summary.csv")
     assert summary.columns.tolist() == list(SUMMARY_COLUMNS)
     slope = summary[(summary["metric"] == SLOPE)

@@ -10,6 +10,7 @@ IV claims from these data (claims.py).
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -20,7 +21,8 @@ from mlpcpg.evaluation import claims, statistics
 from mlpcpg.evaluation.locomotion import POWER_MODEL
 from mlpcpg.evaluation.metrics import folder_metrics
 from mlpcpg.evaluation.schema import PER_SEED_COLUMNS, SUMMARY_COLUMNS
-from mlpcpg.io import atomic_write_text
+from mlpcpg.io import atomic_write_json, atomic_write_text
+from mlpcpg.provenance import now_iso, provenance
 
 LOW_SPEED_MAX = 1.0  # [m/s] commanded speeds in (0, LOW_SPEED_MAX] are the "low speeds"
 
@@ -125,9 +127,11 @@ def summary_markdown(summary: pd.DataFrame, per_seed: pd.DataFrame) -> str:
 
 
 def aggregate(folders: Sequence[Path], out: Path) -> list[Path]:
-    """Write summary.csv/.md, per_seed.csv and claims.csv/.md into `out`."""
+    """Write summary.csv/.md, per_seed.csv, claims.csv/.md and provenance.json into `out`
+    (the provenance lists every evaluation folder read, with its own provenance record)."""
     if not folders:
         raise ValueError("no evaluation folders given")
+    started = now_iso()
     per_seed = per_seed_table(folders)
     summary = summary_table(per_seed)
     verdicts = claims.judge(per_seed)
@@ -138,4 +142,12 @@ def aggregate(folders: Sequence[Path], out: Path) -> list[Path]:
         atomic_write_text(out / "per_seed.csv", per_seed.to_csv(index=False)),
         atomic_write_text(out / "claims.csv", verdicts.to_csv(index=False)),
         atomic_write_text(out / "claims.md", claims.markdown(verdicts, per_seed)),
+        atomic_write_json(out / "provenance.json", {
+            **provenance({"evals": [str(f) for f in folders]}, None, started),
+            "sources": {str(f): _read_json(Path(f) / "provenance.json") for f in folders},
+        }),
     ]
+
+
+def _read_json(path: Path) -> dict | None:
+    return json.loads(path.read_text()) if path.is_file() else None
