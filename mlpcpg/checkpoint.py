@@ -48,6 +48,25 @@ def load_checkpoint(path: Path, expected_configuration: str | None = None) -> di
     return payload
 
 
+def actor_state(payload: dict[str, Any]) -> dict[str, Any]:
+    """The actor's state dict of a policy (`actor`) or training (`agent`) checkpoint payload."""
+    if "actor" in payload:
+        return payload["actor"]
+    return {k[len("actor."):]: v for k, v in payload["agent"].items() if k.startswith("actor.")}
+
+
+def policy_payload(training: dict[str, Any]) -> dict[str, Any]:
+    """The small `policy.pt` payload of a training checkpoint payload: actor, config,
+    provenance, step and wall time (no critics, optimisers or replay buffer)."""
+    progress = training["progress"]
+    return {
+        "kind": "policy", "train_config": training["train_config"],
+        "actor_type": training["actor_type"], "actor": actor_state(training),
+        "provenance": training["provenance"],
+        "progress": {"step": progress["step"], "wall_time": progress["wall_time"]},
+    }
+
+
 def load_policy(path: Path, expected_configuration: str | None = None):
     """Rebuild the actor of a checkpoint (`checkpoint.pt` or `policy.pt`) in eval mode.
 
@@ -67,11 +86,8 @@ def load_policy(path: Path, expected_configuration: str | None = None):
             f"{name!r} uses {policy.actor_type!r}"
         )
     actor = policy.make_actor(OBS_DIM)
-    state = payload["actor"] if "actor" in payload else {
-        k[len("actor."):]: v for k, v in payload["agent"].items() if k.startswith("actor.")
-    }
     try:
-        actor.load_state_dict(state)
+        actor.load_state_dict(actor_state(payload))
     except RuntimeError as e:
         raise CheckpointError(f"checkpoint {path} does not fit the {name!r} actor: {e}") from e
     return actor.eval(), payload

@@ -26,7 +26,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from mlpcpg.checkpoint import load_checkpoint, save_checkpoint
+from mlpcpg.checkpoint import load_checkpoint, policy_payload, save_checkpoint
 from mlpcpg.configurations import get_configuration
 from mlpcpg.envs.config import TASKS, EnvConfig, InitDistribution
 from mlpcpg.envs.jueying import OBS_DIM, JueyingEnv
@@ -174,15 +174,18 @@ class Trainer:
                                      self.commit),
         }
 
-    def save(self) -> None:
-        """Write the rolling checkpoint, never over the last good one with broken weights."""
+    def save(self) -> dict:
+        """Write the rolling checkpoint, never over the last good one with broken weights;
+        returns what was written."""
         for name, value in self.agent.state_dict().items():
             if value.is_floating_point() and not torch.isfinite(value).all():
                 raise DivergenceError(
                     f"parameter {name} is not finite at step {self.step}; the run stopped, "
                     "the last good checkpoint is kept"
                 )
-        save_checkpoint(self.checkpoint_path, self._payload())
+        payload = self._payload()
+        save_checkpoint(self.checkpoint_path, payload)
+        return payload
 
     def _restore(self, payload: dict) -> None:
         self.agent.load_state_dict(payload["agent"])
@@ -254,8 +257,7 @@ class Trainer:
                     cfg.checkpoint_interval
         bar.close()
         self.wall_time = time.perf_counter() - t0
-        self.save()
-        export_policy(self.checkpoint_path, self.out / "policy.pt")
+        save_checkpoint(self.out / "policy.pt", policy_payload(self.save()))
         self._write_metrics()
         atomic_write_json(self.out / "run.json", {
             **provenance(cfg.to_dict(), cfg.seed, self.started, self.commit),
@@ -318,14 +320,8 @@ def export_policy(checkpoint: Path, out: Path) -> Path:
     payload = load_checkpoint(checkpoint)
     if "agent" not in payload:
         raise ValueError(f"{checkpoint} is not a training checkpoint (it holds no agent)")
-    actor = {k[len("actor."):]: v for k, v in payload["agent"].items() if k.startswith("actor.")}
+    save_checkpoint(out, policy_payload(payload))
     progress = payload["progress"]
-    save_checkpoint(out, {
-        "kind": "policy", "train_config": payload["train_config"],
-        "actor_type": payload["actor_type"], "actor": actor,
-        "provenance": payload["provenance"],
-        "progress": {"step": progress["step"], "wall_time": progress["wall_time"]},
-    })
     if Path(out).resolve().parent != Path(checkpoint).resolve().parent:
         _write_csv(Path(out).parent / "metrics.csv", progress["rows"])
         _write_csv(Path(out).parent / "timing.csv", progress.get("timing", []))
