@@ -12,7 +12,7 @@ import mlpcpg
 from mlpcpg import robot
 from mlpcpg.envs import EnvConfig, InitDistribution, JueyingEnv
 from mlpcpg.envs.filters import ButterworthFilter
-from mlpcpg.envs.rewards import REWARD_TERMS, WEIGHT_DENOMINATOR, rbf
+from mlpcpg.envs.rewards import REWARD_TERMS, WEIGHT_DENOMINATOR, rbf, rbf_each
 
 NOMINAL_ACTION = np.tanh(np.tile(robot.CPG_OFFSET_PER_LEG, 4))
 
@@ -120,6 +120,8 @@ def test_reward_terms_weights_and_info(forward_env):
     assert sum(w for _, w in REWARD_TERMS.values()) == WEIGHT_DENOMINATOR == 31
     assert math.isclose(rbf(1.0, 3.0, -0.5), math.exp(-2.0))
     assert math.isclose(rbf(np.array([1.0, 1.0]), np.zeros(2), -1.0), math.exp(-2.0))
+    feet, hips = np.array([[1.0, 0.0], [0.0, 2.0]]), np.array([[0.0, 0.0], [0.0, 1.0]])
+    np.testing.assert_allclose(rbf_each(feet, hips, -0.5), [math.exp(-0.5), math.exp(-0.5)])
     forward_env.reset(seed=1)
     _, reward, _, _, info = forward_env.step(NOMINAL_ACTION)
     terms = {k: v for k, v in info.items() if k.startswith("reward/")}

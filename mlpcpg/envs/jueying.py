@@ -197,22 +197,29 @@ class JueyingEnv(gym.Env):
         return self._observation(obs_robot), reward, terminated, truncated, info
 
     def _run_pd(self, targets: np.ndarray) -> tuple[float, np.ndarray]:
-        """The 1 kHz PD loop; returns mechanical energy sum |tau qdot| dt [J] and last torque."""
+        """The 1 kHz PD loop; returns mechanical energy sum |tau qdot| dt [J] and last torque.
+
+        The loop body is the per-millisecond cost the physics pays for the exact PD law, so it
+        keeps NumPy calls few (one read, five small ufuncs, one write per substep)."""
         cid, rob, ids, cfg = self.client, self.robot, self.joint_ids, self.config
-        kp, kd, limit, dt = cfg.kp, cfg.kd, self.limits.torque, cfg.physics_dt
-        energy, tau = 0.0, np.zeros(N_JOINTS)
-        for target in targets:
+        kp, kd, dt = cfg.kp, cfg.kd, cfg.physics_dt
+        upper = self.limits.torque
+        lower = -upper
+        torques = np.empty((len(targets), N_JOINTS))
+        velocities = np.empty((len(targets), N_JOINTS))
+        for tau, qd, target in zip(torques, velocities, targets, strict=True):
             states = p.getJointStates(rob, ids, physicsClientId=cid)
             q = np.array([s[0] for s in states])
-            qd = np.array([s[1] for s in states])
-            tau = np.clip(kp * (target - q) - kd * qd, -limit, limit)
-            p.setJointMotorControlArray(rob, ids, p.TORQUE_CONTROL, forces=tau,
+            qd[:] = [s[1] for s in states]
+            np.subtract(kp * (target - q), kd * qd, out=tau)
+            np.minimum(np.maximum(tau, lower, out=tau), upper, out=tau)
+            p.setJointMotorControlArray(rob, ids, p.TORQUE_CONTROL, forces=tau.tolist(),
                                         physicsClientId=cid)
             self.cubes.maybe_throw(self.sim_time)
             p.stepSimulation(physicsClientId=cid)
             self.sim_time += dt
-            energy += float(np.abs(tau * qd).sum()) * dt
-        return energy, tau
+        energy = float(np.abs(torques * velocities).sum()) * dt
+        return energy, torques[-1].copy()
 
     # ------------------------------------------------------------------ sensing
     def _base_pose(self) -> tuple[np.ndarray, np.ndarray, float]:

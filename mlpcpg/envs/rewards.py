@@ -15,6 +15,7 @@ Choices the paper leaves open (see SPEC-NOTES.md), made here:
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -25,8 +26,14 @@ SWING_HEIGHT = 0.10  # [m] desired swing-foot height of the swing & stance term
 
 def rbf(x: np.ndarray | float, target: np.ndarray | float, width: float) -> float:
     """Eq. 7: K(x, x_hat, c) = exp(c * ||x_hat - x||^2), with c < 0."""
-    diff = np.asarray(target, dtype=float) - np.asarray(x, dtype=float)
-    return float(np.exp(width * np.sum(diff * diff)))
+    diff = np.subtract(target, x, dtype=float)
+    return math.exp(width * float(np.vdot(diff, diff)))
+
+
+def rbf_each(x: np.ndarray, target: np.ndarray | float, width: float) -> np.ndarray:
+    """Eq. 7 for each row of `x` (the last axis is the vector), shape x.shape[:-1]."""
+    diff = np.subtract(target, x, dtype=float)
+    return np.exp(width * np.einsum("...i,...i->...", diff, diff))
 
 
 @dataclass(frozen=True)
@@ -100,7 +107,7 @@ def self_collision(s: RewardInputs) -> float:
 
 def swing_stance(s: RewardInputs) -> float:
     lifted = (s.foot_height - SWING_HEIGHT) * s.foot_speed
-    return float(np.mean([rbf(v, 0.0, -460.0) for v in lifted]))
+    return float(np.mean(rbf_each(lifted[:, None], 0.0, -460.0)))
 
 
 def body_placement(s: RewardInputs) -> float:
@@ -108,7 +115,7 @@ def body_placement(s: RewardInputs) -> float:
 
 
 def foot_placement(s: RewardInputs) -> float:
-    return float(np.mean([rbf(f, h, -51.17) for f, h in zip(s.foot_xy, s.hip_xy, strict=True)]))
+    return float(np.mean(rbf_each(s.foot_xy, s.hip_xy, -51.17)))
 
 
 RewardTerm = Callable[[RewardInputs], float]

@@ -1,4 +1,11 @@
-"""Env step cost against the raw physics of the same world, measured in the same run."""
+"""Env step cost against the raw physics of the same world, measured in the same run.
+
+The floor is the time spent inside `stepSimulation` during the very env steps being timed (a
+timing wrapper around it), so both numbers cover the same world, the same contacts and the same
+simulated time; the ratio is the cost of everything the env adds (PD law, sensing, reward,
+filters). Stepping the world with no torques from the reset pose, as a cheaper stand-in, is
+reported too: the robot then sinks into different contacts, so that number is not the floor.
+"""
 
 import time
 
@@ -13,13 +20,14 @@ from mlpcpg.envs import EnvConfig, InitDistribution, JueyingEnv
 pytestmark = pytest.mark.benchmark
 
 ACTION = np.tanh(np.tile(robot.CPG_OFFSET_PER_LEG, 4))
+ROUNDS, WARMUP = 220, 20  # 240 steps: within one 10 s episode
 
 
-def _raw_physics_seconds(env: JueyingEnv, repeats: int) -> float:
-    """Seconds per 40 plain stepSimulation calls (one policy step of simulated time)."""
-    env.reset(seed=0)
+def _reset_pose_physics_seconds(env: JueyingEnv, repeats: int) -> float:
+    """Seconds per 40 plain stepSimulation calls from the reset pose, no torques."""
     best = float("inf")
     for _ in range(repeats):
+        env.reset(seed=0)
         start = time.perf_counter()
         for _ in range(env.config.action_repeat):
             pybullet.stepSimulation(physicsClientId=env.client)
@@ -27,26 +35,40 @@ def _raw_physics_seconds(env: JueyingEnv, repeats: int) -> float:
     return best
 
 
-def test_env_step_vs_raw_physics(benchmark):
+def test_env_step_vs_raw_physics(benchmark, monkeypatch):
     torch.set_num_threads(1)
     env = JueyingEnv(EnvConfig(init=InitDistribution.preset("forward")))
     env.reset(seed=0)
+    physics_seconds: list[float] = []
+    step_simulation = pybullet.stepSimulation
+
+    def timed_step_simulation(*args, **kwargs):
+        start = time.perf_counter()
+        step_simulation(*args, **kwargs)
+        physics_seconds.append(time.perf_counter() - start)
+
+    monkeypatch.setattr(pybullet, "stepSimulation", timed_step_simulation)
 
     def step():
         _, _, terminated, truncated, _ = env.step(ACTION)
-        if terminated or truncated:
-            env.reset(seed=0)
+        assert not (terminated or truncated), "the standing robot must not fall or time out"
 
-    benchmark.pedantic(step, rounds=300, warmup_rounds=20)
-    env_seconds = benchmark.stats.stats.min
-    raw_seconds = _raw_physics_seconds(env, 300)
+    benchmark.pedantic(step, rounds=ROUNDS, warmup_rounds=WARMUP)
+    monkeypatch.undo()
+    env_seconds = benchmark.stats.stats.mean
+    substeps = ROUNDS * env.config.action_repeat
+    assert len(physics_seconds) == (ROUNDS + WARMUP) * env.config.action_repeat
+    raw_seconds = sum(physics_seconds[-substeps:]) / ROUNDS
+    reset_pose_seconds = _reset_pose_physics_seconds(env, 100)
     env.close()
     ratio = env_seconds / raw_seconds
     benchmark.extra_info.update({
-        "env_steps_per_s": 1.0 / benchmark.stats.stats.mean,
+        "env_steps_per_s": 1.0 / env_seconds,
         "raw_physics_s_per_policy_step": raw_seconds,
         "env_over_raw_physics": ratio,
+        "reset_pose_physics_s_per_policy_step": reset_pose_seconds,
         "target_ratio": 1.3,
     })
-    print(f"\nenv step {env_seconds * 1e3:.3f} ms, raw physics {raw_seconds * 1e3:.3f} ms, "
-          f"ratio {ratio:.2f} (target <= 1.3)")
+    print(f"\nenv step {env_seconds * 1e3:.3f} ms, of which stepSimulation "
+          f"{raw_seconds * 1e3:.3f} ms: ratio {ratio:.2f} (target <= 1.3); "
+          f"40 steps from the reset pose without torques {reset_pose_seconds * 1e3:.3f} ms")
