@@ -259,10 +259,9 @@ class Trainer:
         self.wall_time = time.perf_counter() - t0
         save_checkpoint(self.out / "policy.pt", policy_payload(self.save()))
         self._write_metrics()
-        atomic_write_json(self.out / "run.json", {
-            **provenance(cfg.to_dict(), cfg.seed, self.started, self.commit),
-            "steps": self.step, "episodes": self.episodes, "wall_time_s": self.wall_time,
-        })
+        record = provenance(cfg.to_dict(), cfg.seed, self.started, self.commit)
+        atomic_write_json(self.out / "run.json",
+                          run_record(record, self.step, self.episodes, self.wall_time))
         return self.checkpoint_path
 
     def _learn(self, interval: dict[str, list[float]]) -> None:
@@ -313,18 +312,29 @@ def _changed_settings(saved: dict, current: dict) -> list[str]:
                   if k not in RESUMABLE_ACROSS and a.get(k) != b.get(k))
 
 
+def run_record(provenance_record: dict, steps: int, episodes: int, wall_time_s: float) -> dict:
+    """What `run.json` holds: the run's provenance and how far it got."""
+    return {**provenance_record, "steps": steps, "episodes": episodes,
+            "wall_time_s": wall_time_s}
+
+
 def export_policy(checkpoint: Path, out: Path) -> Path:
     """Write the actor of a training checkpoint as a small `policy.pt` (what evaluations read),
     with the checkpoint's config, provenance and step; beside it, when `out` is in another
-    folder, the checkpoint's `metrics.csv` and `timing.csv` rows up to that step."""
+    folder, the checkpoint's `metrics.csv` and `timing.csv` rows up to that step and its
+    `run.json`, so that folder reads as a run folder (figures' learning curves)."""
     payload = load_checkpoint(checkpoint)
     if "agent" not in payload:
         raise ValueError(f"{checkpoint} is not a training checkpoint (it holds no agent)")
     save_checkpoint(out, policy_payload(payload))
     progress = payload["progress"]
-    if Path(out).resolve().parent != Path(checkpoint).resolve().parent:
-        _write_csv(Path(out).parent / "metrics.csv", progress["rows"])
-        _write_csv(Path(out).parent / "timing.csv", progress.get("timing", []))
+    folder = Path(out).parent
+    if folder.resolve() != Path(checkpoint).resolve().parent:
+        _write_csv(folder / "metrics.csv", progress["rows"])
+        _write_csv(folder / "timing.csv", progress.get("timing", []))
+        atomic_write_json(folder / "run.json", run_record(
+            payload["provenance"], progress["step"], progress["episodes"],
+            progress["wall_time"]))
     return Path(out)
 
 

@@ -16,6 +16,7 @@ import torch
 
 from mlpcpg.checkpoint import CheckpointError, load_checkpoint, load_policy, save_checkpoint
 from mlpcpg.cli import main
+from mlpcpg.figures.tables import run_identity
 from mlpcpg.rl.sac import SACConfig
 from mlpcpg.train import DivergenceError, TrainConfig, Trainer, train
 
@@ -210,6 +211,11 @@ def test_export_policy_from_a_training_checkpoint(tiny_run, tmp_path):
         assert torch.equal(a, b)
     assert payload["progress"]["step"] == 240
     assert (out.parent / "metrics.csv").read_text() == (tiny_run / "metrics.csv").read_text()
+    exported_run = json.loads((out.parent / "run.json").read_text())
+    trained_run = json.loads((tiny_run / "run.json").read_text())
+    for key in ("config", "seed", "git_commit", "steps", "episodes", "started"):
+        assert exported_run[key] == trained_run[key]
+    assert run_identity(out.parent) == ("adaptive-curve", trained_run["seed"])
     assert main(["export-policy", "--checkpoint", str(tiny_run / "policy.pt"),
                  "--out", str(tmp_path / "x.pt")]) == 2
 
