@@ -32,9 +32,6 @@ class GaussianMLPActor(nn.Module):
     def initial_state(self, batch: int, generator: torch.Generator | None = None) -> torch.Tensor:
         return torch.zeros(batch, 0)
 
-    def setpoint(self, obs: torch.Tensor, state: torch.Tensor) -> torch.Tensor:
-        return self.net(obs * self.obs_scale)[..., : self.action_dim]
-
     def forward(self, obs: torch.Tensor, state: torch.Tensor) -> ActorOutput:
         mean, log_std = self.net(obs * self.obs_scale).split(self.action_dim, dim=-1)
         return ActorOutput(

@@ -97,10 +97,6 @@ class MLPCPGActor(nn.Module):
         return {"frequency": frequency, "kappa": kappa, "xi": xi, "chi": chi,
                 "log_std": log_std}
 
-    def setpoint(self, obs: torch.Tensor, state: torch.Tensor) -> torch.Tensor:
-        """chi, the output the smoothness regularisers act on."""
-        return self.feedback_terms(obs, state)["chi"]
-
     def forward(self, obs: torch.Tensor, state: torch.Tensor) -> ActorOutput:
         fb = self.feedback_terms(obs, state)
         r, theta = state.split(N_OSC, dim=-1)

@@ -50,16 +50,9 @@ class PhaseMLPActor(nn.Module):
     def initial_state(self, batch: int, generator: torch.Generator | None = None) -> torch.Tensor:
         return torch.rand(batch, 1, generator=generator) * 2 * math.pi
 
-    def _outputs(self, obs: torch.Tensor, state: torch.Tensor) -> list[torch.Tensor]:
-        x = torch.cat([obs * self.obs_scale, self.state_features(state)], dim=-1)
-        return self.net(x).split(N_JOINTS, dim=-1)
-
-    def setpoint(self, obs: torch.Tensor, state: torch.Tensor) -> torch.Tensor:
-        """The joint-target output around the offsets (what the regularisers act on)."""
-        return self._outputs(obs, state)[0]
-
     def forward(self, obs: torch.Tensor, state: torch.Tensor) -> ActorOutput:
-        out, log_std = self._outputs(obs, state)
+        x = torch.cat([obs * self.obs_scale, self.state_features(state)], dim=-1)
+        out, log_std = self.net(x).split(N_JOINTS, dim=-1)
         next_state = torch.remainder(state + 2 * math.pi * self.clock_frequency * self.dt,
                                      2 * math.pi)
         return ActorOutput(

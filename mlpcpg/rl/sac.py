@@ -1,11 +1,11 @@
 """Soft Actor-Critic (section III-E, Table III) with the MLP-CPG losses of eq. 4-6.
 
 One update (`SAC.update`) reads top to bottom:
-1. the policy sample at s, and (without gradient) the next-state sample for the target and the
-   setpoint chi at s' and at a perturbed s_hat for eq. 4;
+1. the policy sample at s, and (without gradient, one batched pass) the next-state sample for
+   the target and the setpoint chi at s' and at a perturbed s_hat for eq. 4;
 2. critic regression to r + gamma (1 - done) (min_k Q'_k(s', a') - alpha log pi(a'|s'));
 3. actor loss alpha log pi - min_k Q_k plus lambda_T L_T + lambda_S L_S + lambda_f L_f;
-4. temperature loss toward the target entropy; 5. Polyak averaging of the target critics.
+4. temperature step toward the target entropy; 5. Polyak averaging of the target critics.
 """
 
 from __future__ import annotations
@@ -96,10 +96,9 @@ class SAC(nn.Module):
         probe = self.actor.state_features(self.actor.initial_state(1))
         return obs_dim + probe.shape[-1]
 
-    def critic_input(self, obs: torch.Tensor, state: torch.Tensor, action: torch.Tensor):
-        return torch.cat(
-            [obs * self.actor.obs_scale, self.actor.state_features(state), action], dim=-1
-        )
+    def critic_features(self, obs: torch.Tensor, state: torch.Tensor) -> torch.Tensor:
+        """The critics' view of (s, CPG state); the action is appended to it."""
+        return torch.cat([obs * self.actor.obs_scale, self.actor.state_features(state)], dim=-1)
 
     def update(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
         """One gradient step on every loss; returns detached scalar metrics."""
@@ -109,34 +108,38 @@ class SAC(nn.Module):
         n = obs.shape[0]
         alpha = self.log_alpha.exp().detach()
 
-        # 1. Policy at s (with gradient); next-state sample and the regularisers' neighbours
-        #    (s' and the perturbed s_hat) without: eq. 4 is applied with a stop-gradient on the
-        #    neighbour, which halves the actor's backward cost.
+        # 1. Policy at s (with gradient); without gradient, in one batched pass, the policy at
+        #    s' (next action for the target, chi for L_T) and at the perturbed s_hat (chi for
+        #    L_S): eq. 4 is applied with a stop-gradient on the neighbour, which halves the
+        #    actor's backward cost.
         out = self.actor(obs, state)
         action_pi, log_prob_pi = sample_squashed(out.mean, out.log_std)
         with torch.no_grad():
-            out_next = self.actor(next_obs, next_state)
-            action_next, log_prob_next = sample_squashed(out_next.mean, out_next.log_std)
             noise = torch.zeros_like(obs)
             k = self.perturbed_dims
             noise[:, :k] = cfg.spatial_noise_std * torch.randn(n, k)
-            setpoint_perturbed = self.actor.setpoint(obs + noise, state)
+            neighbours = self.actor(torch.cat([next_obs, obs + noise]),
+                                    torch.cat([next_state, state]))
+            action_next, log_prob_next = sample_squashed(neighbours.mean[:n],
+                                                         neighbours.log_std[:n])
+            setpoint_next, setpoint_perturbed = neighbours.setpoint.split(n)
 
         # 2. Critics.
+        features = self.critic_features(obs, state)
         with torch.no_grad():
-            q_next = self.target_critic(self.critic_input(next_obs, next_state, action_next))
-            soft_next = q_next.min(0).values - alpha * log_prob_next
+            next_input = torch.cat([self.critic_features(next_obs, next_state), action_next], -1)
+            soft_next = self.target_critic(next_input).min(0).values - alpha * log_prob_next
             target = batch["reward"] + cfg.discount * (1.0 - batch["done"]) * soft_next
-        q = self.critic(self.critic_input(obs, state, action))
+        q = self.critic(torch.cat([features, action], dim=-1))
         critic_loss = ((q - target) ** 2).mean(-1).sum()
         self.critic_opt.zero_grad(set_to_none=True)
         critic_loss.backward()
         self.critic_opt.step()
 
         # 3. Actor with the smoothness regularisers (eq. 4) and the frequency loss (eq. 5).
-        q_pi = self.critic(self.critic_input(obs, state, action_pi), detach_params=True)
+        q_pi = self.critic(torch.cat([features, action_pi], dim=-1), detach_params=True)
         sac_loss = (alpha * log_prob_pi - q_pi.min(0).values).mean()
-        temporal = (out.setpoint - out_next.setpoint).pow(2).sum(-1).mean()
+        temporal = (out.setpoint - setpoint_next).pow(2).sum(-1).mean()
         spatial = (out.setpoint - setpoint_perturbed).pow(2).sum(-1).mean()
         frequency = out.frequency[:, 0]
         f_ref = reference_frequency(obs[:, self.command_slice].norm(dim=-1))
@@ -148,10 +151,11 @@ class SAC(nn.Module):
         actor_loss.backward()
         self.actor_opt.step()
 
-        # 4. Temperature.
-        alpha_loss = -(self.log_alpha * (log_prob_pi.detach() + self.target_entropy)).mean()
-        self.alpha_opt.zero_grad(set_to_none=True)
-        alpha_loss.backward()
+        # 4. Temperature: the loss -log alpha (log pi + H_target), averaged, has the gradient
+        #    -(log pi + H_target) averaged; it is set directly (no graph for one scalar).
+        entropy_gap = (log_prob_pi.detach() + self.target_entropy).mean()
+        alpha_loss = -self.log_alpha.detach() * entropy_gap
+        self.log_alpha.grad = -entropy_gap
         self.alpha_opt.step()
 
         # 5. Target critics.
