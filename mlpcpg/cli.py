@@ -9,6 +9,7 @@ from pathlib import Path
 from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.envs.config import TASKS
 from mlpcpg.evaluation import cli as evaluation_cli
+from mlpcpg.evaluation.rollout import ACCEPTANCE_SEED
 from mlpcpg.figures.cli import add_subcommands as add_figure_subcommands
 
 
@@ -61,7 +62,9 @@ def _add_walk_check(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--checkpoint", type=Path, required=True, help="policy.pt or checkpoint.pt")
     p.add_argument("--episodes", type=int, default=10)
     p.add_argument("--speed", type=float, default=1.0, help="[m/s] forward command")
-    p.add_argument("--seed", type=int, default=10_000, help="seed of the first episode")
+    p.add_argument("--seed", type=int, default=ACCEPTANCE_SEED,
+                   help="seed of the first episode (default: disjoint from the seeds training "
+                        "runs evaluate and select best_policy.pt on)")
     p.add_argument("--out", type=Path, help="write the per-episode table and summary (JSON)")
 
 

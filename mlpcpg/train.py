@@ -3,8 +3,8 @@
 The loop carries the actor's recurrent CPG state from step to step and stores it with each
 transition. It logs per-interval metrics to `metrics.csv` (episode return, every reward term,
 losses, temperature, frequency; identical for the same config and seed) and wall-clock speed to
-`timing.csv`, evaluates the deterministic policy at intervals, and writes an
-atomic checkpoint (`checkpoint.pt`: networks, optimisers, replay buffer, RNG states) at the
+`timing.csv`, evaluates the deterministic policy at intervals (keeping the actor of the best evaluation as
+`best_policy.pt`: highest walk success rate, then distance), and writes an atomic checkpoint (`checkpoint.pt`: networks, optimisers, replay buffer, RNG states) at the
 first episode boundary after every `checkpoint_interval` steps, so a killed run resumes exactly
 where the checkpoint left it. At the end it writes `policy.pt` (the actor only, small, what the
 evaluations read) and `run.json` (provenance and wall time).
@@ -30,7 +30,7 @@ from mlpcpg.checkpoint import load_checkpoint, policy_payload, save_checkpoint
 from mlpcpg.configurations import get_configuration
 from mlpcpg.envs.config import TASKS, EnvConfig, InitDistribution
 from mlpcpg.envs.jueying import OBS_DIM, JueyingEnv
-from mlpcpg.evaluation.rollout import evaluate_walking
+from mlpcpg.evaluation.rollout import SELECTION_SEED, evaluate_walking
 from mlpcpg.io import atomic_write_json, atomic_write_text
 from mlpcpg.policies.base import sample_squashed
 from mlpcpg.provenance import git_commit, now_iso, provenance
@@ -118,6 +118,7 @@ class Trainer:
         if not os.access(self.out, os.W_OK):
             raise PermissionError(f"output directory is not writable: {self.out}")
         self.checkpoint_path = self.out / "checkpoint.pt"
+        self.best_policy_path = self.out / "best_policy.pt"
         self.metrics_path = self.out / "metrics.csv"
         torch.set_num_threads(config.threads)
         torch.set_flush_denormal(True)
@@ -140,6 +141,7 @@ class Trainer:
         self.commit = git_commit()  # of the code this process runs
         self.wall_time = 0.0
         self.next_checkpoint = config.checkpoint_interval
+        self.best: dict | None = None  # step, walk_success_rate, distance_m of best_policy.pt
         if resume and self.checkpoint_path.exists():
             payload = load_checkpoint(self.checkpoint_path, config.configuration)
             changed = _changed_settings(payload["train_config"], config.to_dict())
@@ -169,7 +171,7 @@ class Trainer:
             "progress": {"step": self.step, "episodes": self.episodes, "rows": self.rows,
                          "timing": self.timing, "interval": dict(self.interval),
                          "wall_time": self.wall_time, "next_checkpoint": self.next_checkpoint,
-                         "started": self.started},
+                         "started": self.started, "best": self.best},
             "provenance": provenance(self.config.to_dict(), self.config.seed, self.started,
                                      self.commit),
         }
@@ -203,6 +205,7 @@ class Trainer:
         self.interval = defaultdict(list, progress.get("interval", {}))
         self.wall_time, self.next_checkpoint = progress["wall_time"], progress["next_checkpoint"]
         self.started = progress["started"]
+        self.best = progress.get("best")
 
     # ------------------------------------------------------------------ logging
     def _write_metrics(self) -> None:
@@ -274,6 +277,22 @@ class Trainer:
         _check_finite(self.step, **{k: v for k, v in zip(metrics, values, strict=True)
                                     if k.startswith("loss/")})
 
+    def _keep_best(self, report: dict[str, float], elapsed: float) -> None:
+        """Write the actor as `best_policy.pt` if this evaluation beats every earlier one of
+        the run (walk success rate first, then mean distance along the initial heading)."""
+        score = (report["walk_success_rate"], report["distance_m"])
+        if self.best is not None and score <= (self.best["walk_success_rate"],
+                                               self.best["distance_m"]):
+            return
+        self.best = {"step": self.step, "walk_success_rate": score[0], "distance_m": score[1]}
+        save_checkpoint(self.best_policy_path, policy_payload({
+            "train_config": self.config.to_dict(), "actor_type": self.policy.actor_type,
+            "actor": self.actor.state_dict(),
+            "provenance": provenance(self.config.to_dict(), self.config.seed, self.started,
+                                     self.commit),
+            "progress": {"step": self.step, "wall_time": elapsed},
+        }))
+
     def _log(self, interval: dict[str, list[float]], elapsed: float, bar: tqdm) -> None:
         cfg = self.config
         self.timing.append({"step": self.step, "wall_time_s": round(elapsed, 2),
@@ -285,8 +304,9 @@ class Trainer:
             row["train/frequency_std"] = float(np.std(interval["train/frequency"]))
         if self.step % cfg.eval_interval == 0 or self.step == cfg.steps:
             report = evaluate_walking(self.actor, self.eval_env, cfg.eval_episodes,
-                                      seed=10_000 + cfg.seed)
+                                      seed=SELECTION_SEED + cfg.seed)
             row.update({f"eval/{k}": v for k, v in report.items()})
+            self._keep_best(report, elapsed)
         interval.clear()
         self.rows.append(row)
         self._write_metrics()

@@ -50,6 +50,17 @@ def test_outputs_and_provenance(tiny_run):
     assert type(actor).__name__ == "MLPCPGActor"
 
 
+def test_best_policy_is_the_actor_of_the_best_evaluation(tiny_run):
+    evals = pd.read_csv(tiny_run / "metrics.csv").dropna(subset=["eval/distance_m"])
+    assert len(evals) == 2  # at 120 and 240 steps
+    scores = list(zip(evals["eval/walk_success_rate"], evals["eval/distance_m"], strict=True))
+    best_step = int(evals["step"].iloc[scores.index(max(scores))])
+    _, payload = load_policy(tiny_run / "best_policy.pt", "adaptive-curve")
+    assert payload["progress"]["step"] == best_step
+    best = load_checkpoint(tiny_run / "checkpoint.pt")["progress"]["best"]
+    assert best["step"] == best_step and best["distance_m"] == max(scores)[1]
+
+
 def test_same_seed_same_metrics_and_different_seed_differs(tiny_run, tmp_path):
     train(TINY, tmp_path / "again", progress=False)
     train(replace(TINY, seed=1), tmp_path / "other", progress=False)
@@ -75,6 +86,11 @@ def test_sigkill_then_resume_matches_uninterrupted_run(tiny_run, tmp_path):
     assert step_at_kill < 240, "the run finished before it could be killed"
     subprocess.run([*args, "--resume"], check=True, timeout=300)
     assert (out / "metrics.csv").read_text() == (tiny_run / "metrics.csv").read_text()
+    resumed, _ = load_policy(out / "best_policy.pt")
+    uninterrupted, _ = load_policy(tiny_run / "best_policy.pt")
+    for a, b in zip(resumed.state_dict().values(), uninterrupted.state_dict().values(),
+                    strict=True):
+        assert torch.equal(a, b)
 
 
 def test_resume_after_a_settings_change_starts_afresh_and_keeps_the_old_checkpoint(

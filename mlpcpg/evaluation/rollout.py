@@ -83,6 +83,10 @@ def distance_along_initial_heading(trace: pd.DataFrame) -> float:
 
 
 WALK_DISTANCE_PER_SPEED = 7.0  # [m per m/s] the check: >= 7 m in 10 s at 1 m/s
+# Episode seeds: a training run evaluates (and picks best_policy.pt) on SELECTION_SEED + run seed
+# + i, i < eval_episodes; `mlpcpg walk-check` tests on ACCEPTANCE_SEED + i, disjoint from those.
+SELECTION_SEED = 10_000
+ACCEPTANCE_SEED = 100_000
 
 
 def walking_episodes(actor: nn.Module, env: JueyingEnv, episodes: int, seed: int,
