@@ -3,8 +3,9 @@
 The loop carries the actor's recurrent CPG state from step to step and stores it with each
 transition. It logs per-interval metrics to `metrics.csv` (episode return, every reward term,
 losses, temperature, frequency; identical for the same config and seed) and wall-clock speed to
-`timing.csv`, evaluates the deterministic policy at intervals (keeping the actor of the best evaluation as
-`best_policy.pt`: highest walk success rate, then distance), and writes an atomic checkpoint (`checkpoint.pt`: networks, optimisers, replay buffer, RNG states) at the
+`timing.csv`, evaluates the deterministic policy at intervals (keeping the actor of the best
+evaluation as `best_policy.pt`: highest walk success rate, then distance), and writes an
+atomic checkpoint (`checkpoint.pt`: networks, optimisers, replay buffer, RNG states) at the
 first episode boundary after every `checkpoint_interval` steps, so a killed run resumes exactly
 where the checkpoint left it. At the end it writes `policy.pt` (the actor only, small, what the
 evaluations read) and `run.json` (provenance and wall time).
