@@ -11,6 +11,7 @@ from mlpcpg.envs.config import TASKS
 from mlpcpg.evaluation import cli as evaluation_cli
 from mlpcpg.evaluation.rollout import ACCEPTANCE_SEED
 from mlpcpg.figures.cli import add_subcommands as add_figure_subcommands
+from mlpcpg.policies.mlp_cpg import CPG_INITS
 
 
 def _add_train(sub: argparse._SubParsersAction) -> None:
@@ -30,6 +31,8 @@ def _add_train(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--checkpoint-interval", type=int, default=10_000)
     p.add_argument("--replay-capacity", type=int, default=1_000_000)
     p.add_argument("--cpg-lr", type=float, default=None, help="learning rate of eps and phi")
+    p.add_argument("--cpg-init", choices=CPG_INITS, default="zero",
+                   help="initial coupling and phase bias of the MLP-CPG: zero or a trot prior")
     p.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
@@ -44,7 +47,7 @@ def _run_train(args: argparse.Namespace) -> None:
         learning_starts=args.learning_starts, replay_capacity=args.replay_capacity,
         log_interval=args.log_interval, eval_interval=args.eval_interval,
         eval_episodes=args.eval_episodes, checkpoint_interval=args.checkpoint_interval,
-        threads=args.threads, sac=sac,
+        threads=args.threads, cpg_init=args.cpg_init, sac=sac,
     )
     path = train(config, args.out, resume=args.resume, progress=not args.no_progress)
     print(f"checkpoint: {path}")

@@ -21,9 +21,11 @@ class PolicyConfiguration:
     fixed_frequency: float | None = None  # [Hz]
     frequency_loss: bool = False
 
-    def make_actor(self, obs_dim: int) -> nn.Module:
+    def make_actor(self, obs_dim: int, cpg_init: str = "zero") -> nn.Module:
+        """A freshly initialised actor; `cpg_init` (MLP-CPG only) picks the initial coupling
+        and phase bias (mlpcpg.policies.mlp_cpg.CPG_INITS)."""
         if self.actor_type == "mlp-cpg":
-            return MLPCPGActor(obs_dim, fixed_frequency=self.fixed_frequency)
+            return MLPCPGActor(obs_dim, fixed_frequency=self.fixed_frequency, cpg_init=cpg_init)
         return PhaseMLPActor(obs_dim)
 
 

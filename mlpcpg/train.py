@@ -34,6 +34,7 @@ from mlpcpg.envs.jueying import OBS_DIM, JueyingEnv
 from mlpcpg.evaluation.rollout import SELECTION_SEED, evaluate_walking
 from mlpcpg.io import atomic_write_json, atomic_write_text
 from mlpcpg.policies.base import sample_squashed
+from mlpcpg.policies.mlp_cpg import CPG_INITS
 from mlpcpg.provenance import git_commit, now_iso, provenance
 from mlpcpg.rl.replay import ReplayBuffer
 from mlpcpg.rl.sac import SAC, SACConfig
@@ -58,15 +59,19 @@ class TrainConfig:
     eval_episodes: int = 5
     checkpoint_interval: int = 10_000
     threads: int = 1
+    cpg_init: str = "zero"  # MLP-CPG initial coupling/phase bias: "zero" or "trot"
     sac: SACConfig = field(default_factory=SACConfig)
 
     def __post_init__(self) -> None:
         get_configuration(self.configuration)
         if self.task not in TASKS:
             raise ValueError(f"unknown task {self.task!r}; allowed: {', '.join(TASKS)}")
+        if self.cpg_init not in CPG_INITS:
+            raise ValueError(f"train.cpg_init must be one of {', '.join(CPG_INITS)}, "
+                             f"got {self.cpg_init!r}")
         for f in fields(self):
             value = getattr(self, f.name)
-            if f.name in ("configuration", "task", "sac", "seed"):
+            if f.name in ("configuration", "task", "sac", "seed", "cpg_init"):
                 continue
             if isinstance(value, bool) or not isinstance(value, int):
                 raise ValueError(f"train.{f.name} must be an integer, got {value!r}")
@@ -127,7 +132,7 @@ class Trainer:
         self.policy = get_configuration(config.configuration)
         self.env = make_env(config.task)
         self.eval_env = make_env("forward")
-        self.actor = self.policy.make_actor(OBS_DIM)
+        self.actor = self.policy.make_actor(OBS_DIM, cpg_init=config.cpg_init)
         sac_config = SACConfig(**{**asdict(config.sac),
                                   "use_frequency_loss": self.policy.frequency_loss})
         self.agent = SAC(self.actor, OBS_DIM, 12, sac_config)

@@ -10,6 +10,13 @@ Feedback bounds the paper leaves open (SPEC-NOTES.md), chosen here:
 * xi in [-2 pi, 2 pi] rad/s (at most one extra cycle per second);
 * chi in [-1, 1] (pre-tanh units, the same as psi);
 * sigma in [0.05, 0.5] (see policies/base.py).
+
+Initial coupling and phase bias (the paper learns both and leaves their start open):
+* `zero`: eps = phi = 0, so each oscillator keeps the random phase it starts from;
+* `trot`: a trot prior the DRL then adapts: eps = 0.3 rad/s between every pair and phi locking
+  the diagonal pairs (FL, RR) and (FR, RL) in anti-phase, with each knee's phase pi/2 ahead of
+  its hip pitch. From random initial phases the network locks within about 1 s (the pull on one
+  oscillator is at most 11 x 0.3 = 3.3 rad/s, below the xi bound, so the MLP can override it).
 """
 
 from __future__ import annotations
@@ -34,6 +41,22 @@ AMPLITUDE_PER_LEG = (0.0, 0.8, 0.8)  # eta of Table II
 KAPPA_BOUND, XI_BOUND, CHI_BOUND = 0.6, 2 * math.pi, 1.0
 INITIAL_KAPPA_PER_LEG = (0.0, -0.4, -0.4)
 MAX_FREQUENCY = 3.0  # [Hz]
+CPG_INITS = ("zero", "trot")
+TROT_LEG_PHASE = (0.0, math.pi, math.pi, 0.0)  # FL, FR, RL, RR [rad]
+TROT_JOINT_PHASE = (0.0, 0.0, math.pi / 2)  # hip roll, hip pitch, knee [rad] within a leg
+TROT_COUPLING = 0.3  # [rad/s] eps_ij for i != j
+
+
+def trot_prior() -> tuple[torch.Tensor, torch.Tensor]:
+    """(eps, phi), each (12, 12): phi_ij = theta*_j - theta*_i for the trot phases theta*.
+
+    With these, eq. 1's coupling term vanishes exactly on the trot pattern and pulls every
+    other phase configuration toward it.
+    """
+    target = torch.tensor([leg + joint for leg in TROT_LEG_PHASE for joint in TROT_JOINT_PHASE])
+    phase_bias = target.unsqueeze(0) - target.unsqueeze(1)
+    coupling = torch.full((N_OSC, N_OSC), TROT_COUPLING).fill_diagonal_(0.0)
+    return coupling, phase_bias
 
 
 class MLPCPGActor(nn.Module):
@@ -44,12 +67,16 @@ class MLPCPGActor(nn.Module):
         fixed_frequency: if given [Hz], f is this constant (Fixed 1.5 Hz / 3.0 Hz); otherwise
             f is an MLP output bounded to [0, 3] Hz.
         hidden: width of the two tanh hidden layers.
+        cpg_init: initial coupling and phase bias, one of CPG_INITS (see the module docstring).
     """
 
     state_dim = 2 * N_OSC
 
-    def __init__(self, obs_dim: int, fixed_frequency: float | None = None, hidden: int = 256):
+    def __init__(self, obs_dim: int, fixed_frequency: float | None = None, hidden: int = 256,
+                 cpg_init: str = "zero"):
         super().__init__()
+        if cpg_init not in CPG_INITS:
+            raise ValueError(f"unknown cpg_init {cpg_init!r}; allowed: {', '.join(CPG_INITS)}")
         self.fixed_frequency = fixed_frequency
         self.constants = CPGConstants()
         self.feedback = mlp(obs_dim + self.state_dim, 1 + 4 * N_OSC, hidden)
@@ -59,8 +86,10 @@ class MLPCPGActor(nn.Module):
             last.bias.zero_()
             kappa = torch.tensor(INITIAL_KAPPA_PER_LEG * 4) / KAPPA_BOUND
             last.bias[1 : 1 + N_OSC] = torch.atanh(kappa)
-        self.coupling = nn.Parameter(torch.zeros(N_OSC, N_OSC))  # eps_ij
-        self.phase_bias = nn.Parameter(torch.zeros(N_OSC, N_OSC))  # phi_ij [rad]
+        coupling, phase_bias = (trot_prior() if cpg_init == "trot"
+                                else (torch.zeros(N_OSC, N_OSC), torch.zeros(N_OSC, N_OSC)))
+        self.coupling = nn.Parameter(coupling)  # eps_ij [rad/s]
+        self.phase_bias = nn.Parameter(phase_bias)  # phi_ij [rad]
         self.register_buffer("amplitude", torch.tensor(AMPLITUDE_PER_LEG * 4))  # eta
         self.register_buffer("offset", torch.tensor(CPG_OFFSET_PER_LEG * 4))  # o
         self.register_buffer("obs_scale", OBS_SCALE.clone())
