@@ -6,6 +6,7 @@ import pytest
 import torch
 
 from mlpcpg.configurations import CONFIGURATIONS, get_configuration
+from mlpcpg.cpg import hopf_step
 from mlpcpg.envs.jueying import OBS_DIM
 from mlpcpg.policies.base import LOG_STD_MAX, LOG_STD_MIN, sample_squashed
 from mlpcpg.policies.mlp_cpg import KAPPA_BOUND, MAX_FREQUENCY, MLPCPGActor
@@ -92,3 +93,32 @@ def test_checkpointed_state_holds_parameters_and_paper_constants_only():
     keys = set(MLPCPGActor(OBS_DIM).state_dict())
     assert {"coupling", "phase_bias", "amplitude", "offset", "obs_scale"} <= keys
     assert not any(k.startswith("output_") for k in keys)
+
+
+def _hopf_run(actor, theta, steps):
+    """`steps` CPG steps from phases theta with zero feedback (f 1.5 Hz, r at 0.4)."""
+    r, zero = torch.full_like(theta, 0.4), torch.zeros_like(theta)
+    for _ in range(steps):
+        r, theta, _ = hopf_step(r, theta, torch.full((theta.shape[0], 1), 1.5), zero, zero,
+                                zero, actor.coupling, actor.phase_bias, actor.amplitude,
+                                actor.offset)
+    return theta
+
+
+def test_trot_prior_leaves_the_trot_pattern_unchanged_and_pulls_random_phases_to_it():
+    actor = MLPCPGActor(OBS_DIM, cpg_init="trot")
+    # FL, FR, RL, RR x (roll, pitch, knee): diagonal pairs in phase, knee pi/2 ahead
+    pi, half = math.pi, math.pi / 2
+    trot = torch.tensor([[0, 0, half, pi, pi, pi + half, pi, pi, pi + half, 0, 0, half]])
+    free_run = trot + 2 * math.pi * 1.5 * 0.04 * 25
+    assert torch.allclose(_hopf_run(actor, trot.clone(), 25), free_run, atol=1e-4)
+    theta = torch.rand(64, 12, generator=torch.Generator().manual_seed(0)) * 2 * math.pi
+    theta = _hopf_run(actor, theta, 75)  # 3 s
+    relative = torch.remainder(theta - theta[:, 1:2] - (trot - trot[:, 1:2]) + pi, 2 * pi) - pi
+    assert (relative.abs().max(dim=1).values < 0.3).float().mean() >= 0.9
+    assert torch.equal(MLPCPGActor(OBS_DIM).coupling, torch.zeros(12, 12))
+
+
+def test_unknown_cpg_init_is_refused_with_the_allowed_values():
+    with pytest.raises(ValueError, match="zero, trot"):
+        MLPCPGActor(OBS_DIM, cpg_init="pace")

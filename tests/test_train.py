@@ -146,6 +146,7 @@ def test_divergence_stops_with_the_step_and_keeps_the_checkpoint(tmp_path, monke
     ({"configuration": "fixed-2hz"}, "unknown configuration 'fixed-2hz'; allowed: fixed-1.5hz"),
     ({"task": "moon"}, "unknown task 'moon'; allowed: paper, forward"),
     ({"seed": -1}, "train.seed must be an integer >= 0"),
+    ({"cpg_init": "pace"}, "train.cpg_init must be one of zero, trot, got 'pace'"),
     ({"learning_starts": -1}, "train.learning_starts must be >= 0"),
 ])
 def test_bad_train_config(kwargs, message):
