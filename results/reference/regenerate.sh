@@ -1,19 +1,33 @@
 #!/usr/bin/env bash
-# Regenerate what results/reference/ holds beside the training itself, and paper_figures/,
-# from the two reference training checkpoints (git-ignored, about 110 MB each):
-#   results/reference/regenerate.sh [RUNS_DIR]   # default RUNS_DIR: runs
-# reads RUNS_DIR/ref-adaptive-curve/checkpoint.pt and RUNS_DIR/ref-baseline-phase-mlp/checkpoint.pt.
-# Every step is an `mlpcpg` command with the pipeline's default settings (seed 0).
+# Regenerate what results/reference/ holds beside the training itself, and paper_figures/:
+#   results/reference/regenerate.sh                      # from the committed policy.pt files
+#   results/reference/regenerate.sh --export RUNS_DIR    # first export RUNS_DIR/<config>/
+#                                                        # checkpoint.pt (and best_policy.pt)
+# <config> is adaptive-curve and baseline-phase-mlp. Every step is an `mlpcpg` command with the
+# pipeline's default settings (seed 0); walk-check uses episode seeds 100000-100009, disjoint
+# from the in-training evaluation seeds that selected best_policy.pt.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-runs=${1:-runs}
 mlpcpg=.venv/bin/mlpcpg
 ref=results/reference
 configs=(adaptive-curve baseline-phase-mlp)
+if [[ ${1:-} == --export ]]; then
+  runs=${2:?usage: regenerate.sh --export RUNS_DIR}
+  for config in "${configs[@]}"; do
+    $mlpcpg export-policy --checkpoint "$runs/$config/checkpoint.pt" --out "$ref/$config/policy.pt"
+    if [[ -f $runs/$config/best_policy.pt ]]; then
+      cp "$runs/$config/best_policy.pt" "$ref/$config/best_policy.pt"
+    fi
+  done
+fi
+walk_check() {  # policy file, output stem
+  $mlpcpg walk-check --checkpoint "$1" --episodes 10 --out "$2.json" > "$2.txt"
+}
 for config in "${configs[@]}"; do
-  $mlpcpg export-policy --checkpoint "$runs/ref-$config/checkpoint.pt" --out "$ref/$config/policy.pt"
-  $mlpcpg walk-check --checkpoint "$ref/$config/policy.pt" --episodes 10 \
-    --out "$ref/$config/walk_check.json" > "$ref/$config/walk_check.txt"
+  walk_check "$ref/$config/policy.pt" "$ref/$config/walk_check"
+  if [[ -f $ref/$config/best_policy.pt ]]; then
+    walk_check "$ref/$config/best_policy.pt" "$ref/$config/walk_check_best"
+  fi
   $mlpcpg evaluate --checkpoint "$ref/$config/policy.pt" --config "$config" \
     --out "$ref/eval/$config/seed0"
 done

@@ -18,6 +18,7 @@ rule train:
         log_interval=config["train"]["log_interval"],
         checkpoint_interval=config["train"]["checkpoint_interval"],
         replay_capacity=config["train"]["replay_capacity"],
+        cpg_init=config["train"]["cpg_init"],
     log:
         "results/logs/train/{configuration}/seed{seed}.log",
     benchmark:
@@ -31,5 +32,5 @@ rule train:
         " --learning-starts {params.learning_starts} --eval-interval {params.eval_interval}"
         " --eval-episodes {params.eval_episodes} --log-interval {params.log_interval}"
         " --checkpoint-interval {params.checkpoint_interval}"
-        " --replay-capacity {params.replay_capacity}"
+        " --replay-capacity {params.replay_capacity} --cpg-init {params.cpg_init}"
         " --resume --no-progress > {log} 2>&1"

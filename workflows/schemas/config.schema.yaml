@@ -44,6 +44,11 @@ properties:
       log_interval: {type: integer, minimum: 1, default: 1000}
       checkpoint_interval: {type: integer, minimum: 1, default: 10000}
       replay_capacity: {type: integer, minimum: 1, default: 1000000}
+      cpg_init:
+        type: string
+        enum: [zero, trot]
+        default: zero
+        description: initial coupling and phase bias of the MLP-CPG actors (`mlpcpg train --cpg-init`)
   evaluate:
     description: >
       Section IV evaluation protocol, one `mlpcpg evaluate --<key-with-dashes>` option per key
