@@ -9,7 +9,7 @@ from mlpcpg.configurations import CONFIGURATIONS, get_configuration
 from mlpcpg.cpg import hopf_step
 from mlpcpg.envs.jueying import OBS_DIM
 from mlpcpg.policies.base import LOG_STD_MAX, LOG_STD_MIN, sample_squashed
-from mlpcpg.policies.mlp_cpg import KAPPA_BOUND, MAX_FREQUENCY, MLPCPGActor
+from mlpcpg.policies.mlp_cpg import KAPPA_RANGE, MAX_FREQUENCY, MLPCPGActor
 from mlpcpg.rl.sac import SAC, SACConfig
 
 
@@ -51,12 +51,19 @@ def test_phase_enters_the_network_wrapped():
     assert torch.all(actor(obs, state).next_state[:, 12:] < 2 * math.pi)
 
 
-def test_kappa_respects_its_bound():
+def test_kappa_respects_its_bounds_and_starts_at_amplitude_0_2():
     actor = MLPCPGActor(OBS_DIM)
-    with torch.no_grad():
-        actor.feedback[-1].bias += 100.0
     kappa = actor.feedback_terms(*_batch(actor))["kappa"]
-    assert torch.all(kappa.abs() <= KAPPA_BOUND)
+    target_amplitude = actor.amplitude + kappa
+    assert torch.allclose(target_amplitude[:, [1, 2, 4, 5, 7, 8, 10, 11]], torch.tensor(0.2),
+                          atol=0.02)
+    low, high = KAPPA_RANGE
+    for shift in (100.0, -200.0):  # saturate high, then low
+        with torch.no_grad():
+            actor.feedback[-1].bias += shift
+        kappa = actor.feedback_terms(*_batch(actor))["kappa"]
+        assert torch.all(kappa >= low - 1e-6) and torch.all(kappa <= high + 1e-6)
+    assert low == -0.8  # eta + kappa >= 0 on hip pitch and knee: a joint can stop oscillating
 
 
 def test_actor_loss_has_gradients_on_coupling_phase_bias_and_mlp_from_one_transition():

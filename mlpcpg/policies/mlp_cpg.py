@@ -2,11 +2,14 @@
 
 Feedback bounds the paper leaves open (SPEC-NOTES.md), chosen here:
 * f in [0, 3] Hz (paper), one frequency for all oscillators;
-* kappa in [-0.6, 0.6]: with gamma dt = 0.48 the Euler update of r is stable for
-  eta + kappa < 1.44 (and monotone below 1.02); eta + kappa <= 1.4 keeps it stable;
-* initial kappa = -0.4 on hip pitch and knee (output bias), so the untrained CPG swings with
-  amplitude 0.4 instead of eta = 0.8: at 0.8, with random initial phases, the untrained robot
-  falls within about 1 s, which starves early learning (not from the paper);
+* kappa in [-0.8, 0.6], so the target amplitude eta + kappa of hip pitch and knee (eta = 0.8)
+  spans [0, 1.4]: the policy can stop a joint's oscillation, and with gamma dt = 0.48 the
+  Euler update of r stays stable (it diverges above eta + kappa = 1.44);
+* initial kappa = -0.6 on hip pitch and knee (output bias), so the untrained CPG swings with
+  amplitude 0.2 instead of eta = 0.8 (not from the paper). Through the tanh and the joint-range
+  rescaling, 0.8 swings the hip pitch by about +-1 rad: the untrained robot (random initial
+  phases, 1 m/s forward task) survives 1.0 s on average at amplitude 0.4 and 4.4 s at 0.2,
+  and trained policies drove kappa to the old lower bound (amplitude 0.2) themselves;
 * xi in [-2 pi, 2 pi] rad/s (at most one extra cycle per second);
 * chi in [-1, 1] (pre-tanh units, the same as psi);
 * sigma in [0.05, 0.5] (see policies/base.py).
@@ -38,8 +41,9 @@ from mlpcpg.robot import CPG_OFFSET_PER_LEG
 
 N_OSC = 12
 AMPLITUDE_PER_LEG = (0.0, 0.8, 0.8)  # eta of Table II
-KAPPA_BOUND, XI_BOUND, CHI_BOUND = 0.6, 2 * math.pi, 1.0
-INITIAL_KAPPA_PER_LEG = (0.0, -0.4, -0.4)
+KAPPA_RANGE = (-0.8, 0.6)
+XI_BOUND, CHI_BOUND = 2 * math.pi, 1.0
+INITIAL_KAPPA_PER_LEG = (0.0, -0.6, -0.6)
 MAX_FREQUENCY = 3.0  # [Hz]
 CPG_INITS = ("zero", "trot")
 TROT_LEG_PHASE = (0.0, math.pi, math.pi, 0.0)  # FL, FR, RL, RR [rad]
@@ -84,8 +88,9 @@ class MLPCPGActor(nn.Module):
         nn.init.uniform_(last.weight, -1e-3, 1e-3)
         with torch.no_grad():
             last.bias.zero_()
-            kappa = torch.tensor(INITIAL_KAPPA_PER_LEG * 4) / KAPPA_BOUND
-            last.bias[1 : 1 + N_OSC] = torch.atanh(kappa)
+            low, high = KAPPA_RANGE
+            kappa = torch.tensor(INITIAL_KAPPA_PER_LEG * 4)
+            last.bias[1 : 1 + N_OSC] = torch.atanh((2 * kappa - low - high) / (high - low))
         coupling, phase_bias = (trot_prior() if cpg_init == "trot"
                                 else (torch.zeros(N_OSC, N_OSC), torch.zeros(N_OSC, N_OSC)))
         self.coupling = nn.Parameter(coupling)  # eps_ij [rad/s]
@@ -95,7 +100,7 @@ class MLPCPGActor(nn.Module):
         self.register_buffer("obs_scale", OBS_SCALE.clone())
         # Every output is bounded as low + (tanh + 1) / 2 (high - low): one tanh and one
         # affine map over all 49 outputs (f, kappa, xi, chi, log sigma).
-        bounds = ([(0.0, MAX_FREQUENCY)] + [(-KAPPA_BOUND, KAPPA_BOUND)] * N_OSC
+        bounds = ([(0.0, MAX_FREQUENCY)] + [KAPPA_RANGE] * N_OSC
                   + [(-XI_BOUND, XI_BOUND)] * N_OSC + [(-CHI_BOUND, CHI_BOUND)] * N_OSC
                   + [(LOG_STD_MIN, LOG_STD_MAX)] * N_OSC)
         low, high = torch.tensor(bounds).T
