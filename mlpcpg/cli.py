@@ -12,6 +12,7 @@ from mlpcpg.evaluation import cli as evaluation_cli
 from mlpcpg.evaluation.rollout import ACCEPTANCE_SEED
 from mlpcpg.figures.cli import add_subcommands as add_figure_subcommands
 from mlpcpg.policies.mlp_cpg import CPG_INITS
+from mlpcpg.rl.collector import COLLECTORS
 
 
 def _add_train(sub: argparse._SubParsersAction) -> None:
@@ -33,6 +34,9 @@ def _add_train(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--cpg-lr", type=float, default=None, help="learning rate of eps and phi")
     p.add_argument("--cpg-init", choices=CPG_INITS, default="zero",
                    help="initial coupling and phase bias of the MLP-CPG: zero or a trot prior")
+    p.add_argument("--collector", choices=COLLECTORS, default="inline",
+                   help="inline: collect and learn in turn; process: collect in a child "
+                        "process while the learner updates (uses a second core)")
     p.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
@@ -47,7 +51,7 @@ def _run_train(args: argparse.Namespace) -> None:
         learning_starts=args.learning_starts, replay_capacity=args.replay_capacity,
         log_interval=args.log_interval, eval_interval=args.eval_interval,
         eval_episodes=args.eval_episodes, checkpoint_interval=args.checkpoint_interval,
-        threads=args.threads, cpg_init=args.cpg_init, sac=sac,
+        threads=args.threads, cpg_init=args.cpg_init, collector=args.collector, sac=sac,
     )
     path = train(config, args.out, resume=args.resume, progress=not args.no_progress)
     print(f"checkpoint: {path}")

@@ -21,6 +21,7 @@ import sys
 import time
 from collections import defaultdict
 from dataclasses import asdict, dataclass, field, fields
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -33,9 +34,9 @@ from mlpcpg.envs.config import TASKS, EnvConfig, InitDistribution
 from mlpcpg.envs.jueying import OBS_DIM, JueyingEnv
 from mlpcpg.evaluation.rollout import SELECTION_SEED, evaluate_walking
 from mlpcpg.io import atomic_write_json, atomic_write_text
-from mlpcpg.policies.base import sample_squashed
 from mlpcpg.policies.mlp_cpg import CPG_INITS
 from mlpcpg.provenance import git_commit, now_iso, provenance
+from mlpcpg.rl.collector import COLLECTORS, Collector, ProcessCollector, Transition
 from mlpcpg.rl.replay import ReplayBuffer
 from mlpcpg.rl.sac import SAC, SACConfig
 
@@ -60,18 +61,22 @@ class TrainConfig:
     checkpoint_interval: int = 10_000
     threads: int = 1
     cpg_init: str = "zero"  # MLP-CPG initial coupling/phase bias: "zero" or "trot"
+    collector: str = "inline"  # "process": collect beside the learner (mlpcpg.rl.collector)
     sac: SACConfig = field(default_factory=SACConfig)
 
     def __post_init__(self) -> None:
         get_configuration(self.configuration)
         if self.task not in TASKS:
             raise ValueError(f"unknown task {self.task!r}; allowed: {', '.join(TASKS)}")
+        if self.collector not in COLLECTORS:
+            raise ValueError(f"train.collector must be one of {', '.join(COLLECTORS)}, "
+                             f"got {self.collector!r}")
         if self.cpg_init not in CPG_INITS:
             raise ValueError(f"train.cpg_init must be one of {', '.join(CPG_INITS)}, "
                              f"got {self.cpg_init!r}")
         for f in fields(self):
             value = getattr(self, f.name)
-            if f.name in ("configuration", "task", "sac", "seed", "cpg_init"):
+            if f.name in ("configuration", "task", "sac", "seed", "cpg_init", "collector"):
                 continue
             if isinstance(value, bool) or not isinstance(value, int):
                 raise ValueError(f"train.{f.name} must be an integer, got {value!r}")
@@ -130,7 +135,7 @@ class Trainer:
         torch.set_flush_denormal(True)
         torch.manual_seed(config.seed)
         self.policy = get_configuration(config.configuration)
-        self.env = make_env(config.task)
+        self.env = make_env(config.task) if config.collector == "inline" else None
         self.eval_env = make_env("forward")
         self.actor = self.policy.make_actor(OBS_DIM, cpg_init=config.cpg_init)
         sac_config = SACConfig(**{**asdict(config.sac),
@@ -148,6 +153,8 @@ class Trainer:
         self.wall_time = 0.0
         self.next_checkpoint = config.checkpoint_interval
         self.best: dict | None = None  # step, walk_success_rate, distance_m of best_policy.pt
+        self.collector: Collector | ProcessCollector | None = None  # while run() runs
+        self._collector_rng: dict | None = None  # the collector's, when resumed
         if resume and self.checkpoint_path.exists():
             payload = load_checkpoint(self.checkpoint_path, config.configuration)
             changed = _changed_settings(payload["train_config"], config.to_dict())
@@ -161,7 +168,6 @@ class Trainer:
                       file=sys.stderr)
             else:
                 self._restore(payload)
-        self._seed_env = self.step == 0
 
     # ------------------------------------------------------------------ checkpointing
     def _payload(self) -> dict:
@@ -173,7 +179,8 @@ class Trainer:
                            for name in ("actor_opt", "critic_opt", "alpha_opt")},
             "buffer": self.buffer.state_dict(),
             "rng": {"torch": torch.get_rng_state(), "generator": self.generator.get_state(),
-                    "env": self.env.np_random.bit_generator.state},
+                    **(self.collector.rng_state() if self.collector is not None
+                       else self._collector_rng or {})},
             "progress": {"step": self.step, "episodes": self.episodes, "rows": self.rows,
                          "timing": self.timing, "interval": dict(self.interval),
                          "wall_time": self.wall_time, "next_checkpoint": self.next_checkpoint,
@@ -202,8 +209,7 @@ class Trainer:
         self.buffer.load_state_dict(payload["buffer"])
         torch.set_rng_state(payload["rng"]["torch"])
         self.generator.set_state(payload["rng"]["generator"])
-        self.env.reset(seed=self.config.seed)  # creates np_random; state replaced next
-        self.env.np_random.bit_generator.state = payload["rng"]["env"]
+        self._collector_rng = payload["rng"]  # handed to the collector when the run starts
         progress = payload["progress"]
         self.step, self.episodes = progress["step"], progress["episodes"]
         # `timing` and `interval` were added to format version 1 during its development
@@ -219,59 +225,79 @@ class Trainer:
         _write_csv(self.out / "timing.csv", self.timing)
 
     # ------------------------------------------------------------------ loop
-    def _act(self, obs: np.ndarray, state: torch.Tensor):
-        with torch.no_grad():
-            out = self.actor(torch.as_tensor(obs).unsqueeze(0), state)
-            action, _ = sample_squashed(out.mean, out.log_std)
-        return action[0].numpy(), out.next_state, float(out.frequency[0, 0])
+    def _make_collector(self) -> Collector | ProcessCollector:
+        cfg = self.config
+        if cfg.collector == "inline":
+            collector: Collector | ProcessCollector = Collector(
+                self.env, self.actor, self.generator, cfg.seed)
+        else:
+            collector = ProcessCollector(
+                partial(make_env, cfg.task),
+                partial(self.policy.make_actor, OBS_DIM, cpg_init=cfg.cpg_init),
+                self.actor, cfg.seed)
+        if self._collector_rng is not None:
+            collector.set_rng_state(self._collector_rng)
+        return collector
 
     def run(self) -> Path:
+        """Train to the budget. Each iteration collects one transition and runs the updates
+        due: after it (inline collector), or while it is collected, for the previous
+        transition (process collector, see mlpcpg.rl.collector)."""
         cfg, interval = self.config, self.interval
         bar = tqdm(total=cfg.steps, initial=self.step, disable=not self.progress,
                    desc=f"{cfg.configuration} seed {cfg.seed}", unit="step", smoothing=0.05)
         t0 = time.perf_counter() - self.wall_time
-        while self.step < cfg.steps:
-            obs, _ = self.env.reset(seed=cfg.seed if self._seed_env else None)
-            self._seed_env = False
-            state = self.actor.initial_state(1, self.generator)
-            episode_return, episode_length, done = 0.0, 0, False
-            while not done and self.step < cfg.steps:
-                action, next_state, frequency = self._act(obs, state)
-                next_obs, reward, terminated, truncated, info = self.env.step(action)
-                _check_finite(self.step, observation=float(np.sum(next_obs)))
-                self.buffer.add(obs=obs, state=state[0], action=action, reward=reward,
-                                next_obs=next_obs, next_state=next_state[0],
-                                done=float(terminated))
-                obs, state, done = next_obs, next_state, terminated or truncated
-                episode_return += reward
-                episode_length += 1
-                self.step += 1
+        self.collector = self._make_collector()
+        try:
+            while self.step < cfg.steps:
+                self.collector.begin_step()
+                if self.collector.concurrent:
+                    self._learn_due(interval)
+                transition = self.collector.end_step()
+                self._record(transition, interval)
                 bar.update(1)
-                interval["train/frequency"].append(frequency)
-                for k, v in info.items():
-                    if k.startswith("reward/"):
-                        interval[k].append(v)
-                if self.step > cfg.learning_starts:
-                    self._learn(interval)
+                if not self.collector.concurrent:
+                    self._learn_due(interval)
                 if self.step % cfg.log_interval == 0:
                     self._log(interval, time.perf_counter() - t0, bar)
-            if done:
-                self.episodes += 1
-                interval["train/episode_return"].append(episode_return)
-                interval["train/episode_length"].append(episode_length)
-            if self.step >= self.next_checkpoint or self.step >= cfg.steps:
-                self.wall_time = time.perf_counter() - t0
-                self.save()
-                self.next_checkpoint = (self.step // cfg.checkpoint_interval + 1) * \
-                    cfg.checkpoint_interval
-        bar.close()
-        self.wall_time = time.perf_counter() - t0
-        save_checkpoint(self.out / "policy.pt", policy_payload(self.save()))
+                if transition.episode is not None:
+                    self.episodes += 1
+                    interval["train/episode_return"].append(transition.episode[0])
+                    interval["train/episode_length"].append(transition.episode[1])
+                    if self.step >= self.next_checkpoint:
+                        self._checkpoint(t0)
+            bar.close()
+            payload = self._checkpoint(t0)
+        finally:
+            self.collector.close()
+        save_checkpoint(self.out / "policy.pt", policy_payload(payload))
         self._write_metrics()
         record = provenance(cfg.to_dict(), cfg.seed, self.started, self.commit)
         atomic_write_json(self.out / "run.json",
                           run_record(record, self.step, self.episodes, self.wall_time))
         return self.checkpoint_path
+
+    def _record(self, transition: Transition, interval: dict[str, list[float]]) -> None:
+        """Store one transition and its log values, and count the step."""
+        _check_finite(self.step, observation=float(np.sum(transition.next_obs)))
+        self.buffer.add(obs=transition.obs, state=transition.state, action=transition.action,
+                        reward=transition.reward, next_obs=transition.next_obs,
+                        next_state=transition.next_state, done=float(transition.terminated))
+        self.step += 1
+        interval["train/frequency"].append(transition.frequency)
+        for k, v in transition.reward_terms.items():
+            interval[k].append(v)
+
+    def _checkpoint(self, t0: float) -> dict:
+        self.wall_time = time.perf_counter() - t0
+        payload = self.save()
+        self.next_checkpoint = (self.step // self.config.checkpoint_interval + 1) * \
+            self.config.checkpoint_interval
+        return payload
+
+    def _learn_due(self, interval: dict[str, list[float]]) -> None:
+        if self.step > self.config.learning_starts:
+            self._learn(interval)
 
     def _learn(self, interval: dict[str, list[float]]) -> None:
         cfg = self.config
@@ -333,7 +359,8 @@ def _changed_settings(saved: dict, current: dict) -> list[str]:
         for k, v in d.items():
             out.update(flat(v, f"{prefix}{k}.") if isinstance(v, dict) else {prefix + k: v})
         return out
-    a, b = flat(saved), flat(current)
+    # a setting added after the checkpoint was written reads as its default
+    a, b = {**flat(TrainConfig().to_dict()), **flat(saved)}, flat(current)
     return sorted(k for k in a.keys() | b.keys()
                   if k not in RESUMABLE_ACROSS and a.get(k) != b.get(k))
 

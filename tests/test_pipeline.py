@@ -74,7 +74,7 @@ def test_dry_run_with_the_default_profile(tmp_path):
     assert result.returncode == 0, result.stderr
     assert "mlpcpg train --config adaptive-curve --seed 0" in result.stdout
     assert "--threads 1 " in result.stdout
-    assert "--cpg-init zero" in result.stdout
+    assert "--cpg-init zero --collector inline --threads 1 " in result.stdout
 
 
 def test_default_config_meets_the_experiment_design():
@@ -125,8 +125,10 @@ def test_dag_draws_every_figure_and_snapshot_scene(tmp_path):
         ({"configurations": ["fixed-2hz"]}, "fixed-2hz", "is not one of"),
         ({"train": {"steps": 0}}, "['train']['steps']", "less than the minimum of 1"),
         ({"train": {"cpg_init": "pace"}}, "['train']['cpg_init']", "is not one of"),
+        ({"train": {"collector": "thread"}}, "['train']['collector']", "is not one of"),
     ],
-    ids=["unknown-key", "wrong-type", "unknown-configuration", "zero-budget", "unknown-cpg-init"],
+    ids=["unknown-key", "wrong-type", "unknown-configuration", "zero-budget", "unknown-cpg-init",
+         "unknown-collector"],
 )
 def test_invalid_config_is_rejected_naming_the_field(tmp_path, bad, field, message):
     config = write_config(tmp_path / "bad.yaml", bad)

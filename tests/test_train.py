@@ -69,12 +69,23 @@ def test_same_seed_same_metrics_and_different_seed_differs(tiny_run, tmp_path):
     assert (tmp_path / "other" / "metrics.csv").read_text() != reference
 
 
-def test_sigkill_then_resume_matches_uninterrupted_run(tiny_run, tmp_path):
+@pytest.fixture(scope="module")
+def tiny_process_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("process-run")
+    train(replace(TINY, collector="process"), out, progress=False)
+    return out
+
+
+@pytest.mark.parametrize("collector", ["inline", "process"])
+def test_sigkill_then_resume_matches_uninterrupted_run(collector, request, tmp_path):
+    reference = request.getfixturevalue("tiny_run" if collector == "inline"
+                                        else "tiny_process_run")
     out = tmp_path / "killed"
     args = [sys.executable, "-m", "mlpcpg.cli", "train", "--config", "adaptive-curve",
             "--steps", "240", "--out", str(out), "--learning-starts", "80",
             "--log-interval", "40", "--eval-interval", "120", "--eval-episodes", "1",
-            "--checkpoint-interval", "60", "--replay-capacity", "1000", "--no-progress"]
+            "--checkpoint-interval", "60", "--replay-capacity", "1000", "--no-progress",
+            "--collector", collector]
     proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 120
     while not (out / "checkpoint.pt").exists() and time.time() < deadline:
@@ -85,9 +96,9 @@ def test_sigkill_then_resume_matches_uninterrupted_run(tiny_run, tmp_path):
     step_at_kill = load_checkpoint(out / "checkpoint.pt")["progress"]["step"]
     assert step_at_kill < 240, "the run finished before it could be killed"
     subprocess.run([*args, "--resume"], check=True, timeout=300)
-    assert (out / "metrics.csv").read_text() == (tiny_run / "metrics.csv").read_text()
+    assert (out / "metrics.csv").read_text() == (reference / "metrics.csv").read_text()
     resumed, _ = load_policy(out / "best_policy.pt")
-    uninterrupted, _ = load_policy(tiny_run / "best_policy.pt")
+    uninterrupted, _ = load_policy(reference / "best_policy.pt")
     for a, b in zip(resumed.state_dict().values(), uninterrupted.state_dict().values(),
                     strict=True):
         assert torch.equal(a, b)
@@ -147,6 +158,7 @@ def test_divergence_stops_with_the_step_and_keeps_the_checkpoint(tmp_path, monke
     ({"task": "moon"}, "unknown task 'moon'; allowed: paper, forward"),
     ({"seed": -1}, "train.seed must be an integer >= 0"),
     ({"cpg_init": "pace"}, "train.cpg_init must be one of zero, trot, got 'pace'"),
+    ({"collector": "thread"}, "train.collector must be one of inline, process, got 'thread'"),
     ({"learning_starts": -1}, "train.learning_starts must be >= 0"),
 ])
 def test_bad_train_config(kwargs, message):

@@ -35,6 +35,22 @@ def _reset_pose_physics_seconds(env: JueyingEnv, repeats: int) -> float:
     return best
 
 
+def _pd_api_seconds(env: JueyingEnv) -> float:
+    """Seconds per policy step of the two PyBullet calls an exact 1 kHz PD law in Python
+    cannot avoid (read the joint states, command the torques), 40 of each, no physics."""
+    cid, body, joints = env.client, env.robot, env.joint_ids
+    forces = [0.0] * len(joints)
+    best = float("inf")
+    for _ in range(100):
+        start = time.perf_counter()
+        for _ in range(env.config.action_repeat):
+            pybullet.getJointStates(body, joints, physicsClientId=cid)
+            pybullet.setJointMotorControlArray(body, joints, pybullet.TORQUE_CONTROL,
+                                               forces=forces, physicsClientId=cid)
+        best = min(best, time.perf_counter() - start)
+    return best
+
+
 def test_env_step_vs_raw_physics(benchmark, monkeypatch):
     torch.set_num_threads(1)
     env = JueyingEnv(EnvConfig(init=InitDistribution.preset("forward")))
@@ -59,16 +75,22 @@ def test_env_step_vs_raw_physics(benchmark, monkeypatch):
     substeps = ROUNDS * env.config.action_repeat
     assert len(physics_seconds) == (ROUNDS + WARMUP) * env.config.action_repeat
     raw_seconds = sum(physics_seconds[-substeps:]) / ROUNDS
+    api_seconds = _pd_api_seconds(env)
     reset_pose_seconds = _reset_pose_physics_seconds(env, 100)
     env.close()
     ratio = env_seconds / raw_seconds
+    api_floor = (raw_seconds + api_seconds) / raw_seconds
     benchmark.extra_info.update({
         "env_steps_per_s": 1.0 / env_seconds,
         "raw_physics_s_per_policy_step": raw_seconds,
         "env_over_raw_physics": ratio,
         "reset_pose_physics_s_per_policy_step": reset_pose_seconds,
+        "pd_api_calls_s_per_policy_step": api_seconds,
+        "ratio_floor_of_a_python_pd_loop": api_floor,
         "target_ratio": 1.3,
     })
     print(f"\nenv step {env_seconds * 1e3:.3f} ms, of which stepSimulation "
-          f"{raw_seconds * 1e3:.3f} ms: ratio {ratio:.2f} (target <= 1.3); "
+          f"{raw_seconds * 1e3:.3f} ms: ratio {ratio:.2f} (target <= 1.3); the PD law's "
+          f"state reads and torque commands alone {api_seconds * 1e3:.3f} ms (ratio floor "
+          f"{api_floor:.2f}); "
           f"40 steps from the reset pose without torques {reset_pose_seconds * 1e3:.3f} ms")

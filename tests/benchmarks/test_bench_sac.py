@@ -41,6 +41,18 @@ def update_flops(actor_in: int, actor_out: int, critic_in: int) -> int:
     )
 
 
+def sb3_update_flops(obs_dim: int) -> int:
+    """The same count for SB3's SAC update at these sizes: its actor (ReLU MLP, mean and
+    log std heads) at s with backward and at s' without; its critics at s' (target), at
+    (s, a) with backward, and at (s, pi(s)) with a full backward (SB3 computes the critics'
+    weight gradients of the actor loss too, then discards them)."""
+    actor = [obs_dim, HIDDEN, HIDDEN, 2 * ACTION_DIM]
+    critic = [obs_dim + ACTION_DIM, HIDDEN, HIDDEN, 1]
+    f_actor = _linear_flops(BATCH, actor)
+    f_critics = 2 * _linear_flops(BATCH, critic)
+    return 3 * f_actor + f_actor + f_critics + 3 * f_critics + 3 * f_critics
+
+
 def matmul_flops_per_second() -> float:
     a, b = torch.randn(BATCH, HIDDEN), torch.randn(HIDDEN, HIDDEN)
     for _ in range(50):
@@ -98,13 +110,20 @@ def test_sac_update_speed(benchmark):
     ours = benchmark.stats.stats.median
     actor_in = OBS_DIM + actor.state_dim
     flops = update_flops(actor_in, 1 + 4 * 12, actor_in + ACTION_DIM)
-    floor = flops / matmul_flops_per_second()
+    rate = matmul_flops_per_second()
+    floor = flops / rate
     sb3 = sb3_seconds_per_update(actor_in)
+    sb3_floor = sb3_update_flops(actor_in) / rate
     benchmark.extra_info.update({
         "updates_per_s": 1 / ours, "flops_per_update": flops, "floor_s": floor,
-        "fraction_of_floor": floor / ours, "sb3_updates_per_s": 1 / sb3,
-        "speedup_over_sb3": sb3 / ours,
+        "fraction_of_floor": floor / ours, "matmul_flops_per_s": rate,
+        "sb3_updates_per_s": 1 / sb3, "speedup_over_sb3": sb3 / ours,
+        "sb3_fraction_of_its_floor": sb3_floor / sb3,
+        # what 2x SB3 would ask of this update: that fraction of its own floor
+        "fraction_of_floor_needed_for_2x_sb3": floor / (sb3 / 2),
     })
     print(f"\nours {1 / ours:.0f} updates/s ({ours * 1e3:.2f} ms), floor {floor * 1e3:.2f} ms "
-          f"({floor / ours:.0%} of floor), SB3 {1 / sb3:.0f} updates/s, "
-          f"speed-up {sb3 / ours:.2f}x (targets: >= 70 % of floor, >= 2x SB3)")
+          f"({floor / ours:.0%} of floor; matmul {rate / 1e9:.0f} GFLOP/s), "
+          f"SB3 {1 / sb3:.0f} updates/s ({sb3_floor / sb3:.0%} of its floor), "
+          f"speed-up {sb3 / ours:.2f}x (targets: >= 70 % of floor, >= 2x SB3; 2x SB3 would "
+          f"need {floor / (sb3 / 2):.0%} of floor)")

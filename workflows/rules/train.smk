@@ -19,18 +19,23 @@ rule train:
         checkpoint_interval=config["train"]["checkpoint_interval"],
         replay_capacity=config["train"]["replay_capacity"],
         cpg_init=config["train"]["cpg_init"],
+        collector=config["train"]["collector"],
+        # a process collector takes one of the job's cores; the learner's torch gets the rest
+        learner_threads=lambda wildcards, threads: max(
+            1, threads - (config["train"]["collector"] == "process")),
     log:
         "results/logs/train/{configuration}/seed{seed}.log",
     benchmark:
         "results/benchmarks/train/{configuration}/seed{seed}.tsv"
-    threads: 1
+    threads: 1 + (config["train"]["collector"] == "process")
     resources:
         mem_mb=2000,
     shell:
         "mlpcpg train --config {wildcards.configuration} --seed {wildcards.seed}"
-        " --task {params.task} --steps {params.steps} --out {params.out} --threads {threads}"
+        " --task {params.task} --steps {params.steps} --out {params.out}"
         " --learning-starts {params.learning_starts} --eval-interval {params.eval_interval}"
         " --eval-episodes {params.eval_episodes} --log-interval {params.log_interval}"
         " --checkpoint-interval {params.checkpoint_interval}"
         " --replay-capacity {params.replay_capacity} --cpg-init {params.cpg_init}"
+        " --collector {params.collector} --threads {params.learner_threads}"
         " --resume --no-progress > {log} 2>&1"

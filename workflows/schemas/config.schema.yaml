@@ -49,6 +49,14 @@ properties:
         enum: [zero, trot]
         default: zero
         description: initial coupling and phase bias of the MLP-CPG actors (`mlpcpg train --cpg-init`)
+      collector:
+        type: string
+        enum: [inline, process]
+        default: inline
+        description: >
+          `inline` collects and learns in turn on one core; `process` collects in a child
+          process beside the learner, one environment step behind it (`mlpcpg train
+          --collector`, mlpcpg/rl/collector.py), and the train job takes one more core
   evaluate:
     description: >
       Section IV evaluation protocol, one `mlpcpg evaluate --<key-with-dashes>` option per key

@@ -1,0 +1,210 @@
+"""Experience collection: the actor stepping the environment, in this process or beside it.
+
+`Collector` runs the policy in the calling process and is what a serial training loop uses:
+each transition is collected with the weights of the latest update.
+
+`ProcessCollector` runs the same `Collector` in a child process, so that a training loop can
+update the networks on one core while the child steps the physics on the other. The two
+advance in lockstep, one environment step at a time: while the child collects transition t
+with the weights published after the updates of step t - 1, the learner runs the updates of
+step t - 1 (on the replay buffer up to transition t - 1), then publishes its weights once the
+child has returned transition t. The staleness is therefore bounded and fixed: the acting
+weights have seen the data up to transition t - 2 instead of t - 1, one environment step
+(40 ms) behind the serial loop, and a run is as deterministic as the serial one (the child has
+its own random streams, seeded from the run's seed and saved in checkpoints).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import multiprocessing
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+
+from mlpcpg.policies.base import sample_squashed
+
+COLLECTORS = ("inline", "process")
+#: Added to the run's seed for the child's own torch random streams (action noise, initial
+#: CPG states), so they differ from the learner's.
+CHILD_SEED_OFFSET = 7_919
+
+
+@dataclass
+class Transition:
+    """One environment step as the replay buffer and the training log need it.
+
+    `state` and `next_state` are the actor's recurrent (CPG) state before and after the step;
+    `terminated` is the early-termination flag (not the time limit); `episode` holds
+    (return, length in steps) when this step ended the episode by termination or time limit.
+    """
+
+    obs: np.ndarray
+    state: np.ndarray
+    action: np.ndarray
+    reward: float
+    next_obs: np.ndarray
+    next_state: np.ndarray
+    terminated: bool
+    frequency: float  # [Hz] the CPG frequency the actor chose
+    reward_terms: dict[str, float] = field(default_factory=dict)
+    episode: tuple[float, int] | None = None
+
+
+class Collector:
+    """Steps `env` with `actor` (sampling from its tanh-Gaussian), resetting episodes as needed.
+
+    Random streams: action noise comes from torch's global generator, initial CPG states from
+    `generator`, and the environment's from its own `np_random` (seeded with `seed` at the
+    first reset unless `seed` is None).
+    """
+
+    concurrent = False
+
+    def __init__(self, env, actor: nn.Module, generator: torch.Generator, seed: int | None):
+        self.env, self.actor, self.generator = env, actor, generator
+        self._reset_seed = seed
+        self._obs: np.ndarray | None = None
+        self._state: torch.Tensor | None = None
+        self._return, self._length = 0.0, 0
+
+    def step(self) -> Transition:
+        if self._obs is None:
+            self._obs, _ = self.env.reset(seed=self._reset_seed)
+            self._reset_seed = None
+            self._state = self.actor.initial_state(1, self.generator)
+            self._return, self._length = 0.0, 0
+        obs, state = self._obs, self._state
+        with torch.no_grad():
+            out = self.actor(torch.as_tensor(obs).unsqueeze(0), state)
+            action, _ = sample_squashed(out.mean, out.log_std)
+        action = action[0].numpy()
+        next_obs, reward, terminated, truncated, info = self.env.step(action)
+        self._return += reward
+        self._length += 1
+        transition = Transition(
+            obs=obs, state=state[0].numpy(), action=action, reward=float(reward),
+            next_obs=next_obs, next_state=out.next_state[0].numpy(), terminated=terminated,
+            frequency=float(out.frequency[0, 0]),
+            reward_terms={k: float(v) for k, v in info.items() if k.startswith("reward/")},
+        )
+        if terminated or truncated:
+            transition.episode = (self._return, self._length)
+            self._obs = None
+        else:
+            self._obs, self._state = next_obs, out.next_state
+        return transition
+
+    # The lockstep interface of ProcessCollector: here collection happens at `end_step`.
+    def begin_step(self) -> None:
+        pass
+
+    def end_step(self) -> Transition:
+        return self.step()
+
+    def rng_state(self) -> dict[str, Any]:
+        """The collector's own random state (torch's and `generator` are the caller's)."""
+        return {"env": self.env.np_random.bit_generator.state}
+
+    def set_rng_state(self, state: dict[str, Any]) -> None:
+        """Restore a state saved at an episode boundary; the next step starts an episode."""
+        self.env.reset(seed=0)  # creates np_random; its state is replaced next
+        self.env.np_random.bit_generator.state = state["env"]
+        self._reset_seed, self._obs = None, None
+
+    def close(self) -> None:
+        pass
+
+
+def _child_main(connection, make_env, make_actor, weights: torch.Tensor, seed: int) -> None:
+    """The child process: a `Collector` whose actor parameters live in the shared `weights`."""
+    torch.set_num_threads(1)
+    torch.set_flush_denormal(True)
+    actor = make_actor()
+    torch.nn.utils.vector_to_parameters(weights, actor.parameters())  # views into `weights`
+    torch.manual_seed(seed + CHILD_SEED_OFFSET)
+    generator = torch.Generator().manual_seed(seed + CHILD_SEED_OFFSET)
+    collector = Collector(make_env(), actor, generator, seed)
+    try:
+        while True:
+            command, argument = connection.recv()
+            if command == "step":
+                connection.send(collector.step())
+            elif command == "rng":
+                connection.send({**collector.rng_state(),
+                                 "collector_torch": torch.get_rng_state(),
+                                 "collector_generator": generator.get_state()})
+            elif command == "set_rng":
+                collector.set_rng_state(argument)
+                torch.set_rng_state(argument["collector_torch"])
+                generator.set_state(argument["collector_generator"])
+            elif command == "close":
+                return
+    except (EOFError, KeyboardInterrupt):  # the learner is gone
+        return
+    finally:
+        collector.env.close()
+
+
+class ProcessCollector:
+    """A `Collector` in a child process, advancing in lockstep with the learner (module doc).
+
+    `make_env` and `make_actor` are picklable callables building the child's environment and a
+    freshly initialised actor of the learner's architecture; `actor` is the learner's, whose
+    parameters `publish()` copies into the child's shared-memory copy.
+    """
+
+    concurrent = True
+
+    def __init__(self, make_env, make_actor, actor: nn.Module, seed: int):
+        self.actor = actor
+        self._weights = torch.nn.utils.parameters_to_vector(actor.parameters()).detach()
+        self._weights.share_memory_()
+        context = multiprocessing.get_context("spawn")
+        self._connection, child_end = context.Pipe()
+        self._process = context.Process(
+            target=_child_main, args=(child_end, make_env, make_actor, self._weights, seed),
+            daemon=True, name="mlpcpg-collector")
+        self._process.start()
+        child_end.close()
+
+    def begin_step(self) -> None:
+        """Start collecting the next transition with the last published weights."""
+        self._connection.send(("step", None))
+
+    def end_step(self) -> Transition:
+        """Wait for the transition begun by `begin_step`, then publish the learner's weights."""
+        transition = self._receive()
+        self.publish()
+        return transition
+
+    def publish(self) -> None:
+        with torch.no_grad():
+            self._weights.copy_(torch.nn.utils.parameters_to_vector(self.actor.parameters()))
+
+    def rng_state(self) -> dict[str, Any]:
+        """The child's random state: its environment's, torch's and its CPG-state generator's."""
+        self._connection.send(("rng", None))
+        return self._receive()
+
+    def set_rng_state(self, state: dict[str, Any]) -> None:
+        self._connection.send(("set_rng", state))
+
+    def _receive(self):
+        try:
+            return self._connection.recv()
+        except EOFError as e:
+            raise RuntimeError(f"the collector process exited (exit code "
+                               f"{self._process.exitcode}); see its error above") from e
+
+    def close(self) -> None:
+        if self._process.is_alive():
+            with contextlib.suppress(BrokenPipeError, OSError):
+                self._connection.send(("close", None))
+            self._process.join(timeout=10)
+            if self._process.is_alive():
+                self._process.terminate()
+        self._connection.close()

@@ -1,0 +1,70 @@
+"""Experience collection in a child process: lockstep weights and its own random streams.
+
+(Kill-and-resume of a whole run with a process collector: tests/test_train.py.)
+"""
+
+import copy
+from functools import partial
+
+import numpy as np
+import torch
+
+from mlpcpg.configurations import get_configuration
+from mlpcpg.envs.jueying import OBS_DIM
+from mlpcpg.rl.collector import CHILD_SEED_OFFSET, Collector, ProcessCollector
+from mlpcpg.train import make_env
+
+SEED = 3
+make_actor = partial(get_configuration("adaptive-curve").make_actor, OBS_DIM)
+
+
+def _inline_twin(actor):
+    """An in-process collector with the child's seeds and a copy of `actor`'s weights."""
+    torch.manual_seed(SEED + CHILD_SEED_OFFSET)
+    twin = copy.deepcopy(actor)
+    generator = torch.Generator().manual_seed(SEED + CHILD_SEED_OFFSET)
+    return Collector(make_env("forward"), twin, generator, SEED), twin
+
+
+def _same(a, b) -> bool:
+    return (np.array_equal(a.action, b.action) and np.array_equal(a.next_obs, b.next_obs)
+            and np.array_equal(a.next_state, b.next_state) and a.reward == b.reward)
+
+
+def _step(collector):
+    collector.begin_step()
+    return collector.end_step()
+
+
+def _nudge(actor) -> None:
+    with torch.no_grad():
+        actor.feedback[-1].bias.add_(0.3)
+
+
+def test_the_child_acts_with_the_weights_published_after_the_previous_step():
+    torch.manual_seed(0)
+    learner = make_actor()
+    child = ProcessCollector(partial(make_env, "forward"), make_actor, learner, SEED)
+    twin, twin_actor = _inline_twin(learner)
+    try:
+        child.begin_step()
+        _nudge(learner)  # an update while transition 1 is collected: not seen by it
+        first = child.end_step()  # publishes the nudged weights
+        assert _same(first, twin.step())
+        _nudge(twin_actor)
+        child.begin_step()
+        second = child.end_step()
+        assert _same(second, twin.step())  # collected with the nudged weights
+        # At an episode boundary the child's random state can be saved and restored.
+        while _step(child).episode is None:
+            pass
+        state = child.rng_state()
+        assert set(state) == {"env", "collector_torch", "collector_generator"}
+        collect = [_step(child) for _ in range(3)]
+        child.set_rng_state(state)
+        replay = [_step(child) for _ in range(3)]
+        assert all(_same(a, b) for a, b in zip(collect, replay, strict=True))
+    finally:
+        child.close()
+    assert not child._process.is_alive()
+
