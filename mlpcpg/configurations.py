@@ -21,11 +21,13 @@ class PolicyConfiguration:
     fixed_frequency: float | None = None  # [Hz]
     frequency_loss: bool = False
 
-    def make_actor(self, obs_dim: int, cpg_init: str = "zero") -> nn.Module:
-        """A freshly initialised actor; `cpg_init` (MLP-CPG only) picks the initial coupling
-        and phase bias (mlpcpg.policies.mlp_cpg.CPG_INITS)."""
+    def make_actor(self, obs_dim: int, cpg_init: str = "zero",
+                   phase_features: str = "wrapped") -> nn.Module:
+        """A freshly initialised actor; for MLP-CPG, `cpg_init` picks the initial coupling and
+        phase bias and `phase_features` how the phases are seen (mlpcpg.policies.mlp_cpg)."""
         if self.actor_type == "mlp-cpg":
-            return MLPCPGActor(obs_dim, fixed_frequency=self.fixed_frequency, cpg_init=cpg_init)
+            return MLPCPGActor(obs_dim, fixed_frequency=self.fixed_frequency, cpg_init=cpg_init,
+                               phase_features=phase_features)
         return PhaseMLPActor(obs_dim)
 
 

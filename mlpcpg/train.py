@@ -34,7 +34,7 @@ from mlpcpg.envs.config import TASKS, EnvConfig, InitDistribution
 from mlpcpg.envs.jueying import OBS_DIM, JueyingEnv
 from mlpcpg.evaluation.rollout import SELECTION_SEED, evaluate_walking
 from mlpcpg.io import atomic_write_json, atomic_write_text
-from mlpcpg.policies.mlp_cpg import CPG_INITS
+from mlpcpg.policies.mlp_cpg import CPG_INITS, PHASE_FEATURES
 from mlpcpg.provenance import git_commit, now_iso, provenance
 from mlpcpg.rl.collector import COLLECTORS, Collector, ProcessCollector, Transition
 from mlpcpg.rl.replay import ReplayBuffer
@@ -61,6 +61,7 @@ class TrainConfig:
     checkpoint_interval: int = 10_000
     threads: int = 1
     cpg_init: str = "zero"  # MLP-CPG initial coupling/phase bias: "zero" or "trot"
+    phase_features: str = "wrapped"  # MLP-CPG phase inputs: "wrapped" (paper) or "sincos"
     collector: str = "inline"  # "process": collect beside the learner (mlpcpg.rl.collector)
     sac: SACConfig = field(default_factory=SACConfig)
 
@@ -71,12 +72,16 @@ class TrainConfig:
         if self.collector not in COLLECTORS:
             raise ValueError(f"train.collector must be one of {', '.join(COLLECTORS)}, "
                              f"got {self.collector!r}")
+        if self.phase_features not in PHASE_FEATURES:
+            raise ValueError(f"train.phase_features must be one of {', '.join(PHASE_FEATURES)}, "
+                             f"got {self.phase_features!r}")
         if self.cpg_init not in CPG_INITS:
             raise ValueError(f"train.cpg_init must be one of {', '.join(CPG_INITS)}, "
                              f"got {self.cpg_init!r}")
         for f in fields(self):
             value = getattr(self, f.name)
-            if f.name in ("configuration", "task", "sac", "seed", "cpg_init", "collector"):
+            if f.name in ("configuration", "task", "sac", "seed", "cpg_init", "phase_features",
+                          "collector"):
                 continue
             if isinstance(value, bool) or not isinstance(value, int):
                 raise ValueError(f"train.{f.name} must be an integer, got {value!r}")
@@ -137,7 +142,9 @@ class Trainer:
         self.policy = get_configuration(config.configuration)
         self.env = make_env(config.task) if config.collector == "inline" else None
         self.eval_env = make_env("forward")
-        self.actor = self.policy.make_actor(OBS_DIM, cpg_init=config.cpg_init)
+        self.make_actor = partial(self.policy.make_actor, OBS_DIM, cpg_init=config.cpg_init,
+                                  phase_features=config.phase_features)
+        self.actor = self.make_actor()
         sac_config = SACConfig(**{**asdict(config.sac),
                                   "use_frequency_loss": self.policy.frequency_loss})
         self.agent = SAC(self.actor, OBS_DIM, 12, sac_config)
@@ -233,8 +240,7 @@ class Trainer:
         else:
             collector = ProcessCollector(
                 partial(make_env, cfg.task),
-                partial(self.policy.make_actor, OBS_DIM, cpg_init=cfg.cpg_init),
-                self.actor, cfg.seed)
+                self.make_actor, self.actor, cfg.seed)
         if self._collector_rng is not None:
             collector.set_rng_state(self._collector_rng)
         return collector

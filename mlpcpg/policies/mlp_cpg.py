@@ -14,6 +14,12 @@ Feedback bounds the paper leaves open (SPEC-NOTES.md), chosen here:
 * chi in [-1, 1] (pre-tanh units, the same as psi);
 * sigma in [0.05, 0.5] (see policies/base.py).
 
+How the networks see the CPG state (`phase_features`):
+* `wrapped` (the paper): r and theta mod 2 pi, 24 inputs; a phase jumps from 2 pi to 0 once
+  per cycle, so actor and critics must learn functions that are discontinuous there;
+* `sincos` (not from the paper): r, sin theta and cos theta, 36 inputs, continuous in the
+  phase, as the external-phase baseline sees its clock.
+
 Initial coupling and phase bias (the paper learns both and leaves their start open):
 * `zero`: eps = phi = 0, so each oscillator keeps the random phase it starts from;
 * `trot`: a trot prior the DRL then adapts: eps = 0.3 rad/s between every pair and phi locking
@@ -46,6 +52,7 @@ XI_BOUND, CHI_BOUND = 2 * math.pi, 1.0
 INITIAL_KAPPA_PER_LEG = (0.0, -0.6, -0.6)
 MAX_FREQUENCY = 3.0  # [Hz]
 CPG_INITS = ("zero", "trot")
+PHASE_FEATURES = ("wrapped", "sincos")
 TROT_LEG_PHASE = (0.0, math.pi, math.pi, 0.0)  # FL, FR, RL, RR [rad]
 TROT_JOINT_PHASE = (0.0, 0.0, math.pi / 2)  # hip roll, hip pitch, knee [rad] within a leg
 TROT_COUPLING = 0.3  # [rad/s] eps_ij for i != j
@@ -72,18 +79,24 @@ class MLPCPGActor(nn.Module):
             f is an MLP output bounded to [0, 3] Hz.
         hidden: width of the two tanh hidden layers.
         cpg_init: initial coupling and phase bias, one of CPG_INITS (see the module docstring).
+        phase_features: how actor and critics see the phases, one of PHASE_FEATURES.
     """
 
     state_dim = 2 * N_OSC
 
     def __init__(self, obs_dim: int, fixed_frequency: float | None = None, hidden: int = 256,
-                 cpg_init: str = "zero"):
+                 cpg_init: str = "zero", phase_features: str = "wrapped"):
         super().__init__()
         if cpg_init not in CPG_INITS:
             raise ValueError(f"unknown cpg_init {cpg_init!r}; allowed: {', '.join(CPG_INITS)}")
+        if phase_features not in PHASE_FEATURES:
+            raise ValueError(f"unknown phase_features {phase_features!r}; allowed: "
+                             f"{', '.join(PHASE_FEATURES)}")
         self.fixed_frequency = fixed_frequency
+        self.phase_features = phase_features
         self.constants = CPGConstants()
-        self.feedback = mlp(obs_dim + self.state_dim, 1 + 4 * N_OSC, hidden)
+        feature_dim = N_OSC * (2 if phase_features == "wrapped" else 3)
+        self.feedback = mlp(obs_dim + feature_dim, 1 + 4 * N_OSC, hidden)
         last = self.feedback[-1]
         nn.init.uniform_(last.weight, -1e-3, 1e-3)
         with torch.no_grad():
@@ -111,9 +124,12 @@ class MLPCPGActor(nn.Module):
         return [self.coupling, self.phase_bias]
 
     def state_features(self, state: torch.Tensor) -> torch.Tensor:
-        """Network view of the CPG state: r and theta wrapped to [0, 2 pi)."""
+        """Network view of the CPG state: r, then theta wrapped to [0, 2 pi) or its sine and
+        cosine (`phase_features`)."""
         r, theta = state.split(N_OSC, dim=-1)
-        return torch.cat([r, wrap_phase(theta)], dim=-1)
+        if self.phase_features == "wrapped":
+            return torch.cat([r, wrap_phase(theta)], dim=-1)
+        return torch.cat([r, torch.sin(theta), torch.cos(theta)], dim=-1)
 
     def initial_state(self, batch: int, generator: torch.Generator | None = None) -> torch.Tensor:
         """Section III-H: r ~ U(0, pi/4), theta ~ U(0, 2 pi)."""
