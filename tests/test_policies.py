@@ -51,6 +51,30 @@ def test_phase_enters_the_network_wrapped():
     assert torch.all(actor(obs, state).next_state[:, 12:] < 2 * math.pi)
 
 
+def test_sincos_phase_features_are_r_sine_and_cosine_and_continuous_across_the_wrap():
+    actor = MLPCPGActor(OBS_DIM, phase_features="sincos")
+    r = torch.full((1, 12), 0.5)
+    theta = torch.tensor([[0.0, math.pi / 2, math.pi, 3 * math.pi / 2] * 3])
+    features = actor.state_features(torch.cat([r, theta], dim=-1))
+    expected = torch.cat([r, torch.tensor([[0.0, 1.0, 0.0, -1.0] * 3]),
+                          torch.tensor([[1.0, 0.0, -1.0, 0.0] * 3])], dim=-1)
+    assert torch.allclose(features, expected, atol=1e-6)
+    assert actor.feedback[0].in_features == OBS_DIM + 36
+    obs, state = _batch(actor)
+    below, above = state.clone(), state.clone()  # phases just below 2 pi and just above 0
+    below[:, 12:], above[:, 12:] = 2 * math.pi - 1e-4, 1e-4
+    gap = (actor(obs, below).mean - actor(obs, above).mean).abs().max()
+    wrapped = MLPCPGActor(OBS_DIM)
+    wrapped_gap = (wrapped.feedback_terms(obs, below)["chi"]
+                   - wrapped.feedback_terms(obs, above)["chi"]).abs().max()
+    assert gap < 1e-3 < wrapped_gap  # the paper's wrapped input jumps there
+
+
+def test_unknown_phase_features_are_refused_with_the_allowed_values():
+    with pytest.raises(ValueError, match="wrapped, sincos"):
+        MLPCPGActor(OBS_DIM, phase_features="angle")
+
+
 def test_kappa_respects_its_bounds_and_starts_at_amplitude_0_2():
     actor = MLPCPGActor(OBS_DIM)
     kappa = actor.feedback_terms(*_batch(actor))["kappa"]

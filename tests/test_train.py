@@ -158,6 +158,8 @@ def test_divergence_stops_with_the_step_and_keeps_the_checkpoint(tmp_path, monke
     ({"task": "moon"}, "unknown task 'moon'; allowed: paper, forward"),
     ({"seed": -1}, "train.seed must be an integer >= 0"),
     ({"cpg_init": "pace"}, "train.cpg_init must be one of zero, trot, got 'pace'"),
+    ({"phase_features": "angle"},
+     "train.phase_features must be one of wrapped, sincos, got 'angle'"),
     ({"collector": "thread"}, "train.collector must be one of inline, process, got 'thread'"),
     ({"learning_starts": -1}, "train.learning_starts must be >= 0"),
 ])
@@ -259,3 +261,15 @@ def test_walk_check_cli(tiny_run, tmp_path, capsys):
     assert "walked" in capsys.readouterr().out
     assert main(["walk-check", "--checkpoint", str(tmp_path / "none.pt")]) == 2
     assert "checkpoint not found" in capsys.readouterr().err
+
+
+def test_a_sincos_policy_is_rebuilt_with_its_architecture(tmp_path):
+    config = replace(TINY, steps=60, learning_starts=20, log_interval=20, eval_interval=60,
+                     checkpoint_interval=60, phase_features="sincos")
+    trainer = Trainer(config, tmp_path, progress=False)
+    trainer.run()
+    actor, _ = load_policy(tmp_path / "policy.pt", "adaptive-curve")
+    assert actor.phase_features == "sincos"
+    obs = torch.zeros(1, trainer.actor.feedback[0].in_features - 36)
+    state = trainer.actor.initial_state(1, torch.Generator().manual_seed(0))
+    assert torch.equal(actor(obs, state).mean, trainer.actor.eval()(obs, state).mean)

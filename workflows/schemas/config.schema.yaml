@@ -49,6 +49,13 @@ properties:
         enum: [zero, trot]
         default: zero
         description: initial coupling and phase bias of the MLP-CPG actors (`mlpcpg train --cpg-init`)
+      phase_features:
+        type: string
+        enum: [wrapped, sincos]
+        default: wrapped
+        description: >
+          how the MLP-CPG actor and critics see the phases: wrapped (theta mod 2 pi, the
+          paper) or sincos (`mlpcpg train --phase-features`)
       collector:
         type: string
         enum: [inline, process]
