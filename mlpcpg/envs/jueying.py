@@ -200,26 +200,27 @@ class JueyingEnv(gym.Env):
         """The 1 kHz PD loop; returns mechanical energy sum |tau qdot| dt [J] and last torque.
 
         The loop body is the per-millisecond cost the physics pays for the exact PD law, so it
-        keeps NumPy calls few (one read, five small ufuncs, one write per substep)."""
+        works on plain floats: for 12 joints, Python arithmetic is cheaper than NumPy calls
+        (the same IEEE operations, so the same torques)."""
         cid, rob, ids, cfg = self.client, self.robot, self.joint_ids, self.config
         kp, kd, dt = cfg.kp, cfg.kd, cfg.physics_dt
-        upper = self.limits.torque
-        lower = -upper
-        torques = np.empty((len(targets), N_JOINTS))
-        velocities = np.empty((len(targets), N_JOINTS))
-        for tau, qd, target in zip(torques, velocities, targets, strict=True):
+        limits = self.limits.torque.tolist()
+        power = 0.0  # sum over the steps of sum_j |tau_j qdot_j| [W]
+        forces: list[float] = []
+        for target in targets.tolist():
             states = p.getJointStates(rob, ids, physicsClientId=cid)
-            q = np.array([s[0] for s in states])
-            qd[:] = [s[1] for s in states]
-            np.subtract(kp * (target - q), kd * qd, out=tau)
-            np.minimum(np.maximum(tau, lower, out=tau), upper, out=tau)
-            p.setJointMotorControlArray(rob, ids, p.TORQUE_CONTROL, forces=tau.tolist(),
+            forces = []
+            for (q, qd, _, _), q_hat, limit in zip(states, target, limits, strict=True):
+                tau = kp * (q_hat - q) - kd * qd
+                tau = limit if tau > limit else (-limit if tau < -limit else tau)
+                forces.append(tau)
+                power += abs(tau * qd)
+            p.setJointMotorControlArray(rob, ids, p.TORQUE_CONTROL, forces=forces,
                                         physicsClientId=cid)
             self.cubes.maybe_throw(self.sim_time)
             p.stepSimulation(physicsClientId=cid)
             self.sim_time += dt
-        energy = float(np.abs(torques * velocities).sum()) * dt
-        return energy, torques[-1].copy()
+        return power * dt, np.array(forces)
 
     # ------------------------------------------------------------------ sensing
     def _base_pose(self) -> tuple[np.ndarray, np.ndarray, float]:
