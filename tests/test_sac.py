@@ -36,6 +36,23 @@ def test_replay_buffer_wraps_and_round_trips():
         ReplayBuffer(0, 1, 1, 1)
 
 
+def test_replay_samples_keep_every_field_of_a_transition_together():
+    buffer = ReplayBuffer(50, obs_dim=3, state_dim=2, action_dim=2)
+    for i in range(50):  # every field encodes the transition's index i differently
+        buffer.add(obs=[i, i + 0.1, i + 0.2], state=[-i, -i - 0.5], action=[i / 100, 0.5],
+                   reward=2 * i, next_obs=[i + 1, i + 1.1, i + 1.2], next_state=[i, i],
+                   done=float(i % 2))
+    batch = buffer.sample(32, torch.Generator().manual_seed(1))
+    i = batch["reward"] / 2
+    assert batch["obs"].shape == (32, 3) and batch["reward"].shape == (32,)
+    assert torch.allclose(batch["obs"], i[:, None] + torch.tensor([0.0, 0.1, 0.2]))
+    assert torch.allclose(batch["state"], -i[:, None] - torch.tensor([0.0, 0.5]))
+    assert torch.allclose(batch["action"][:, 0], i / 100)
+    assert torch.allclose(batch["next_obs"], batch["obs"] + 1)
+    assert torch.equal(batch["next_state"], i[:, None].expand(32, 2))
+    assert torch.equal(batch["done"], i.remainder(2))
+
+
 def _locomotion_batch(actor, n=128, command_speed=2.0):
     g = torch.Generator().manual_seed(0)
     obs = torch.randn(n, OBS_DIM, generator=g)
