@@ -85,7 +85,7 @@ def load_policy(path: Path, expected_configuration: str | None = None):
             f"checkpoint {path} holds a {payload.get('actor_type')!r} actor, but configuration "
             f"{name!r} uses {policy.actor_type!r}"
         )
-    options = {k: payload["train_config"][k] for k in ("phase_features",)
+    options = {k: payload["train_config"][k] for k in ("phase_features", "xi_bound")
                if k in payload["train_config"]}  # architecture options (newer checkpoints)
     actor = policy.make_actor(OBS_DIM, **options)
     try:

@@ -11,7 +11,7 @@ from mlpcpg.envs.config import TASKS
 from mlpcpg.evaluation import cli as evaluation_cli
 from mlpcpg.evaluation.rollout import ACCEPTANCE_SEED
 from mlpcpg.figures.cli import add_subcommands as add_figure_subcommands
-from mlpcpg.policies.mlp_cpg import CPG_INITS, PHASE_FEATURES
+from mlpcpg.policies.mlp_cpg import CPG_INITS, PHASE_FEATURES, XI_BOUND
 from mlpcpg.rl.collector import COLLECTORS
 
 
@@ -37,6 +37,8 @@ def _add_train(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--phase-features", choices=PHASE_FEATURES, default="wrapped",
                    help="how the MLP-CPG networks see the phases: wrapped (theta mod 2 pi, the "
                         "paper) or sincos")
+    p.add_argument("--xi-bound", type=float, default=XI_BOUND,
+                   help="[rad/s] bound of the MLP-CPG phase feedback xi (default 2 pi)")
     p.add_argument("--collector", choices=COLLECTORS, default="inline",
                    help="inline: collect and learn in turn; process: collect in a child "
                         "process while the learner updates (uses a second core)")
@@ -55,7 +57,7 @@ def _run_train(args: argparse.Namespace) -> None:
         log_interval=args.log_interval, eval_interval=args.eval_interval,
         eval_episodes=args.eval_episodes, checkpoint_interval=args.checkpoint_interval,
         threads=args.threads, cpg_init=args.cpg_init, phase_features=args.phase_features,
-        collector=args.collector, sac=sac,
+        xi_bound=args.xi_bound, collector=args.collector, sac=sac,
     )
     path = train(config, args.out, resume=args.resume, progress=not args.no_progress)
     print(f"checkpoint: {path}")

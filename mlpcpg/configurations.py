@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 from torch import nn
 
-from mlpcpg.policies.mlp_cpg import MLPCPGActor
+from mlpcpg.policies.mlp_cpg import XI_BOUND, MLPCPGActor
 from mlpcpg.policies.phase_mlp import PhaseMLPActor
 
 
@@ -21,13 +21,14 @@ class PolicyConfiguration:
     fixed_frequency: float | None = None  # [Hz]
     frequency_loss: bool = False
 
-    def make_actor(self, obs_dim: int, cpg_init: str = "zero",
-                   phase_features: str = "wrapped") -> nn.Module:
+    def make_actor(self, obs_dim: int, cpg_init: str = "zero", phase_features: str = "wrapped",
+                   xi_bound: float = XI_BOUND) -> nn.Module:
         """A freshly initialised actor; for MLP-CPG, `cpg_init` picks the initial coupling and
-        phase bias and `phase_features` how the phases are seen (mlpcpg.policies.mlp_cpg)."""
+        phase bias, `phase_features` how the phases are seen and `xi_bound` [rad/s] the bound
+        of the phase feedback (mlpcpg.policies.mlp_cpg)."""
         if self.actor_type == "mlp-cpg":
             return MLPCPGActor(obs_dim, fixed_frequency=self.fixed_frequency, cpg_init=cpg_init,
-                               phase_features=phase_features)
+                               phase_features=phase_features, xi_bound=xi_bound)
         return PhaseMLPActor(obs_dim)
 
 

@@ -34,7 +34,7 @@ from mlpcpg.envs.config import TASKS, EnvConfig, InitDistribution
 from mlpcpg.envs.jueying import OBS_DIM, JueyingEnv
 from mlpcpg.evaluation.rollout import SELECTION_SEED, evaluate_walking
 from mlpcpg.io import atomic_write_json, atomic_write_text
-from mlpcpg.policies.mlp_cpg import CPG_INITS, PHASE_FEATURES
+from mlpcpg.policies.mlp_cpg import CPG_INITS, PHASE_FEATURES, XI_BOUND
 from mlpcpg.provenance import git_commit, now_iso, provenance
 from mlpcpg.rl.collector import COLLECTORS, Collector, ProcessCollector, Transition
 from mlpcpg.rl.replay import ReplayBuffer
@@ -62,6 +62,7 @@ class TrainConfig:
     threads: int = 1
     cpg_init: str = "zero"  # MLP-CPG initial coupling/phase bias: "zero" or "trot"
     phase_features: str = "wrapped"  # MLP-CPG phase inputs: "wrapped" (paper) or "sincos"
+    xi_bound: float = XI_BOUND  # [rad/s] MLP-CPG phase feedback bound
     collector: str = "inline"  # "process": collect beside the learner (mlpcpg.rl.collector)
     sac: SACConfig = field(default_factory=SACConfig)
 
@@ -75,13 +76,17 @@ class TrainConfig:
         if self.phase_features not in PHASE_FEATURES:
             raise ValueError(f"train.phase_features must be one of {', '.join(PHASE_FEATURES)}, "
                              f"got {self.phase_features!r}")
+        if isinstance(self.xi_bound, bool) or not isinstance(self.xi_bound, int | float) or \
+                not (math.isfinite(self.xi_bound) and self.xi_bound > 0):
+            raise ValueError(f"train.xi_bound must be a finite number > 0 [rad/s], got "
+                             f"{self.xi_bound!r}")
         if self.cpg_init not in CPG_INITS:
             raise ValueError(f"train.cpg_init must be one of {', '.join(CPG_INITS)}, "
                              f"got {self.cpg_init!r}")
         for f in fields(self):
             value = getattr(self, f.name)
             if f.name in ("configuration", "task", "sac", "seed", "cpg_init", "phase_features",
-                          "collector"):
+                          "xi_bound", "collector"):
                 continue
             if isinstance(value, bool) or not isinstance(value, int):
                 raise ValueError(f"train.{f.name} must be an integer, got {value!r}")
@@ -143,7 +148,8 @@ class Trainer:
         self.env = make_env(config.task) if config.collector == "inline" else None
         self.eval_env = make_env("forward")
         self.make_actor = partial(self.policy.make_actor, OBS_DIM, cpg_init=config.cpg_init,
-                                  phase_features=config.phase_features)
+                                  phase_features=config.phase_features,
+                                  xi_bound=config.xi_bound)
         self.actor = self.make_actor()
         sac_config = SACConfig(**{**asdict(config.sac),
                                   "use_frequency_loss": self.policy.frequency_loss})

@@ -10,7 +10,9 @@ Feedback bounds the paper leaves open (SPEC-NOTES.md), chosen here:
   rescaling, 0.8 swings the hip pitch by about +-1 rad: the untrained robot (random initial
   phases, 1 m/s forward task) survives 1.0 s on average at amplitude 0.4 and 4.4 s at 0.2,
   and trained policies drove kappa to the old lower bound (amplitude 0.2) themselves;
-* xi in [-2 pi, 2 pi] rad/s (at most one extra cycle per second);
+* xi in [-xi_bound, xi_bound] rad/s, by default 2 pi (at most one extra cycle per second).
+  Trained policies drive |xi| to about 5 rad/s with rapidly alternating sign, steering the
+  phases step by step instead of letting them cycle; a smaller `xi_bound` limits that;
 * chi in [-1, 1] (pre-tanh units, the same as psi);
 * sigma in [0.05, 0.5] (see policies/base.py).
 
@@ -48,7 +50,7 @@ from mlpcpg.robot import CPG_OFFSET_PER_LEG
 N_OSC = 12
 AMPLITUDE_PER_LEG = (0.0, 0.8, 0.8)  # eta of Table II
 KAPPA_RANGE = (-0.8, 0.6)
-XI_BOUND, CHI_BOUND = 2 * math.pi, 1.0
+XI_BOUND, CHI_BOUND = 2 * math.pi, 1.0  # default xi bound [rad/s]; chi bound
 INITIAL_KAPPA_PER_LEG = (0.0, -0.6, -0.6)
 MAX_FREQUENCY = 3.0  # [Hz]
 CPG_INITS = ("zero", "trot")
@@ -80,20 +82,24 @@ class MLPCPGActor(nn.Module):
         hidden: width of the two tanh hidden layers.
         cpg_init: initial coupling and phase bias, one of CPG_INITS (see the module docstring).
         phase_features: how actor and critics see the phases, one of PHASE_FEATURES.
+        xi_bound: [rad/s] bound of the phase feedback xi.
     """
 
     state_dim = 2 * N_OSC
 
     def __init__(self, obs_dim: int, fixed_frequency: float | None = None, hidden: int = 256,
-                 cpg_init: str = "zero", phase_features: str = "wrapped"):
+                 cpg_init: str = "zero", phase_features: str = "wrapped",
+                 xi_bound: float = XI_BOUND):
         super().__init__()
         if cpg_init not in CPG_INITS:
             raise ValueError(f"unknown cpg_init {cpg_init!r}; allowed: {', '.join(CPG_INITS)}")
         if phase_features not in PHASE_FEATURES:
             raise ValueError(f"unknown phase_features {phase_features!r}; allowed: "
                              f"{', '.join(PHASE_FEATURES)}")
+        if not (math.isfinite(xi_bound) and xi_bound > 0):
+            raise ValueError(f"xi_bound must be a finite number > 0 [rad/s], got {xi_bound!r}")
         self.fixed_frequency = fixed_frequency
-        self.phase_features = phase_features
+        self.phase_features, self.xi_bound = phase_features, xi_bound
         self.constants = CPGConstants()
         feature_dim = N_OSC * (2 if phase_features == "wrapped" else 3)
         self.feedback = mlp(obs_dim + feature_dim, 1 + 4 * N_OSC, hidden)
@@ -114,7 +120,7 @@ class MLPCPGActor(nn.Module):
         # Every output is bounded as low + (tanh + 1) / 2 (high - low): one tanh and one
         # affine map over all 49 outputs (f, kappa, xi, chi, log sigma).
         bounds = ([(0.0, MAX_FREQUENCY)] + [KAPPA_RANGE] * N_OSC
-                  + [(-XI_BOUND, XI_BOUND)] * N_OSC + [(-CHI_BOUND, CHI_BOUND)] * N_OSC
+                  + [(-xi_bound, xi_bound)] * N_OSC + [(-CHI_BOUND, CHI_BOUND)] * N_OSC
                   + [(LOG_STD_MIN, LOG_STD_MAX)] * N_OSC)
         low, high = torch.tensor(bounds).T
         self.register_buffer("output_centre", (low + high) / 2, persistent=False)

@@ -3,6 +3,7 @@
 #   results/reference/regenerate.sh                      # from the committed policy.pt files
 #   results/reference/regenerate.sh --export RUNS_DIR    # first export RUNS_DIR/<config>/
 #                                                        # checkpoint.pt (and best_policy.pt)
+#                                                        # where RUNS_DIR has one
 # <config> is adaptive-curve and baseline-phase-mlp. Every step is an `mlpcpg` command with the
 # pipeline's default settings (seed 0); walk-check uses episode seeds 100000-100009, disjoint
 # from the in-training evaluation seeds that selected best_policy.pt.
@@ -14,6 +15,10 @@ configs=(adaptive-curve baseline-phase-mlp)
 if [[ ${1:-} == --export ]]; then
   runs=${2:?usage: regenerate.sh --export RUNS_DIR}
   for config in "${configs[@]}"; do
+    if [[ ! -f $runs/$config/checkpoint.pt ]]; then
+      echo "regenerate.sh: no $runs/$config/checkpoint.pt; keeping the committed $config policy"
+      continue
+    fi
     $mlpcpg export-policy --checkpoint "$runs/$config/checkpoint.pt" --out "$ref/$config/policy.pt"
     if [[ -f $runs/$config/best_policy.pt ]]; then
       cp "$runs/$config/best_policy.pt" "$ref/$config/best_policy.pt"
