@@ -74,8 +74,8 @@ def test_dry_run_with_the_default_profile(tmp_path):
     assert result.returncode == 0, result.stderr
     assert "mlpcpg train --config adaptive-curve --seed 0" in result.stdout
     assert "--threads 1 " in result.stdout
-    assert ("--cpg-init zero --phase-features wrapped --collector inline --threads 1 "
-            in result.stdout)
+    assert ("--cpg-init zero --phase-features wrapped --xi-bound 6.283185307179586 "
+            "--collector inline --threads 1 " in result.stdout)
 
 
 def test_default_config_meets_the_experiment_design():
@@ -128,9 +128,10 @@ def test_dag_draws_every_figure_and_snapshot_scene(tmp_path):
         ({"train": {"cpg_init": "pace"}}, "['train']['cpg_init']", "is not one of"),
         ({"train": {"collector": "thread"}}, "['train']['collector']", "is not one of"),
         ({"train": {"phase_features": "angle"}}, "['train']['phase_features']", "is not one of"),
+        ({"train": {"xi_bound": 0}}, "['train']['xi_bound']", "less than or equal to the minimum"),
     ],
     ids=["unknown-key", "wrong-type", "unknown-configuration", "zero-budget", "unknown-cpg-init",
-         "unknown-collector", "unknown-phase-features"],
+         "unknown-collector", "unknown-phase-features", "zero-xi-bound"],
 )
 def test_invalid_config_is_rejected_naming_the_field(tmp_path, bad, field, message):
     config = write_config(tmp_path / "bad.yaml", bad)

@@ -70,6 +70,18 @@ def test_sincos_phase_features_are_r_sine_and_cosine_and_continuous_across_the_w
     assert gap < 1e-3 < wrapped_gap  # the paper's wrapped input jumps there
 
 
+def test_xi_is_bounded_by_xi_bound():
+    actor = MLPCPGActor(OBS_DIM, xi_bound=math.pi / 2)
+    obs, state = _batch(actor)
+    for shift in (100.0, -200.0):  # saturate high, then low
+        with torch.no_grad():
+            actor.feedback[-1].bias += shift
+        xi = actor.feedback_terms(obs, state)["xi"]
+        assert torch.allclose(xi.abs(), torch.tensor(math.pi / 2))
+    with pytest.raises(ValueError, match="xi_bound must be a finite number > 0"):
+        MLPCPGActor(OBS_DIM, xi_bound=0.0)
+
+
 def test_unknown_phase_features_are_refused_with_the_allowed_values():
     with pytest.raises(ValueError, match="wrapped, sincos"):
         MLPCPGActor(OBS_DIM, phase_features="angle")

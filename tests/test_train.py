@@ -4,6 +4,7 @@ import json
 import math
 import os
 import random
+import re
 import signal
 import subprocess
 import sys
@@ -160,11 +161,12 @@ def test_divergence_stops_with_the_step_and_keeps_the_checkpoint(tmp_path, monke
     ({"cpg_init": "pace"}, "train.cpg_init must be one of zero, trot, got 'pace'"),
     ({"phase_features": "angle"},
      "train.phase_features must be one of wrapped, sincos, got 'angle'"),
+    ({"xi_bound": -1.0}, "train.xi_bound must be a finite number > 0 [rad/s], got -1.0"),
     ({"collector": "thread"}, "train.collector must be one of inline, process, got 'thread'"),
     ({"learning_starts": -1}, "train.learning_starts must be >= 0"),
 ])
 def test_bad_train_config(kwargs, message):
-    with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(".", r"\.")):
+    with pytest.raises(ValueError, match=re.escape(message)):
         replace(TINY, **kwargs)
 
 
@@ -263,13 +265,13 @@ def test_walk_check_cli(tiny_run, tmp_path, capsys):
     assert "checkpoint not found" in capsys.readouterr().err
 
 
-def test_a_sincos_policy_is_rebuilt_with_its_architecture(tmp_path):
+def test_a_policy_is_rebuilt_with_its_architecture_options(tmp_path):
     config = replace(TINY, steps=60, learning_starts=20, log_interval=20, eval_interval=60,
-                     checkpoint_interval=60, phase_features="sincos")
+                     checkpoint_interval=60, phase_features="sincos", xi_bound=1.0)
     trainer = Trainer(config, tmp_path, progress=False)
     trainer.run()
     actor, _ = load_policy(tmp_path / "policy.pt", "adaptive-curve")
-    assert actor.phase_features == "sincos"
+    assert actor.phase_features == "sincos" and actor.xi_bound == 1.0
     obs = torch.zeros(1, trainer.actor.feedback[0].in_features - 36)
     state = trainer.actor.initial_state(1, torch.Generator().manual_seed(0))
     assert torch.equal(actor(obs, state).mean, trainer.actor.eval()(obs, state).mean)

@@ -13,6 +13,7 @@ train:
   replay_capacity: 1000000
   cpg_init: zero  # MLP-CPG initial coupling and phase bias: zero or trot (mlpcpg train --cpg-init)
   phase_features: wrapped  # MLP-CPG phase inputs: wrapped (theta mod 2 pi, the paper) or sincos
+  xi_bound: 6.283185307179586  # [rad/s] MLP-CPG phase feedback bound (2 pi)
   collector: inline  # inline, or process: collect beside the learner on a second core
 evaluate:  # section IV protocol (mlpcpg.evaluation.settings)
   seed: 0

@@ -20,6 +20,7 @@ rule train:
         replay_capacity=config["train"]["replay_capacity"],
         cpg_init=config["train"]["cpg_init"],
         phase_features=config["train"]["phase_features"],
+        xi_bound=config["train"]["xi_bound"],
         collector=config["train"]["collector"],
         # a process collector takes one of the job's cores; the learner's torch gets the rest
         learner_threads=lambda wildcards, threads: max(
@@ -38,6 +39,7 @@ rule train:
         " --eval-episodes {params.eval_episodes} --log-interval {params.log_interval}"
         " --checkpoint-interval {params.checkpoint_interval}"
         " --replay-capacity {params.replay_capacity} --cpg-init {params.cpg_init}"
-        " --phase-features {params.phase_features} --collector {params.collector}"
+        " --phase-features {params.phase_features} --xi-bound {params.xi_bound}"
+        " --collector {params.collector}"
         " --threads {params.learner_threads}"
         " --resume --no-progress > {log} 2>&1"

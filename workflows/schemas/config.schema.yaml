@@ -56,6 +56,11 @@ properties:
         description: >
           how the MLP-CPG actor and critics see the phases: wrapped (theta mod 2 pi, the
           paper) or sincos (`mlpcpg train --phase-features`)
+      xi_bound:
+        type: number
+        exclusiveMinimum: 0
+        default: 6.283185307179586
+        description: "[rad/s] bound of the MLP-CPG phase feedback xi (`mlpcpg train --xi-bound`)"
       collector:
         type: string
         enum: [inline, process]
