@@ -12,7 +12,7 @@ import mlpcpg
 from mlpcpg import robot
 from mlpcpg.envs import EnvConfig, InitDistribution, JueyingEnv
 from mlpcpg.envs.filters import ButterworthFilter
-from mlpcpg.envs.rewards import REWARD_TERMS, WEIGHT_DENOMINATOR, rbf, rbf_each
+from mlpcpg.envs.rewards import REWARD_TERMS, WEIGHT_DENOMINATOR, rbf, rbf_each, rbf_scalar
 
 NOMINAL_ACTION = np.tanh(np.tile(robot.CPG_OFFSET_PER_LEG, 4))
 
@@ -119,6 +119,9 @@ def test_filter_gain_at_dc_and_cutoff():
 def test_reward_terms_weights_and_info(forward_env):
     assert sum(w for _, w in REWARD_TERMS.values()) == WEIGHT_DENOMINATOR == 31
     assert math.isclose(rbf(1.0, 3.0, -0.5), math.exp(-2.0))
+    assert math.isclose(rbf_scalar(1.0, 3.0, -0.5), math.exp(-2.0))
+    for x, target in np.random.default_rng(0).normal(size=(100, 2)):  # the same operations
+        assert rbf_scalar(np.float64(x), target, -4.6) == rbf(x, target, -4.6)
     assert math.isclose(rbf(np.array([1.0, 1.0]), np.zeros(2), -1.0), math.exp(-2.0))
     feet, hips = np.array([[1.0, 0.0], [0.0, 2.0]]), np.array([[0.0, 0.0], [0.0, 1.0]])
     np.testing.assert_allclose(rbf_each(feet, hips, -0.5), [math.exp(-0.5), math.exp(-0.5)])

@@ -21,7 +21,7 @@ import os
 import tempfile
 from dataclasses import replace
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import Any, ClassVar, NamedTuple
 
 import gymnasium as gym
 import numpy as np
@@ -39,6 +39,20 @@ OBS_DIM = OBS_ROBOT_DIM + 3
 N_JOINTS = 12
 CONTACT_LINKS = ("foot",)
 BODY_LINKS = ("upper",)  # with the trunk: contact with the ground ends the episode
+
+
+class BodyState(NamedTuple):
+    """Base and joint state read from the simulator once per policy step (SI units)."""
+
+    position: np.ndarray  # (3,) base position, world frame [m]
+    yaw: float  # base heading [rad]
+    velocity_heading: np.ndarray  # (3,) base linear velocity, heading frame [m/s]
+    velocity_world: np.ndarray  # (3,) base linear velocity, world frame [m/s]
+    angular_velocity_heading: np.ndarray  # (3,) heading frame [rad/s]
+    angular_velocity_base: np.ndarray  # (3,) base frame [rad/s]
+    gravity_base: np.ndarray  # (3,) unit gravity vector, base frame
+    joint_position: np.ndarray  # (12,) [rad]
+    joint_velocity: np.ndarray  # (12,) [rad/s]
 
 
 def yaw_rotation(yaw: float) -> np.ndarray:
@@ -156,11 +170,12 @@ class JueyingEnv(gym.Env):
         self.sim_time = 0.0
         if self.action_filter is not None:
             self.action_filter.reset(q0)
-        raw = self._robot_observation()
+        body = self._read_base_and_joints()
+        raw = self._robot_observation(body)
         if self.obs_filter is not None:
             self.obs_filter.reset(raw)
         obs = self._observation(raw)
-        return obs, self._base_info()
+        return obs, self._base_info(body)
 
     def set_command(self, command) -> None:
         """Set the goal (v_x [m/s], v_y [m/s], yaw rate [rad/s]) seen from the next step on."""
@@ -182,15 +197,16 @@ class JueyingEnv(gym.Env):
                    else np.broadcast_to(target, (n, N_JOINTS)))
         energy, torque = self._run_pd(targets)
         self.steps += 1
-        raw = self._robot_observation()
+        body = self._read_base_and_joints()
+        raw = self._robot_observation(body)
         obs_robot = self.obs_filter.step(raw) if self.obs_filter is not None else raw
-        state, contacts = self._reward_inputs(torque)
+        state, contacts = self._reward_inputs(body, torque)
         reward, terms = compute_reward(state)
         tilt = math.acos(float(np.clip(-state.gravity_base[2], -1.0, 1.0)))
         terminated = bool(state.body_ground_contact or tilt > self.config.max_tilt_rad)
         truncated = self.steps >= self.config.max_episode_steps
         info = {
-            **self._base_info(), **terms,
+            **self._base_info(body), **terms,
             "foot_contact": contacts, "joint_torque": torque, "energy": energy,
             "target_joint_angles": target, "tilt": tilt,
         }
@@ -223,41 +239,45 @@ class JueyingEnv(gym.Env):
         return power * dt, np.array(forces)
 
     # ------------------------------------------------------------------ sensing
-    def _base_pose(self) -> tuple[np.ndarray, np.ndarray, float]:
-        pos, orn = p.getBasePositionAndOrientation(self.robot, physicsClientId=self.client)
+    def _read_base_and_joints(self) -> BodyState:
+        """The base and joint state after the last physics step, read once per policy step."""
+        cid, rob = self.client, self.robot
+        pos, orn = p.getBasePositionAndOrientation(rob, physicsClientId=cid)
         rot = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
         yaw = math.atan2(rot[1, 0], rot[0, 0])
-        return np.array(pos), rot, yaw
+        lin, ang = p.getBaseVelocity(rob, physicsClientId=cid)
+        lin, ang = np.array(lin), np.array(ang)
+        heading = yaw_rotation(yaw)
+        joints = p.getJointStates(rob, self.joint_ids, physicsClientId=cid)
+        return BodyState(
+            position=np.array(pos), yaw=yaw,
+            velocity_heading=heading.T @ lin, velocity_world=lin,
+            angular_velocity_heading=heading.T @ ang, angular_velocity_base=rot.T @ ang,
+            gravity_base=rot.T @ np.array([0.0, 0.0, -1.0]),
+            joint_position=np.array([s[0] for s in joints]),
+            joint_velocity=np.array([s[1] for s in joints]),
+        )
 
-    def _robot_observation(self) -> np.ndarray:
-        cid = self.client
-        _, rot, yaw = self._base_pose()
-        lin, ang = p.getBaseVelocity(self.robot, physicsClientId=cid)
-        states = p.getJointStates(self.robot, self.joint_ids, physicsClientId=cid)
+    @staticmethod
+    def _robot_observation(body: BodyState) -> np.ndarray:
         return np.concatenate([
-            yaw_rotation(yaw).T @ np.array(lin),
-            rot.T @ np.array(ang),
-            rot.T @ np.array([0.0, 0.0, -1.0]),
-            [s[0] for s in states],
-            [s[1] for s in states],
+            body.velocity_heading, body.angular_velocity_base, body.gravity_base,
+            body.joint_position, body.joint_velocity,
         ])
 
     def _observation(self, robot_obs: np.ndarray) -> np.ndarray:
         return np.concatenate([robot_obs, self.command]).astype(np.float32)
 
-    def _reward_inputs(self, torque: np.ndarray) -> tuple[RewardInputs, np.ndarray]:
+    def _reward_inputs(self, body: BodyState,
+                       torque: np.ndarray) -> tuple[RewardInputs, np.ndarray]:
         cid, rob = self.client, self.robot
-        pos, rot, yaw = self._base_pose()
-        heading = yaw_rotation(yaw)
-        lin, ang = p.getBaseVelocity(rob, physicsClientId=cid)
-        lin_h, ang_h = heading.T @ np.array(lin), heading.T @ np.array(ang)
+        pos = body.position
         links = p.getLinkStates(rob, self.hip_links + self.foot_links, computeLinkVelocity=1,
                                 physicsClientId=cid)
         hips, feet = links[:4], links[4:]
         foot_pos = np.array([f[0] for f in feet])
         foot_vel = np.array([f[6] for f in feet])
         ground = np.array([self.terrain.height_at(x, y) for x, y, _ in foot_pos])
-        qd = np.array([s[1] for s in p.getJointStates(rob, self.joint_ids, physicsClientId=cid)])
         contacts = np.zeros(4, dtype=bool)
         body_contact = self_contact = False
         terrain_ids = set(self.terrain.body_ids)
@@ -270,15 +290,16 @@ class JueyingEnv(gym.Env):
                     contacts[self.foot_links.index(link)] = True
                 elif link == -1 or link in self.upper_links:
                     body_contact = True
+        lin_h = body.velocity_heading
         state = RewardInputs(
             command=self.command,
-            base_velocity=np.array([lin_h[0], lin_h[1], lin[2]]),
-            angular_velocity=ang_h,
-            gravity_base=rot.T @ np.array([0.0, 0.0, -1.0]),
+            base_velocity=np.array([lin_h[0], lin_h[1], body.velocity_world[2]]),
+            angular_velocity=body.angular_velocity_heading,
+            gravity_base=body.gravity_base,
             base_height=float(pos[2] - self.terrain.height_at(pos[0], pos[1])),
             base_height_target=self.base_height_target,
             joint_torque=torque,
-            joint_velocity=qd,
+            joint_velocity=body.joint_velocity,
             foot_height=foot_pos[:, 2] - robot.FOOT[0] - ground,
             foot_speed=np.linalg.norm(foot_vel[:, :2], axis=1),
             foot_xy=foot_pos[:, :2],
@@ -289,16 +310,16 @@ class JueyingEnv(gym.Env):
         )
         return state, contacts
 
-    def _base_info(self) -> dict[str, Any]:
-        pos, _, yaw = self._base_pose()
-        return {"base_position": pos, "base_yaw": yaw, "command": self.command.copy(),
-                "time": self.steps * self.config.policy_dt}
+    def _base_info(self, body: BodyState) -> dict[str, Any]:
+        return {"base_position": body.position, "base_yaw": body.yaw,
+                "command": self.command.copy(), "time": self.steps * self.config.policy_dt}
 
     # ------------------------------------------------------------------ render
     def render(self):
         if self.render_mode != "rgb_array":
             return None
-        return render_rgb(self.client, self._base_pose()[0])
+        pos, _ = p.getBasePositionAndOrientation(self.robot, physicsClientId=self.client)
+        return render_rgb(self.client, pos)
 
 
 def render_rgb(client: int, target, width: int = 320, height: int = 240,

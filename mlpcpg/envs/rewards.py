@@ -30,6 +30,12 @@ def rbf(x: np.ndarray | float, target: np.ndarray | float, width: float) -> floa
     return math.exp(width * float(np.vdot(diff, diff)))
 
 
+def rbf_scalar(x: float, target: float, width: float) -> float:
+    """Eq. 7 for one number: the same operations as `rbf` without NumPy's per-call cost."""
+    diff = target - x
+    return math.exp(width * (diff * diff))
+
+
 def rbf_each(x: np.ndarray, target: np.ndarray | float, width: float) -> np.ndarray:
     """Eq. 7 for each row of `x` (the last axis is the vector), shape x.shape[:-1]."""
     diff = np.subtract(target, x, dtype=float)
@@ -58,27 +64,27 @@ class RewardInputs:
 
 
 def forward_velocity(s: RewardInputs) -> float:
-    return rbf(s.base_velocity[0], s.command[0], -4.6)
+    return rbf_scalar(s.base_velocity[0], s.command[0], -4.6)
 
 
 def lateral_velocity(s: RewardInputs) -> float:
-    return rbf(s.base_velocity[1], s.command[1], -4.6)
+    return rbf_scalar(s.base_velocity[1], s.command[1], -4.6)
 
 
 def vertical_velocity(s: RewardInputs) -> float:
-    return rbf(s.base_velocity[2], 0.0, -4.6)
+    return rbf_scalar(s.base_velocity[2], 0.0, -4.6)
 
 
 def roll_velocity(s: RewardInputs) -> float:
-    return rbf(s.angular_velocity[0], 0.0, -1.87)
+    return rbf_scalar(s.angular_velocity[0], 0.0, -1.87)
 
 
 def pitch_velocity(s: RewardInputs) -> float:
-    return rbf(s.angular_velocity[1], 0.0, -1.87)
+    return rbf_scalar(s.angular_velocity[1], 0.0, -1.87)
 
 
 def yaw_velocity(s: RewardInputs) -> float:
-    return rbf(s.angular_velocity[2], s.command[2], -1.87)
+    return rbf_scalar(s.angular_velocity[2], s.command[2], -1.87)
 
 
 def base_orientation(s: RewardInputs) -> float:
@@ -86,7 +92,7 @@ def base_orientation(s: RewardInputs) -> float:
 
 
 def base_height(s: RewardInputs) -> float:
-    return rbf(s.base_height, s.base_height_target, -51.17)
+    return rbf_scalar(s.base_height, s.base_height_target, -51.17)
 
 
 def joint_torque(s: RewardInputs) -> float:
@@ -107,7 +113,7 @@ def self_collision(s: RewardInputs) -> float:
 
 def swing_stance(s: RewardInputs) -> float:
     lifted = (s.foot_height - SWING_HEIGHT) * s.foot_speed
-    return float(np.mean(rbf_each(lifted[:, None], 0.0, -460.0)))
+    return float(np.mean(np.exp(-460.0 * np.square(lifted))))  # eq. 7 for each foot
 
 
 def body_placement(s: RewardInputs) -> float:
@@ -139,12 +145,11 @@ REWARD_TERMS: dict[str, tuple[RewardTerm, float]] = {
     "foot_placement": (foot_placement, 1),
 }
 WEIGHT_DENOMINATOR = 31.0
+_WEIGHTED_TERMS = [(f"reward/{name}", fn, weight / WEIGHT_DENOMINATOR)
+                   for name, (fn, weight) in REWARD_TERMS.items()]
 
 
 def compute_reward(s: RewardInputs) -> tuple[float, dict[str, float]]:
     """Weighted sum of Table V and the weighted value of every term (`reward/<name>`)."""
-    terms = {
-        f"reward/{name}": weight / WEIGHT_DENOMINATOR * fn(s)
-        for name, (fn, weight) in REWARD_TERMS.items()
-    }
+    terms = {key: weight * fn(s) for key, fn, weight in _WEIGHTED_TERMS}
     return float(sum(terms.values())), terms

@@ -127,3 +127,30 @@ def test_sac_update_speed(benchmark):
           f"SB3 {1 / sb3:.0f} updates/s ({sb3_floor / sb3:.0%} of its floor), "
           f"speed-up {sb3 / ours:.2f}x (targets: >= 70 % of floor, >= 2x SB3; 2x SB3 would "
           f"need {floor / (sb3 / 2):.0%} of floor)")
+
+
+
+@pytest.mark.parametrize("compiled", ["actor", "critics"])
+def test_torch_compile_speed(benchmark, compiled):
+    """The issue's idea "torch.compile if it pays", measured: the update with the actor's or
+    the critics' forward compiled by TorchInductor, against the eager update in the same run
+    (the README gives the numbers)."""
+    torch.set_num_threads(1)
+    torch.manual_seed(0)
+    actor = MLPCPGActor(OBS_DIM)
+    sac = SAC(actor, OBS_DIM, ACTION_DIM, SACConfig(use_frequency_loss=True))
+    batch = _batch(actor)
+    for _ in range(20):
+        sac.update(batch)
+    start = time.perf_counter()
+    for _ in range(UPDATES):
+        sac.update(batch)
+    eager = (time.perf_counter() - start) / UPDATES
+    modules = [sac.actor] if compiled == "actor" else [sac.critic, sac.target_critic]
+    for module in modules:
+        module.forward = torch.compile(module.forward, dynamic=False)
+    benchmark.pedantic(sac.update, args=(batch,), rounds=UPDATES, warmup_rounds=5)
+    ours = benchmark.stats.stats.mean
+    benchmark.extra_info.update({"eager_s_per_update": eager, "speedup_over_eager": eager / ours})
+    print(f"\ntorch.compile of the {compiled}: {ours * 1e3:.2f} ms per update vs eager "
+          f"{eager * 1e3:.2f} ms ({eager / ours:.2f}x)")
