@@ -51,19 +51,41 @@ def _pd_api_seconds(env: JueyingEnv) -> float:
     return best
 
 
+def _timed(monkeypatch, name: str, seconds: list[float]) -> None:
+    """Replace pybullet.<name> by a wrapper appending each call's duration to `seconds`."""
+    function = getattr(pybullet, name)
+
+    def timed(*args, **kwargs):
+        start = time.perf_counter()
+        result = function(*args, **kwargs)
+        seconds.append(time.perf_counter() - start)
+        return result
+
+    monkeypatch.setattr(pybullet, name, timed)
+
+
+def _in_situ_pd_api_over_physics(env: JueyingEnv, monkeypatch, steps: int = 200) -> float:
+    """Time inside the PD law's joint-state reads and torque commands over time inside
+    stepSimulation, both measured in real env steps (caches as the physics leaves them).
+    A separate pass: the extra wrappers would otherwise slow the timed env steps."""
+    api: list[float] = []
+    physics: list[float] = []
+    _timed(monkeypatch, "getJointStates", api)
+    _timed(monkeypatch, "setJointMotorControlArray", api)
+    _timed(monkeypatch, "stepSimulation", physics)
+    env.reset(seed=0)
+    for _ in range(steps):
+        env.step(ACTION)
+    monkeypatch.undo()
+    return sum(api) / sum(physics)
+
+
 def test_env_step_vs_raw_physics(benchmark, monkeypatch):
     torch.set_num_threads(1)
     env = JueyingEnv(EnvConfig(init=InitDistribution.preset("forward")))
     env.reset(seed=0)
     physics_seconds: list[float] = []
-    step_simulation = pybullet.stepSimulation
-
-    def timed_step_simulation(*args, **kwargs):
-        start = time.perf_counter()
-        step_simulation(*args, **kwargs)
-        physics_seconds.append(time.perf_counter() - start)
-
-    monkeypatch.setattr(pybullet, "stepSimulation", timed_step_simulation)
+    _timed(monkeypatch, "stepSimulation", physics_seconds)
 
     def step():
         _, _, terminated, truncated, _ = env.step(ACTION)
@@ -77,6 +99,7 @@ def test_env_step_vs_raw_physics(benchmark, monkeypatch):
     raw_seconds = sum(physics_seconds[-substeps:]) / ROUNDS
     api_seconds = _pd_api_seconds(env)
     reset_pose_seconds = _reset_pose_physics_seconds(env, 100)
+    in_situ_floor = 1.0 + _in_situ_pd_api_over_physics(env, monkeypatch)
     env.close()
     ratio = env_seconds / raw_seconds
     api_floor = (raw_seconds + api_seconds) / raw_seconds
@@ -87,10 +110,11 @@ def test_env_step_vs_raw_physics(benchmark, monkeypatch):
         "reset_pose_physics_s_per_policy_step": reset_pose_seconds,
         "pd_api_calls_s_per_policy_step": api_seconds,
         "ratio_floor_of_a_python_pd_loop": api_floor,
+        "ratio_floor_of_a_python_pd_loop_in_situ": in_situ_floor,
         "target_ratio": 1.3,
     })
     print(f"\nenv step {env_seconds * 1e3:.3f} ms, of which stepSimulation "
           f"{raw_seconds * 1e3:.3f} ms: ratio {ratio:.2f} (target <= 1.3); the PD law's "
           f"state reads and torque commands alone {api_seconds * 1e3:.3f} ms (ratio floor "
-          f"{api_floor:.2f}); "
+          f"{api_floor:.2f}; {in_situ_floor:.2f} timed inside real env steps); "
           f"40 steps from the reset pose without torques {reset_pose_seconds * 1e3:.3f} ms")
