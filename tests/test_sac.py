@@ -1,5 +1,7 @@
 """SAC: replay buffer, one update's effects, the frequency loss, and a known task (Pendulum)."""
 
+import copy
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -10,6 +12,7 @@ from mlpcpg.policies.base import sample_squashed
 from mlpcpg.policies.mlp import GaussianMLPActor
 from mlpcpg.policies.mlp_cpg import MLPCPGActor
 from mlpcpg.rl.frequency import reference_frequency
+from mlpcpg.rl.optim import FusedAdam
 from mlpcpg.rl.replay import ReplayBuffer
 from mlpcpg.rl.sac import SAC, SACConfig
 
@@ -61,6 +64,45 @@ def _locomotion_batch(actor, n=128, command_speed=2.0):
     return {"obs": obs, "state": state, "action": torch.rand(n, 12, generator=g) * 2 - 1,
             "reward": torch.rand(n, generator=g), "next_obs": obs, "next_state": state,
             "done": torch.zeros(n)}
+
+
+def _two_group_model(seed: int) -> tuple[torch.nn.Module, list[dict]]:
+    torch.manual_seed(seed)
+    model = torch.nn.Sequential(torch.nn.Linear(5, 7), torch.nn.Tanh(), torch.nn.Linear(7, 3))
+    return model, [{"params": model[0].parameters()},
+                   {"params": model[2].parameters(), "lr": 3e-3}]
+
+
+def _train(model: torch.nn.Module, optimiser: torch.optim.Optimizer, steps: int) -> None:
+    g = torch.Generator().manual_seed(1)
+    for _ in range(steps):
+        loss = model(torch.randn(16, 5, generator=g)).pow(2).mean()
+        optimiser.zero_grad(set_to_none=True)
+        loss.backward()
+        optimiser.step()
+
+
+def test_fused_adam_is_bit_identical_to_torch_adam_and_shares_its_state():
+    ours_model, ours_groups = _two_group_model(0)
+    ref_model, ref_groups = _two_group_model(0)
+    ours = FusedAdam(ours_groups, lr=3e-4, weight_decay=1e-6)
+    ref = torch.optim.Adam(ref_groups, lr=3e-4, weight_decay=1e-6, fused=True)
+    _train(ours_model, ours, 5)
+    _train(ref_model, ref, 5)
+    for a, b in zip(ours_model.parameters(), ref_model.parameters(), strict=True):
+        assert torch.equal(a, b)
+    for a, b in zip(ours_model.parameters(), ref_model.parameters(), strict=True):
+        for key in ("step", "exp_avg", "exp_avg_sq"):
+            assert torch.equal(ours.state[a][key], ref.state[b][key]), key
+    # A torch.optim.Adam checkpoint resumes in FusedAdam, and the two stay identical.
+    resumed_model, resumed_groups = _two_group_model(0)
+    resumed_model.load_state_dict(ref_model.state_dict())
+    resumed = FusedAdam(resumed_groups, lr=3e-4, weight_decay=1e-6)
+    resumed.load_state_dict(copy.deepcopy(ref.state_dict()))  # as a checkpoint would
+    _train(resumed_model, resumed, 3)
+    _train(ref_model, ref, 3)
+    for a, b in zip(resumed_model.parameters(), ref_model.parameters(), strict=True):
+        assert torch.equal(a, b)
 
 
 def test_update_moves_target_critics_by_polyak_average():

@@ -21,6 +21,7 @@ from mlpcpg.envs.jueying import OBS_ROBOT_DIM
 from mlpcpg.policies.base import sample_squashed
 from mlpcpg.rl.critic import TwinQ
 from mlpcpg.rl.frequency import reference_frequency
+from mlpcpg.rl.optim import FusedAdam
 
 
 @dataclass(frozen=True)
@@ -86,8 +87,8 @@ class SAC(nn.Module):
         if cpg_ids:
             groups.append({"params": actor.cpg_parameters(), "lr": config.cpg_learning_rate})
         kw = {"lr": config.learning_rate, "weight_decay": config.weight_decay}
-        self.actor_opt = torch.optim.Adam(groups, **kw, fused=True)
-        self.critic_opt = torch.optim.Adam(self.critic.parameters(), **kw, fused=True)
+        self.actor_opt = FusedAdam(groups, **kw)
+        self.critic_opt = FusedAdam(self.critic.parameters(), **kw)
         self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=config.learning_rate)
         self._online = list(self.critic.parameters())
         self._target = list(self.target_critic.parameters())
