@@ -113,7 +113,7 @@ def self_collision(s: RewardInputs) -> float:
 
 def swing_stance(s: RewardInputs) -> float:
     lifted = (s.foot_height - SWING_HEIGHT) * s.foot_speed
-    return float(np.mean(np.exp(-460.0 * np.square(lifted))))  # eq. 7 for each foot
+    return float(np.mean(rbf_each(lifted[:, None], 0.0, -460.0)))
 
 
 def body_placement(s: RewardInputs) -> float:
