@@ -129,7 +129,6 @@ def test_sac_update_speed(benchmark):
           f"need {floor / (sb3 / 2):.0%} of floor)")
 
 
-
 @pytest.mark.parametrize("compiled", ["actor", "critics"])
 def test_torch_compile_speed(benchmark, compiled):
     """The issue's idea "torch.compile if it pays", measured: the update with the actor's or
