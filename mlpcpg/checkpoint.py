@@ -85,8 +85,11 @@ def load_policy(path: Path, expected_configuration: str | None = None):
             f"checkpoint {path} holds a {payload.get('actor_type')!r} actor, but configuration "
             f"{name!r} uses {policy.actor_type!r}"
         )
-    options = {k: payload["train_config"][k] for k in ("phase_features", "xi_bound")
-               if k in payload["train_config"]}  # architecture options (newer checkpoints)
+    from mlpcpg.train import ACTOR_OPTIONS
+
+    # actor options (newer checkpoints; an older one lacks some and gets their defaults)
+    options = {k: payload["train_config"][k] for k in ACTOR_OPTIONS
+               if k in payload["train_config"]}
     actor = policy.make_actor(OBS_DIM, **options)
     try:
         actor.load_state_dict(actor_state(payload))

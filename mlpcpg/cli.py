@@ -11,8 +11,15 @@ from mlpcpg.envs.config import TASKS
 from mlpcpg.evaluation import cli as evaluation_cli
 from mlpcpg.evaluation.rollout import ACCEPTANCE_SEED
 from mlpcpg.figures.cli import add_subcommands as add_figure_subcommands
-from mlpcpg.policies.mlp_cpg import CPG_INITS, PHASE_FEATURES, XI_BOUND
+from mlpcpg.policies.mlp_cpg import (
+    CPG_INITS,
+    CPG_STARTS,
+    INITIAL_AMPLITUDE,
+    PHASE_FEATURES,
+    XI_BOUND,
+)
 from mlpcpg.rl.collector import COLLECTORS
+from mlpcpg.rl.sac import NEXT_CPG_STATES, SACConfig
 
 
 def _add_train(sub: argparse._SubParsersAction) -> None:
@@ -39,6 +46,20 @@ def _add_train(sub: argparse._SubParsersAction) -> None:
                         "paper) or sincos")
     p.add_argument("--xi-bound", type=float, default=XI_BOUND,
                    help="[rad/s] bound of the MLP-CPG phase feedback xi (default 2 pi)")
+    p.add_argument("--cpg-start", choices=CPG_STARTS, default="paper",
+                   help="initial CPG state of an episode: paper (random phase per oscillator, "
+                        "section III-H) or locked (trot pattern, one random common phase)")
+    p.add_argument("--initial-amplitude", type=float, default=INITIAL_AMPLITUDE,
+                   help="hip pitch and knee CPG amplitude of the untrained actor")
+    p.add_argument("--fixed-coupling", action="store_true",
+                   help="hold the MLP-CPG coupling and phase bias at --cpg-init (not learned)")
+    p.add_argument("--no-filters", action="store_true",
+                   help="train without the Butterworth observation and action filters")
+    p.add_argument("--next-cpg-state", choices=NEXT_CPG_STATES, default="stored",
+                   help="next CPG state in the critic target: stored (made by the acting "
+                        "policy) or recomputed (by the current actor)")
+    p.add_argument("--updates-per-step", type=int, default=SACConfig.updates_per_step,
+                   help="SAC gradient updates per environment step")
     p.add_argument("--collector", choices=COLLECTORS, default="inline",
                    help="inline: collect and learn in turn; process: collect in a child "
                         "process while the learner updates (uses a second core)")
@@ -47,17 +68,19 @@ def _add_train(sub: argparse._SubParsersAction) -> None:
 
 
 def _run_train(args: argparse.Namespace) -> None:
-    from mlpcpg.rl.sac import SACConfig
     from mlpcpg.train import TrainConfig, train
 
-    sac = SACConfig() if args.cpg_lr is None else SACConfig(cpg_learning_rate=args.cpg_lr)
+    sac = SACConfig(next_cpg_state=args.next_cpg_state, updates_per_step=args.updates_per_step,
+                    **({} if args.cpg_lr is None else {"cpg_learning_rate": args.cpg_lr}))
     config = TrainConfig(
         configuration=args.config, seed=args.seed, steps=args.steps, task=args.task,
         learning_starts=args.learning_starts, replay_capacity=args.replay_capacity,
         log_interval=args.log_interval, eval_interval=args.eval_interval,
         eval_episodes=args.eval_episodes, checkpoint_interval=args.checkpoint_interval,
         threads=args.threads, cpg_init=args.cpg_init, phase_features=args.phase_features,
-        xi_bound=args.xi_bound, collector=args.collector, sac=sac,
+        xi_bound=args.xi_bound, cpg_start=args.cpg_start,
+        initial_amplitude=args.initial_amplitude, learn_coupling=not args.fixed_coupling,
+        filters=not args.no_filters, collector=args.collector, sac=sac,
     )
     path = train(config, args.out, resume=args.resume, progress=not args.no_progress)
     print(f"checkpoint: {path}")
@@ -86,12 +109,14 @@ def _run_walk_check(args: argparse.Namespace) -> None:
     from mlpcpg.evaluation.rollout import walking_episodes
     from mlpcpg.io import atomic_write_json
     from mlpcpg.provenance import provenance
-    from mlpcpg.train import make_env
+    from mlpcpg.train import TrainConfig, make_env
 
     if args.episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
     actor, payload = load_policy(args.checkpoint)
-    table = walking_episodes(actor, make_env("forward"), args.episodes, args.seed, args.speed)
+    trained = TrainConfig.from_dict(payload["train_config"])  # the env it trained in
+    table = walking_episodes(actor, make_env("forward", **trained.env_overrides()),
+                             args.episodes, args.seed, args.speed)
     print(table.to_string(index=False))
     summary = {"episodes": args.episodes, "walked": int(table["walked"].sum()),
                "fell": int(table["fell"].sum()),

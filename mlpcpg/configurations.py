@@ -6,10 +6,11 @@ Each name maps to an actor and whether the frequency loss of eq. 5 toward f_ref 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 from torch import nn
 
-from mlpcpg.policies.mlp_cpg import XI_BOUND, MLPCPGActor
+from mlpcpg.policies.mlp_cpg import MLPCPGActor
 from mlpcpg.policies.phase_mlp import PhaseMLPActor
 
 
@@ -21,14 +22,12 @@ class PolicyConfiguration:
     fixed_frequency: float | None = None  # [Hz]
     frequency_loss: bool = False
 
-    def make_actor(self, obs_dim: int, cpg_init: str = "zero", phase_features: str = "wrapped",
-                   xi_bound: float = XI_BOUND) -> nn.Module:
-        """A freshly initialised actor; for MLP-CPG, `cpg_init` picks the initial coupling and
-        phase bias, `phase_features` how the phases are seen and `xi_bound` [rad/s] the bound
-        of the phase feedback (mlpcpg.policies.mlp_cpg)."""
+    def make_actor(self, obs_dim: int, **cpg_options: Any) -> nn.Module:
+        """A freshly initialised actor. `cpg_options` are MLPCPGActor's keyword options
+        (cpg_init, phase_features, xi_bound, cpg_start, initial_amplitude, learn_coupling; see
+        mlpcpg.policies.mlp_cpg); the external-phase baseline has none and ignores them."""
         if self.actor_type == "mlp-cpg":
-            return MLPCPGActor(obs_dim, fixed_frequency=self.fixed_frequency, cpg_init=cpg_init,
-                               phase_features=phase_features, xi_bound=xi_bound)
+            return MLPCPGActor(obs_dim, fixed_frequency=self.fixed_frequency, **cpg_options)
         return PhaseMLPActor(obs_dim)
 
 
@@ -39,6 +38,9 @@ CONFIGURATIONS: dict[str, PolicyConfiguration] = {
                             "mlp-cpg", fixed_frequency=1.5),
         PolicyConfiguration("fixed-3hz", "Fixed 3.0Hz: CPG frequency fixed to 3 Hz",
                             "mlp-cpg", fixed_frequency=3.0),
+        PolicyConfiguration("fixed-2hz", "Fixed 2.0Hz (not from the paper): the baseline's "
+                            "clock frequency, a step of the walking campaign", "mlp-cpg",
+                            fixed_frequency=2.0),
         PolicyConfiguration("adaptive-curve", "Adaptive Curve: f learned, tracks f_ref (eq. 6)",
                             "mlp-cpg", frequency_loss=True),
         PolicyConfiguration("adaptive-free", "Adaptive Free: f learned, no prior", "mlp-cpg"),

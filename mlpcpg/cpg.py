@@ -7,6 +7,12 @@
 
 The previous state (r, theta) is an input and the new state an output (section III-C), so the
 step is a plain feed-forward function: no back-propagation through time is needed.
+
+r is clamped to [min_amplitude, max_amplitude] after the Euler step (not from the paper).
+Since dr/dt is proportional to r, r = 0 is a fixed point: with gamma dt = 0.48 one Euler step
+from an overshoot (r about 1.5) toward a small target amplitude lands below 0, and a clamp at 0
+would switch that oscillator off for good. The floor of 0.01 keeps every oscillator
+recoverable: from it, r grows back to within 5 % of a target of 0.8 in about 0.8 s.
 Phases are in rad, f in Hz, dt in s, xi in rad/s.
 """
 
@@ -26,7 +32,8 @@ class CPGConstants:
 
     dt: float = 0.04  # [s]
     gamma: float = 12.0  # amplitude convergence rate
-    max_amplitude: float = 2.0  # r is clamped to [0, max_amplitude] after each step
+    min_amplitude: float = 0.01  # r is clamped to [min_amplitude, max_amplitude] after each
+    max_amplitude: float = 2.0  # step: the floor keeps r = 0 (a fixed point) unreachable
 
 
 def hopf_step(
@@ -60,7 +67,7 @@ def hopf_step(
     theta_dot = TWO_PI * frequency + coupling_term + xi
     r_dot = constants.gamma * r * ((amplitude + kappa) ** 2 - r**2)
     theta_new = theta + theta_dot * constants.dt
-    r_new = (r + r_dot * constants.dt).clamp(0.0, constants.max_amplitude)
+    r_new = (r + r_dot * constants.dt).clamp(constants.min_amplitude, constants.max_amplitude)
     psi = r_new * torch.cos(theta_new) + chi + offset
     return r_new, theta_new, psi
 

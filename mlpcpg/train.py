@@ -34,7 +34,14 @@ from mlpcpg.envs.config import TASKS, EnvConfig, InitDistribution
 from mlpcpg.envs.jueying import OBS_DIM, JueyingEnv
 from mlpcpg.evaluation.rollout import SELECTION_SEED, evaluate_walking
 from mlpcpg.io import atomic_write_json, atomic_write_text
-from mlpcpg.policies.mlp_cpg import CPG_INITS, PHASE_FEATURES, XI_BOUND
+from mlpcpg.policies.mlp_cpg import (
+    CPG_INITS,
+    CPG_STARTS,
+    INITIAL_AMPLITUDE,
+    PHASE_FEATURES,
+    XI_BOUND,
+    check_initial_amplitude,
+)
 from mlpcpg.provenance import git_commit, now_iso, provenance
 from mlpcpg.rl.collector import COLLECTORS, Collector, ProcessCollector, Transition
 from mlpcpg.rl.replay import ReplayBuffer
@@ -63,6 +70,10 @@ class TrainConfig:
     cpg_init: str = "zero"  # MLP-CPG initial coupling/phase bias: "zero" or "trot"
     phase_features: str = "wrapped"  # MLP-CPG phase inputs: "wrapped" (paper) or "sincos"
     xi_bound: float = XI_BOUND  # [rad/s] MLP-CPG phase feedback bound
+    cpg_start: str = "paper"  # MLP-CPG initial CPG state: "paper" (random phases) or "locked"
+    initial_amplitude: float = INITIAL_AMPLITUDE  # MLP-CPG untrained hip/knee amplitude
+    learn_coupling: bool = True  # MLP-CPG: train eps and phi (paper) or hold them at cpg_init
+    filters: bool = True  # the Butterworth observation and action filters of Fig. 4
     collector: str = "inline"  # "process": collect beside the learner (mlpcpg.rl.collector)
     sac: SACConfig = field(default_factory=SACConfig)
 
@@ -83,10 +94,19 @@ class TrainConfig:
         if self.cpg_init not in CPG_INITS:
             raise ValueError(f"train.cpg_init must be one of {', '.join(CPG_INITS)}, "
                              f"got {self.cpg_init!r}")
+        if self.cpg_start not in CPG_STARTS:
+            raise ValueError(f"train.cpg_start must be one of {', '.join(CPG_STARTS)}, "
+                             f"got {self.cpg_start!r}")
+        for name in ("learn_coupling", "filters"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"train.{name} must be true or false, got "
+                                 f"{getattr(self, name)!r}")
+        check_initial_amplitude(self.initial_amplitude, "train.initial_amplitude")
         for f in fields(self):
             value = getattr(self, f.name)
             if f.name in ("configuration", "task", "sac", "seed", "cpg_init", "phase_features",
-                          "xi_bound", "collector"):
+                          "xi_bound", "collector", "cpg_start", "initial_amplitude",
+                          "learn_coupling", "filters"):
                 continue
             if isinstance(value, bool) or not isinstance(value, int):
                 raise ValueError(f"train.{f.name} must be an integer, got {value!r}")
@@ -98,6 +118,14 @@ class TrainConfig:
 
     def to_dict(self) -> dict:
         return asdict(self)
+
+    def actor_options(self) -> dict:
+        """The MLP-CPG actor's keyword options (see MLPCPGActor)."""
+        return {name: getattr(self, name) for name in ACTOR_OPTIONS}
+
+    def env_overrides(self) -> dict:
+        """EnvConfig fields this run changes from the defaults (the filters)."""
+        return {} if self.filters else {"observation_filter_hz": None, "action_filter_hz": None}
 
     @classmethod
     def from_dict(cls, data: dict) -> TrainConfig:
@@ -113,8 +141,14 @@ class TrainConfig:
         return cls(**data, sac=SACConfig(**sac))
 
 
-def make_env(task: str) -> JueyingEnv:
-    return JueyingEnv(EnvConfig(init=InitDistribution.preset(task)))
+#: TrainConfig fields that are MLPCPGActor keyword options.
+ACTOR_OPTIONS = ("cpg_init", "phase_features", "xi_bound", "cpg_start", "initial_amplitude",
+                 "learn_coupling")
+
+
+def make_env(task: str, **overrides) -> JueyingEnv:
+    """The environment of `task`, with EnvConfig fields overridden (TrainConfig.env_overrides)."""
+    return JueyingEnv(EnvConfig(init=InitDistribution.preset(task), **overrides))
 
 
 def _check_finite(step: int, **values: float) -> None:
@@ -145,11 +179,10 @@ class Trainer:
         torch.set_flush_denormal(True)
         torch.manual_seed(config.seed)
         self.policy = get_configuration(config.configuration)
-        self.env = make_env(config.task) if config.collector == "inline" else None
-        self.eval_env = make_env("forward")
-        self.make_actor = partial(self.policy.make_actor, OBS_DIM, cpg_init=config.cpg_init,
-                                  phase_features=config.phase_features,
-                                  xi_bound=config.xi_bound)
+        overrides = config.env_overrides()
+        self.env = make_env(config.task, **overrides) if config.collector == "inline" else None
+        self.eval_env = make_env("forward", **overrides)
+        self.make_actor = partial(self.policy.make_actor, OBS_DIM, **config.actor_options())
         self.actor = self.make_actor()
         sac_config = SACConfig(**{**asdict(config.sac),
                                   "use_frequency_loss": self.policy.frequency_loss})
@@ -245,7 +278,7 @@ class Trainer:
                 self.env, self.actor, self.generator, cfg.seed)
         else:
             collector = ProcessCollector(
-                partial(make_env, cfg.task),
+                partial(make_env, cfg.task, **cfg.env_overrides()),
                 self.make_actor, self.actor, cfg.seed)
         if self._collector_rng is not None:
             collector.set_rng_state(self._collector_rng)

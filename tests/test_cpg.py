@@ -79,3 +79,28 @@ def test_amplitude_clamped_for_stability():
                             torch.zeros(1), torch.zeros(1), torch.zeros(1, 1), torch.zeros(1, 1),
                             torch.tensor([0.8]), torch.zeros(1))
         assert 0.0 <= r.item() <= CPGConstants().max_amplitude
+
+
+def test_an_oscillator_switched_off_by_an_overshoot_recovers():
+    # Regression: from the overshoot trained policies reach (r = 1.5), a target amplitude of 0
+    # takes one Euler step below 0 (1.5 - 0.48 * 1.5 * 2.25 < 0); a clamp at 0 then kept r = 0
+    # for good, since dr/dt is proportional to r. Hold eta + kappa = 0 for 1 s (25 steps of
+    # 0.04 s), then 0.8: r stays positive and is within 5 % of 0.8 within 1 s of the change.
+    def step(r, target):
+        r, _, _ = hopf_step(r, torch.zeros(1), torch.tensor([1.5]), torch.tensor([target]),
+                            torch.zeros(1), torch.zeros(1), torch.zeros(1, 1), torch.zeros(1, 1),
+                            torch.zeros(1), torch.zeros(1))
+        return r
+
+    r = torch.tensor([1.5])
+    for _ in range(25):
+        r = step(r, 0.0)
+        assert r.item() > 0.0
+    history = []
+    for _ in range(25):
+        r = step(r, 0.8)
+        assert r.item() > 0.0
+        history.append(r.item())
+    assert abs(history[-1] - 0.8) < 0.05 * 0.8
+    settled = next(i for i, v in enumerate(history) if abs(v - 0.8) < 0.04)
+    assert all(abs(v - 0.8) < 0.04 for v in history[settled:])

@@ -7,7 +7,7 @@ import torch
 
 from mlpcpg.envs.jueying import OBS_DIM
 from mlpcpg.evaluation.interpret import neuron_readings
-from mlpcpg.policies.mlp_cpg import AMPLITUDE_PER_LEG, INITIAL_KAPPA_PER_LEG, MLPCPGActor
+from mlpcpg.policies.mlp_cpg import INITIAL_AMPLITUDE, MLPCPGActor
 
 
 def test_uncoupled_neurons_run_at_the_intrinsic_frequency():
@@ -20,7 +20,7 @@ def test_uncoupled_neurons_run_at_the_intrinsic_frequency():
     table = neuron_readings(actor, np.zeros(OBS_DIM), state)
     assert len(table) == 12 and table["joint"].iloc[1] == "FL_hip_pitch"
     assert np.allclose(table["frequency"], 1.5, atol=1e-4)
-    initial = AMPLITUDE_PER_LEG[1] + INITIAL_KAPPA_PER_LEG[1]
+    initial = INITIAL_AMPLITUDE
     assert np.allclose(table["target_amplitude"].iloc[[1, 2]], initial, atol=1e-3)
 
 

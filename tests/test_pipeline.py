@@ -123,7 +123,7 @@ def test_dag_draws_every_figure_and_snapshot_scene(tmp_path):
     [
         ({"trian": {"steps": 10}}, "trian", "Additional properties are not allowed"),
         ({"train": {"steps": "many"}}, "['train']['steps']", "is not of type 'integer'"),
-        ({"configurations": ["fixed-2hz"]}, "fixed-2hz", "is not one of"),
+        ({"configurations": ["fixed-4hz"]}, "fixed-4hz", "is not one of"),
         ({"train": {"steps": 0}}, "['train']['steps']", "less than the minimum of 1"),
         ({"train": {"cpg_init": "pace"}}, "['train']['cpg_init']", "is not one of"),
         ({"train": {"collector": "thread"}}, "['train']['collector']", "is not one of"),

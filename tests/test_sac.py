@@ -12,7 +12,7 @@ from mlpcpg.policies.base import sample_squashed
 from mlpcpg.policies.mlp import GaussianMLPActor
 from mlpcpg.policies.mlp_cpg import MLPCPGActor
 from mlpcpg.rl.frequency import reference_frequency
-from mlpcpg.rl.optim import FusedAdam
+from mlpcpg.rl.optim import FusedAdamW
 from mlpcpg.rl.replay import ReplayBuffer
 from mlpcpg.rl.sac import SAC, SACConfig
 
@@ -82,11 +82,11 @@ def _train(model: torch.nn.Module, optimiser: torch.optim.Optimizer, steps: int)
         optimiser.step()
 
 
-def test_fused_adam_is_bit_identical_to_torch_adam_and_shares_its_state():
+def test_fused_adamw_is_bit_identical_to_torch_adamw_and_shares_its_state():
     ours_model, ours_groups = _two_group_model(0)
     ref_model, ref_groups = _two_group_model(0)
-    ours = FusedAdam(ours_groups, lr=3e-4, weight_decay=1e-6)
-    ref = torch.optim.Adam(ref_groups, lr=3e-4, weight_decay=1e-6, fused=True)
+    ours = FusedAdamW(ours_groups, lr=3e-4, weight_decay=1e-6)
+    ref = torch.optim.AdamW(ref_groups, lr=3e-4, weight_decay=1e-6, fused=True)
     _train(ours_model, ours, 5)
     _train(ref_model, ref, 5)
     for a, b in zip(ours_model.parameters(), ref_model.parameters(), strict=True):
@@ -94,15 +94,37 @@ def test_fused_adam_is_bit_identical_to_torch_adam_and_shares_its_state():
     for a, b in zip(ours_model.parameters(), ref_model.parameters(), strict=True):
         for key in ("step", "exp_avg", "exp_avg_sq"):
             assert torch.equal(ours.state[a][key], ref.state[b][key]), key
-    # A torch.optim.Adam checkpoint resumes in FusedAdam, and the two stay identical.
+    # A torch.optim.AdamW checkpoint resumes in FusedAdamW, and the two stay identical.
     resumed_model, resumed_groups = _two_group_model(0)
     resumed_model.load_state_dict(ref_model.state_dict())
-    resumed = FusedAdam(resumed_groups, lr=3e-4, weight_decay=1e-6)
+    resumed = FusedAdamW(resumed_groups, lr=3e-4, weight_decay=1e-6)
     resumed.load_state_dict(copy.deepcopy(ref.state_dict()))  # as a checkpoint would
     _train(resumed_model, resumed, 3)
     _train(ref_model, ref, 3)
     for a, b in zip(resumed_model.parameters(), ref_model.parameters(), strict=True):
         assert torch.equal(a, b)
+
+
+def test_weight_decay_is_decoupled_so_a_constant_zero_input_keeps_its_weights():
+    # Regression: L2 decay inside Adam drove the weights of an always-zero input to 0 in about
+    # 12k updates (the goal inputs of the forward task). Decoupled decay only scales them by
+    # (1 - lr * wd) per step, whatever the loss does.
+    torch.manual_seed(0)
+    layer = torch.nn.Linear(3, 4)
+    lr, wd, steps = 3e-4, 1e-6, 200
+    optimiser = FusedAdamW(layer.parameters(), lr=lr, weight_decay=wd)
+    start = layer.weight.detach().clone()
+    g = torch.Generator().manual_seed(1)
+    for _ in range(steps):
+        x = torch.randn(32, 3, generator=g)
+        x[:, 2] = 0.0  # this input never varies in training
+        loss = (layer(x) - 1.0).pow(2).mean()
+        optimiser.zero_grad(set_to_none=True)
+        loss.backward()
+        optimiser.step()
+    expected = start[:, 2] * (1.0 - lr * wd) ** steps
+    assert torch.allclose(layer.weight[:, 2], expected, rtol=1e-6, atol=0.0)
+    assert (layer.weight[:, :2] - start[:, :2]).abs().min() > 1e-3  # the used inputs learned
 
 
 def test_update_moves_target_critics_by_polyak_average():

@@ -155,7 +155,7 @@ def test_divergence_stops_with_the_step_and_keeps_the_checkpoint(tmp_path, monke
     ({"steps": 0}, "train.steps must be >= 1"),
     ({"steps": -5}, "train.steps must be >= 1"),
     ({"steps": 1.5}, "train.steps must be an integer"),
-    ({"configuration": "fixed-2hz"}, "unknown configuration 'fixed-2hz'; allowed: fixed-1.5hz"),
+    ({"configuration": "fixed-4hz"}, "unknown configuration 'fixed-4hz'; allowed: fixed-1.5hz"),
     ({"task": "moon"}, "unknown task 'moon'; allowed: paper, forward"),
     ({"seed": -1}, "train.seed must be an integer >= 0"),
     ({"cpg_init": "pace"}, "train.cpg_init must be one of zero, trot, got 'pace'"),

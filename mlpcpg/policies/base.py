@@ -34,7 +34,9 @@ class ActorOutput:
 
     mean: pre-tanh action mean, (B, 12). log_std: (B, 12). next_state: recurrent state after
     this step, (B, state_dim). frequency: step frequency f [Hz], (B, 1). setpoint: the output
-    the smoothness regularisers act on (chi for MLP-CPG), (B, 12).
+    the smoothness regularisers act on (chi for MLP-CPG), (B, 12). squashed: the bounded
+    outputs before their affine map, in (-1, 1) where +-1 is a bound (B, outputs), or None for
+    an actor without bounded feedback terms.
     """
 
     mean: torch.Tensor
@@ -42,6 +44,7 @@ class ActorOutput:
     next_state: torch.Tensor
     frequency: torch.Tensor
     setpoint: torch.Tensor
+    squashed: torch.Tensor | None = None
 
 
 def mlp(in_dim: int, out_dim: int, hidden: int = 256, layers: int = 2) -> nn.Sequential:

@@ -5,11 +5,10 @@ Feedback bounds the paper leaves open (SPEC-NOTES.md), chosen here:
 * kappa in [-0.8, 0.6], so the target amplitude eta + kappa of hip pitch and knee (eta = 0.8)
   spans [0, 1.4]: the policy can stop a joint's oscillation, and with gamma dt = 0.48 the
   Euler update of r stays stable (it diverges above eta + kappa = 1.44);
-* initial kappa = -0.6 on hip pitch and knee (output bias), so the untrained CPG swings with
-  amplitude 0.2 instead of eta = 0.8 (not from the paper). Through the tanh and the joint-range
-  rescaling, 0.8 swings the hip pitch by about +-1 rad: the untrained robot (random initial
-  phases, 1 m/s forward task) survives 1.0 s on average at amplitude 0.4 and 4.4 s at 0.2,
-  and trained policies drove kappa to the old lower bound (amplitude 0.2) themselves;
+* initial kappa on hip pitch and knee (output bias) set so that the untrained CPG swings with
+  `initial_amplitude` (default 0.2) instead of eta = 0.8 (not from the paper). Through the tanh
+  and the joint-range rescaling, 0.8 swings the hip pitch by about +-1 rad, which topples the
+  untrained robot within about a second;
 * xi in [-xi_bound, xi_bound] rad/s, by default 2 pi (at most one extra cycle per second).
   Trained policies drive |xi| to about 5 rad/s with rapidly alternating sign, steering the
   phases step by step instead of letting them cycle; a smaller `xi_bound` limits that;
@@ -28,6 +27,14 @@ Initial coupling and phase bias (the paper learns both and leaves their start op
   the diagonal pairs (FL, RR) and (FR, RL) in anti-phase, with each knee's phase pi/2 ahead of
   its hip pitch. From random initial phases the network locks within about 1 s (the pull on one
   oscillator is at most 11 x 0.3 = 3.3 rad/s, below the xi bound, so the MLP can override it).
+With `learn_coupling=False` (not from the paper) eps and phi stay at their initial values
+(buffers, not parameters).
+
+Initial CPG state of an episode (`cpg_start`):
+* `paper` (section III-H): r ~ U(0, pi/4) and theta ~ U(0, 2 pi) for each oscillator;
+* `locked` (not from the paper): r as in the paper, theta on the trot pattern of the prior
+  above, shifted by one common phase ~ U(0, 2 pi), plus N(0, 0.1 rad) noise per oscillator:
+  the legs start coordinated instead of at random relative phases.
 """
 
 from __future__ import annotations
@@ -51,13 +58,35 @@ N_OSC = 12
 AMPLITUDE_PER_LEG = (0.0, 0.8, 0.8)  # eta of Table II
 KAPPA_RANGE = (-0.8, 0.6)
 XI_BOUND, CHI_BOUND = 2 * math.pi, 1.0  # default xi bound [rad/s]; chi bound
-INITIAL_KAPPA_PER_LEG = (0.0, -0.6, -0.6)
+INITIAL_AMPLITUDE = 0.2  # hip pitch and knee target amplitude eta + kappa at initialisation
+#: Open interval of initial amplitudes: eta (0.8) plus the kappa range.
+INITIAL_AMPLITUDE_RANGE = (AMPLITUDE_PER_LEG[1] + KAPPA_RANGE[0],
+                           AMPLITUDE_PER_LEG[1] + KAPPA_RANGE[1])
 MAX_FREQUENCY = 3.0  # [Hz]
 CPG_INITS = ("zero", "trot")
+CPG_STARTS = ("paper", "locked")
+LOCKED_START_NOISE = 0.1  # [rad] std of the per-oscillator phase noise of the locked start
 PHASE_FEATURES = ("wrapped", "sincos")
 TROT_LEG_PHASE = (0.0, math.pi, math.pi, 0.0)  # FL, FR, RL, RR [rad]
 TROT_JOINT_PHASE = (0.0, 0.0, math.pi / 2)  # hip roll, hip pitch, knee [rad] within a leg
 TROT_COUPLING = 0.3  # [rad/s] eps_ij for i != j
+#: Output groups of the feedback MLP, in order, with their sizes.
+OUTPUT_GROUPS = (("frequency", 1), ("kappa", N_OSC), ("xi", N_OSC), ("chi", N_OSC),
+                 ("log_std", N_OSC))
+
+
+def check_initial_amplitude(value: float, name: str = "initial_amplitude") -> None:
+    """Refuse an initial amplitude outside the open INITIAL_AMPLITUDE_RANGE."""
+    low, high = INITIAL_AMPLITUDE_RANGE
+    if isinstance(value, bool) or not isinstance(value, int | float) or \
+            not (math.isfinite(value) and low < value < high):
+        raise ValueError(f"{name} must be a number in ({low:g}, {high:g}) (eta + the kappa "
+                         f"range), got {value!r}")
+
+
+def trot_phases() -> torch.Tensor:
+    """The trot pattern theta* [rad] of the 12 oscillators (legs FL, FR, RL, RR)."""
+    return torch.tensor([leg + joint for leg in TROT_LEG_PHASE for joint in TROT_JOINT_PHASE])
 
 
 def trot_prior() -> tuple[torch.Tensor, torch.Tensor]:
@@ -66,7 +95,7 @@ def trot_prior() -> tuple[torch.Tensor, torch.Tensor]:
     With these, eq. 1's coupling term vanishes exactly on the trot pattern and pulls every
     other phase configuration toward it.
     """
-    target = torch.tensor([leg + joint for leg in TROT_LEG_PHASE for joint in TROT_JOINT_PHASE])
+    target = trot_phases()
     phase_bias = target.unsqueeze(0) - target.unsqueeze(1)
     coupling = torch.full((N_OSC, N_OSC), TROT_COUPLING).fill_diagonal_(0.0)
     return coupling, phase_bias
@@ -83,16 +112,27 @@ class MLPCPGActor(nn.Module):
         cpg_init: initial coupling and phase bias, one of CPG_INITS (see the module docstring).
         phase_features: how actor and critics see the phases, one of PHASE_FEATURES.
         xi_bound: [rad/s] bound of the phase feedback xi.
+        cpg_start: initial CPG state of an episode, one of CPG_STARTS.
+        initial_amplitude: hip pitch and knee target amplitude eta + kappa of the untrained
+            actor, in [0, 1.4] (the kappa range).
+        learn_coupling: whether eps and phi are trained (the paper) or held at `cpg_init`.
     """
 
     state_dim = 2 * N_OSC
+    OUTPUT_GROUPS = OUTPUT_GROUPS
 
     def __init__(self, obs_dim: int, fixed_frequency: float | None = None, hidden: int = 256,
                  cpg_init: str = "zero", phase_features: str = "wrapped",
-                 xi_bound: float = XI_BOUND):
+                 xi_bound: float = XI_BOUND, cpg_start: str = "paper",
+                 initial_amplitude: float = INITIAL_AMPLITUDE, learn_coupling: bool = True):
         super().__init__()
         if cpg_init not in CPG_INITS:
             raise ValueError(f"unknown cpg_init {cpg_init!r}; allowed: {', '.join(CPG_INITS)}")
+        if cpg_start not in CPG_STARTS:
+            raise ValueError(f"unknown cpg_start {cpg_start!r}; allowed: "
+                             f"{', '.join(CPG_STARTS)}")
+        check_initial_amplitude(initial_amplitude)
+        eta = AMPLITUDE_PER_LEG[1]
         if phase_features not in PHASE_FEATURES:
             raise ValueError(f"unknown phase_features {phase_features!r}; allowed: "
                              f"{', '.join(PHASE_FEATURES)}")
@@ -100,6 +140,7 @@ class MLPCPGActor(nn.Module):
             raise ValueError(f"xi_bound must be a finite number > 0 [rad/s], got {xi_bound!r}")
         self.fixed_frequency = fixed_frequency
         self.phase_features, self.xi_bound = phase_features, xi_bound
+        self.cpg_start = cpg_start
         self.constants = CPGConstants()
         feature_dim = N_OSC * (2 if phase_features == "wrapped" else 3)
         self.feedback = mlp(obs_dim + feature_dim, 1 + 4 * N_OSC, hidden)
@@ -108,12 +149,16 @@ class MLPCPGActor(nn.Module):
         with torch.no_grad():
             last.bias.zero_()
             low, high = KAPPA_RANGE
-            kappa = torch.tensor(INITIAL_KAPPA_PER_LEG * 4)
+            kappa = torch.tensor((0.0, initial_amplitude - eta, initial_amplitude - eta) * 4)
             last.bias[1 : 1 + N_OSC] = torch.atanh((2 * kappa - low - high) / (high - low))
         coupling, phase_bias = (trot_prior() if cpg_init == "trot"
                                 else (torch.zeros(N_OSC, N_OSC), torch.zeros(N_OSC, N_OSC)))
-        self.coupling = nn.Parameter(coupling)  # eps_ij [rad/s]
-        self.phase_bias = nn.Parameter(phase_bias)  # phi_ij [rad]
+        if learn_coupling:
+            self.coupling = nn.Parameter(coupling)  # eps_ij [rad/s]
+            self.phase_bias = nn.Parameter(phase_bias)  # phi_ij [rad]
+        else:
+            self.register_buffer("coupling", coupling)
+            self.register_buffer("phase_bias", phase_bias)
         self.register_buffer("amplitude", torch.tensor(AMPLITUDE_PER_LEG * 4))  # eta
         self.register_buffer("offset", torch.tensor(CPG_OFFSET_PER_LEG * 4))  # o
         self.register_buffer("obs_scale", OBS_SCALE.clone())
@@ -127,7 +172,8 @@ class MLPCPGActor(nn.Module):
         self.register_buffer("output_half_range", (high - low) / 2, persistent=False)
 
     def cpg_parameters(self) -> list[nn.Parameter]:
-        return [self.coupling, self.phase_bias]
+        """The trained coupling and phase bias (none when they are held fixed)."""
+        return [p for p in (self.coupling, self.phase_bias) if isinstance(p, nn.Parameter)]
 
     def state_features(self, state: torch.Tensor) -> torch.Tensor:
         """Network view of the CPG state: r, then theta wrapped to [0, 2 pi) or its sine and
@@ -138,20 +184,26 @@ class MLPCPGActor(nn.Module):
         return torch.cat([r, torch.sin(theta), torch.cos(theta)], dim=-1)
 
     def initial_state(self, batch: int, generator: torch.Generator | None = None) -> torch.Tensor:
-        """Section III-H: r ~ U(0, pi/4), theta ~ U(0, 2 pi)."""
+        """r ~ U(0, pi/4) and theta ~ U(0, 2 pi) (section III-H, `paper`), or theta locked on
+        the trot pattern with a random common phase (`locked`); theta wrapped to [0, 2 pi)."""
         u = torch.rand(batch, self.state_dim, generator=generator)
-        return torch.cat([u[:, :N_OSC] * math.pi / 4, u[:, N_OSC:] * 2 * math.pi], dim=-1)
+        r, theta = u[:, :N_OSC] * math.pi / 4, u[:, N_OSC:] * 2 * math.pi
+        if self.cpg_start == "locked":
+            noise = torch.randn(batch, N_OSC, generator=generator) * LOCKED_START_NOISE
+            theta = wrap_phase(trot_phases() + theta[:, :1] + noise)
+        return torch.cat([r, theta], dim=-1)
 
     def feedback_terms(self, obs: torch.Tensor, state: torch.Tensor) -> dict[str, torch.Tensor]:
         """The MLP's bounded outputs f [Hz], kappa, xi [rad/s], chi and log sigma."""
         x = torch.cat([obs * self.obs_scale, self.state_features(state)], dim=-1)
-        out = torch.addcmul(self.output_centre, self.output_half_range,
-                            torch.tanh(self.feedback(x)))
-        frequency, kappa, xi, chi, log_std = out.split([1] + [N_OSC] * 4, dim=-1)
+        squashed = torch.tanh(self.feedback(x))
+        out = torch.addcmul(self.output_centre, self.output_half_range, squashed)
+        terms = dict(zip([name for name, _ in OUTPUT_GROUPS],
+                         out.split([size for _, size in OUTPUT_GROUPS], dim=-1), strict=True))
         if self.fixed_frequency is not None:
-            frequency = torch.full_like(frequency, self.fixed_frequency)
-        return {"frequency": frequency, "kappa": kappa, "xi": xi, "chi": chi,
-                "log_std": log_std}
+            terms["frequency"] = torch.full_like(terms["frequency"], self.fixed_frequency)
+        terms["squashed"] = squashed  # in (-1, 1): +-1 is a bound
+        return terms
 
     def forward(self, obs: torch.Tensor, state: torch.Tensor) -> ActorOutput:
         fb = self.feedback_terms(obs, state)
@@ -163,5 +215,5 @@ class MLPCPGActor(nn.Module):
         return ActorOutput(
             mean=psi, log_std=fb["log_std"],
             next_state=torch.cat([r_new, wrap_phase(theta_new)], dim=-1),
-            frequency=fb["frequency"], setpoint=fb["chi"],
+            frequency=fb["frequency"], setpoint=fb["chi"], squashed=fb["squashed"],
         )

@@ -18,10 +18,15 @@ import torch
 from torch import nn
 
 from mlpcpg.envs.jueying import OBS_ROBOT_DIM
-from mlpcpg.policies.base import sample_squashed
+from mlpcpg.policies.base import ActorOutput, sample_squashed
 from mlpcpg.rl.critic import TwinQ
 from mlpcpg.rl.frequency import reference_frequency
-from mlpcpg.rl.optim import FusedAdam
+from mlpcpg.rl.optim import FusedAdamW
+
+
+NEXT_CPG_STATES = ("stored", "recomputed")
+#: A bounded output within this fraction of its range from a bound counts as saturated.
+SATURATION_MARGIN = 0.05
 
 
 @dataclass(frozen=True)
@@ -43,8 +48,16 @@ class SACConfig:
     initial_temperature: float = 0.1  # open
     target_entropy: float | None = None  # open: default -action_dim
     critic_hidden: int = 256
+    # open (not from the paper): the next CPG state c' in the critic target. "stored": the one
+    # the acting (older) policy made, as stored in the replay buffer; "recomputed": the one the
+    # current actor makes from the stored (s, c). c' is a deterministic function of (s, c) and
+    # the actor (eq. 1-2), so recomputing it removes the staleness of stored recurrent states.
+    next_cpg_state: str = "stored"
 
     def __post_init__(self) -> None:
+        if self.next_cpg_state not in NEXT_CPG_STATES:
+            raise ValueError(f"sac.next_cpg_state must be one of {', '.join(NEXT_CPG_STATES)}, "
+                             f"got {self.next_cpg_state!r}")
         for name in ("discount", "target_smoothing"):
             value = getattr(self, name)
             if not 0.0 < value < 1.0:
@@ -87,8 +100,8 @@ class SAC(nn.Module):
         if cpg_ids:
             groups.append({"params": actor.cpg_parameters(), "lr": config.cpg_learning_rate})
         kw = {"lr": config.learning_rate, "weight_decay": config.weight_decay}
-        self.actor_opt = FusedAdam(groups, **kw)
-        self.critic_opt = FusedAdam(self.critic.parameters(), **kw)
+        self.actor_opt = FusedAdamW(groups, **kw)
+        self.critic_opt = FusedAdamW(self.critic.parameters(), **kw)
         self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=config.learning_rate)
         self._online = list(self.critic.parameters())
         self._target = list(self.target_critic.parameters())
@@ -104,8 +117,8 @@ class SAC(nn.Module):
     def update(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
         """One gradient step on every loss; returns detached scalar metrics."""
         cfg = self.config
-        obs, state, action = batch["obs"], batch["state"], batch["action"]
-        next_obs, next_state = batch["next_obs"], batch["next_state"]
+        obs, state, action, next_obs = batch["obs"], batch["state"], batch["action"], \
+            batch["next_obs"]
         n = obs.shape[0]
         alpha = self.log_alpha.exp().detach()
 
@@ -115,6 +128,8 @@ class SAC(nn.Module):
         #    actor's backward cost.
         out = self.actor(obs, state)
         action_pi, log_prob_pi = sample_squashed(out.mean, out.log_std)
+        next_state = (out.next_state.detach() if cfg.next_cpg_state == "recomputed"
+                      else batch["next_state"])
         with torch.no_grad():
             noise = torch.zeros_like(obs)
             k = self.perturbed_dims
@@ -164,9 +179,27 @@ class SAC(nn.Module):
             torch._foreach_lerp_(self._target, self._online, 1.0 - cfg.target_smoothing)
 
         return {
+            **self._saturation(out),
             "loss/critic": critic_loss.detach(), "loss/actor": sac_loss.detach(),
             "loss/temporal": temporal.detach(), "loss/spatial": spatial.detach(),
             "loss/frequency": frequency_loss.detach(), "loss/temperature": alpha_loss.detach(),
             "temperature": alpha, "q_mean": q.detach().mean(),
             "entropy": -log_prob_pi.detach().mean(), "frequency_mean": frequency.detach().mean(),
         }
+
+    def _saturation(self, out: ActorOutput) -> dict[str, torch.Tensor]:
+        """Per output group (the actor's OUTPUT_GROUPS), the fraction of the batch's outputs
+        within SATURATION_MARGIN of their range from a bound, and the mean and largest CPG
+        amplitude r after the step; empty for an actor without bounded outputs (a fixed frequency
+        is not an output)."""
+        if out.squashed is None:
+            return {}
+        with torch.no_grad():
+            saturated = (out.squashed.abs() > 1.0 - 2.0 * SATURATION_MARGIN).float()
+            groups = self.actor.OUTPUT_GROUPS
+            parts = saturated.split([size for _, size in groups], dim=-1)
+            r = out.next_state[:, : self.actor.state_dim // 2]
+            learned = [(name, part) for (name, _), part in zip(groups, parts, strict=True)
+                       if name != "frequency" or self.actor.fixed_frequency is None]
+            return {**{f"saturation/{name}": part.mean() for name, part in learned},
+                    "cpg/amplitude_mean": r.mean(), "cpg/amplitude_max": r.max()}

@@ -14,7 +14,8 @@ properties:
     items:
       type: string
       # Must equal mlpcpg.configurations.CONFIGURATIONS (checked by tests/test_pipeline.py).
-      enum: [fixed-1.5hz, fixed-3hz, adaptive-curve, adaptive-free, baseline-phase-mlp]
+      enum: [fixed-1.5hz, fixed-3hz, fixed-2hz, adaptive-curve, adaptive-free,
+             baseline-phase-mlp]
     default: [fixed-1.5hz, fixed-3hz, adaptive-curve, adaptive-free, baseline-phase-mlp]
   seeds:
     description: Training seeds; every configuration is trained once per seed.
@@ -99,7 +100,8 @@ properties:
     properties:
       configuration:
         type: string
-        enum: [fixed-1.5hz, fixed-3hz, adaptive-curve, adaptive-free, baseline-phase-mlp]
+        enum: [fixed-1.5hz, fixed-3hz, fixed-2hz, adaptive-curve, adaptive-free,
+             baseline-phase-mlp]
         default: adaptive-curve
         description: must be one of `configurations`
       run_seed:
