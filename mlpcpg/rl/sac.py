@@ -23,7 +23,6 @@ from mlpcpg.rl.critic import TwinQ
 from mlpcpg.rl.frequency import reference_frequency
 from mlpcpg.rl.optim import FusedAdamW
 
-
 NEXT_CPG_STATES = ("stored", "recomputed")
 #: A bounded output within this fraction of its range from a bound counts as saturated.
 SATURATION_MARGIN = 0.05
