@@ -98,6 +98,12 @@ def _add_walk_check(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--checkpoint", type=Path, required=True, help="policy.pt or checkpoint.pt")
     p.add_argument("--episodes", type=int, default=10)
     p.add_argument("--speed", type=float, default=1.0, help="[m/s] forward command")
+    p.add_argument("--yaw-rate", type=float, default=0.0,
+                   help="[rad/s] constant yaw-rate command; the check then also reports "
+                        "whether the mean measured yaw rate is within 0.2 rad/s of it")
+    p.add_argument("--heading-hold", action="store_true",
+                   help="command the yaw rate from the heading error by a bounded P law "
+                        "(gain 1/s, +-1 rad/s), holding the initial heading")
     p.add_argument("--seed", type=int, default=ACCEPTANCE_SEED,
                    help="seed of the first episode (default: disjoint from the seeds training "
                         "runs evaluate and select best_policy.pt on)")
@@ -113,20 +119,32 @@ def _run_walk_check(args: argparse.Namespace) -> None:
 
     if args.episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
+    if args.heading_hold and args.yaw_rate != 0.0:
+        raise ValueError("--heading-hold sets the yaw rate itself; drop --yaw-rate")
     actor, payload = load_policy(args.checkpoint)
     trained = TrainConfig.from_dict(payload["train_config"])  # the env it trained in
     table = walking_episodes(actor, make_env("forward", **trained.env_overrides()),
-                             args.episodes, args.seed, args.speed)
+                             args.episodes, args.seed, args.speed, args.yaw_rate,
+                             heading_hold_on=args.heading_hold)
     print(table.to_string(index=False))
     summary = {"episodes": args.episodes, "walked": int(table["walked"].sum()),
                "fell": int(table["fell"].sum()),
                "mean_distance_m": float(table["distance_m"].mean()),
+               "mean_yaw_rate": float(table["yaw_rate"].mean()),
+               "heading_hold": args.heading_hold, "commanded_yaw_rate": args.yaw_rate,
                "checkpoint_step": payload.get("progress", {}).get("step")}
-    print(f"walked {summary['walked']} of {args.episodes} episodes "
-          f"(>= {7.0 * args.speed:.1f} m along the initial heading without falling)")
+    mode = "with heading hold" if args.heading_hold else f"yaw rate {args.yaw_rate:g} rad/s"
+    print(f"walked {summary['walked']} of {args.episodes} episodes ({mode}; "
+          f">= {7.0 * args.speed:.1f} m along the initial heading without falling)")
+    if not args.heading_hold:
+        summary["tracked_yaw_rate"] = int(table["tracked_yaw_rate"].sum())
+        print(f"tracked the yaw rate in {summary['tracked_yaw_rate']} of {args.episodes} "
+              f"episodes (no fall, mean within 0.2 rad/s of {args.yaw_rate:g}); mean measured "
+              f"{summary['mean_yaw_rate']:.3f} rad/s")
     if args.out:
         atomic_write_json(args.out, {
-            **provenance({"checkpoint": str(args.checkpoint), "speed": args.speed},
+            **provenance({"checkpoint": str(args.checkpoint), "speed": args.speed,
+                          "yaw_rate": args.yaw_rate, "heading_hold": args.heading_hold},
                          args.seed),
             "summary": summary, "episodes": table.to_dict(orient="records"),
         })

@@ -208,3 +208,53 @@ def test_sac_solves_pendulum():
             total, done = total + reward, terminated or truncated
         scores.append(total)
     assert np.mean(scores) >= -250, (np.mean(scores), returns[-5:])
+
+
+def _critic_after_one_update(mode: str, next_state_of) -> list[torch.Tensor]:
+    """Critic parameters after one update from a fixed start, with the batch's stored next
+    CPG state given by `next_state_of(actor, batch)`."""
+    torch.manual_seed(3)
+    actor = MLPCPGActor(OBS_DIM)
+    sac = SAC(actor, OBS_DIM, 12, SACConfig(next_cpg_state=mode))
+    batch = _locomotion_batch(actor)
+    batch["next_state"] = next_state_of(actor, batch)
+    torch.manual_seed(4)
+    sac.update(batch)
+    return [p.detach().clone() for p in sac.critic.parameters()]
+
+
+def _current_next_state(actor, batch):
+    with torch.no_grad():
+        return actor(batch["obs"], batch["state"]).next_state
+
+
+def _stale_next_state(actor, batch):
+    return actor.initial_state(batch["obs"].shape[0], torch.Generator().manual_seed(9))
+
+
+def test_recomputed_next_cpg_state_ignores_the_stored_one():
+    # "recomputed" targets with the c' the current actor makes from (s, c): the same update as
+    # "stored" given that very c', whatever stale c' the buffer holds.
+    recomputed = _critic_after_one_update("recomputed", _stale_next_state)
+    stored_current = _critic_after_one_update("stored", _current_next_state)
+    stored_stale = _critic_after_one_update("stored", _stale_next_state)
+    for a, b in zip(recomputed, stored_current, strict=True):
+        assert torch.allclose(a, b, atol=1e-7)
+    assert not all(torch.allclose(a, b) for a, b in zip(recomputed, stored_stale, strict=True))
+
+
+def test_critics_score_the_next_cpg_state_as_part_of_the_action():
+    torch.manual_seed(0)
+    actor = MLPCPGActor(OBS_DIM)
+    plain = SAC(actor, OBS_DIM, 12, SACConfig())
+    scoring = SAC(actor, OBS_DIM, 12, SACConfig(next_cpg_state="action"))
+    assert scoring.critic.weights[0].shape[1] == \
+        plain.critic.weights[0].shape[1] + 2 * 12  # + r and wrapped theta of c'
+    # The stored c' enters the critics' regression (it is where the action took the CPG).
+    current = _critic_after_one_update("action", _current_next_state)
+    stale = _critic_after_one_update("action", _stale_next_state)
+    assert not all(torch.allclose(a, b) for a, b in zip(current, stale, strict=True))
+    # Only the stored transition's c' is scored in the regression: under "recomputed" the
+    # stored c' changes nothing above, while here it does.
+    metrics = scoring.update(_locomotion_batch(actor))
+    assert all(torch.isfinite(v) for v in metrics.values())

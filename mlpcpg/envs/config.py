@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass, field, fields
 
 TERRAINS = ("flat", "bumps", "stairs")
-TASKS = ("paper", "forward")
+TASKS = ("paper", "forward", "steer")
 
 Range = tuple[float, float]
 
@@ -30,7 +30,10 @@ class InitDistribution:
     def preset(cls, task: str) -> InitDistribution:
         """`paper`: section III-H as written. `forward`: a fixed 1 m/s forward command, the
         robot started at rest with mild joint noise (std 0.1 rad) — the reduced task used for
-        the short-budget reference runs on 2-core machines."""
+        the short-budget reference runs on 2-core machines. `steer` (not from the paper): the
+        same start, and a command drawn per episode from v_x in [0, 2] m/s, v_y in [-0.5, 0.5]
+        m/s and yaw rate in [-1, 1] rad/s, so that a policy learns to steer (speed sweeps,
+        heading hold and trajectory following need it) on a budget a 2-core machine has."""
         if task == "paper":
             return cls()
         if task == "forward":
@@ -38,6 +41,12 @@ class InitDistribution:
                 base_vx=(0.0, 0.0), base_vy=(0.0, 0.0), base_yaw_rate=(0.0, 0.0),
                 joint_std=0.1, command_vx=(1.0, 1.0), command_vy=(0.0, 0.0),
                 command_yaw_rate=(0.0, 0.0),
+            )
+        if task == "steer":
+            return cls(
+                base_vx=(0.0, 0.0), base_vy=(0.0, 0.0), base_yaw_rate=(0.0, 0.0),
+                joint_std=0.1, command_vx=(0.0, 2.0), command_vy=(-0.5, 0.5),
+                command_yaw_rate=(-1.0, 1.0),
             )
         raise ValueError(f"unknown task {task!r}; allowed: {', '.join(TASKS)}")
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -83,6 +84,22 @@ def distance_along_initial_heading(trace: pd.DataFrame) -> float:
 
 
 WALK_DISTANCE_PER_SPEED = 7.0  # [m per m/s] the check: >= 7 m in 10 s at 1 m/s
+YAW_RATE_TOLERANCE = 0.2  # [rad/s] the turning check: mean yaw rate within this of the command
+#: Heading hold: yaw rate command = clip(gain * heading error, -max, max), the bounded P law of
+#: an outer loop (as the trajectory following of section IV-D steers a policy).
+HEADING_GAIN = 1.0  # [1/s]
+HEADING_MAX_YAW_RATE = 1.0  # [rad/s]
+
+
+def heading_hold(speed: float, heading: float = 0.0) -> CommandFn:
+    """Command `speed` m/s forward, with the yaw rate steering the base yaw back to
+    `heading` [rad] (world frame) by the bounded P law above."""
+    def command(time: float, info: dict) -> np.ndarray:
+        yaw = info.get("base_yaw", heading)
+        error = math.remainder(heading - yaw, 2 * math.pi)  # wrapped to [-pi, pi]
+        rate = float(np.clip(HEADING_GAIN * error, -HEADING_MAX_YAW_RATE, HEADING_MAX_YAW_RATE))
+        return np.array([speed, 0.0, rate])
+    return command
 # Episode seeds: a training run evaluates (and picks best_policy.pt) on SELECTION_SEED + run seed
 # + i, i < eval_episodes; `mlpcpg walk-check` tests on ACCEPTANCE_SEED + i, disjoint from those.
 SELECTION_SEED = 10_000
@@ -90,23 +107,34 @@ ACCEPTANCE_SEED = 100_000
 
 
 def walking_episodes(actor: nn.Module, env: JueyingEnv, episodes: int, seed: int,
-                     speed: float = 1.0) -> pd.DataFrame:
-    """The walking check, one row per episode: `speed` m/s forward commanded for one episode
-    from random joint and CPG states (episode i uses seed + i). Columns: episode seed, return,
-    length_s, distance_m (along the initial heading, world frame), final heading drift [rad],
-    forward_velocity (mean, heading frame) [m/s], fell, walked (no fall and distance >= 7 m per
-    1 m/s commanded)."""
+                     speed: float = 1.0, yaw_rate: float = 0.0,
+                     heading_hold_on: bool = False) -> pd.DataFrame:
+    """The walking check, one row per episode: `speed` m/s forward and `yaw_rate` rad/s
+    commanded for one episode from random joint and CPG states (episode i uses seed + i), or,
+    with `heading_hold_on`, the yaw rate from the heading-hold P law (`heading_hold`) keeping
+    the initial heading. Columns: episode seed, return, length_s, distance_m (along the
+    initial heading, world frame), final heading drift [rad], forward_velocity (mean, heading
+    frame) [m/s], yaw_rate (mean measured) [rad/s], fell, walked (no fall and distance >= 7 m
+    per 1 m/s commanded), tracked_yaw_rate (no fall and the mean yaw rate within 0.2 rad/s of
+    a constant command; NaN for heading hold)."""
+    if heading_hold_on and yaw_rate != 0.0:
+        raise ValueError("heading hold sets the yaw rate itself; give no yaw rate with it")
+    command = heading_hold(speed) if heading_hold_on else np.array([speed, 0.0, yaw_rate])
     rows = []
     for i in range(episodes):
-        trace = rollout(actor, env, seed + i, np.array([speed, 0.0, 0.0]))
+        trace = rollout(actor, env, seed + i, command)
         fell = bool(trace["fell"].any())
         distance = distance_along_initial_heading(trace)
+        mean_yaw_rate = float(trace["yaw_rate"].mean())
         rows.append({
             "seed": seed + i, "return": float(trace["reward"].sum()),
             "length_s": len(trace) * env.config.policy_dt, "distance_m": distance,
             "heading_drift_rad": float(trace["yaw"].iloc[-1]),
-            "forward_velocity": float(trace["vx"].mean()), "fell": fell,
+            "forward_velocity": float(trace["vx"].mean()), "yaw_rate": mean_yaw_rate,
+            "fell": fell,
             "walked": (not fell) and distance >= WALK_DISTANCE_PER_SPEED * speed,
+            "tracked_yaw_rate": (math.nan if heading_hold_on else float(
+                (not fell) and abs(mean_yaw_rate - yaw_rate) <= YAW_RATE_TOLERANCE)),
         })
     return pd.DataFrame(rows)
 

@@ -23,7 +23,7 @@ from mlpcpg.rl.critic import TwinQ
 from mlpcpg.rl.frequency import reference_frequency
 from mlpcpg.rl.optim import FusedAdamW
 
-NEXT_CPG_STATES = ("stored", "recomputed")
+NEXT_CPG_STATES = ("stored", "recomputed", "action")
 #: A bounded output within this fraction of its range from a bound counts as saturated.
 SATURATION_MARGIN = 0.05
 
@@ -47,10 +47,13 @@ class SACConfig:
     initial_temperature: float = 0.1  # open
     target_entropy: float | None = None  # open: default -action_dim
     critic_hidden: int = 256
-    # open (not from the paper): the next CPG state c' in the critic target. "stored": the one
-    # the acting (older) policy made, as stored in the replay buffer; "recomputed": the one the
-    # current actor makes from the stored (s, c). c' is a deterministic function of (s, c) and
-    # the actor (eq. 1-2), so recomputing it removes the staleness of stored recurrent states.
+    # open (not from the paper): how the critics treat the next CPG state c'. "stored": the
+    # target uses the c' the acting (older) policy made, as stored in the replay buffer;
+    # "recomputed": the target uses the c' the current actor makes from the stored (s, c) (c'
+    # is a deterministic function of (s, c) and the actor, eq. 1-2, so recomputing it removes
+    # the staleness of stored recurrent states); "action": c' is part of the action the
+    # critics score, Q(s, c, a, c'), so f, kappa and xi get credit for where they move the
+    # oscillators, and the stored c' is then simply the next state that action reached.
     next_cpg_state: str = "stored"
 
     def __post_init__(self) -> None:
@@ -88,7 +91,10 @@ class SAC(nn.Module):
         self.config, self.actor = config, actor
         self.perturbed_dims = min(perturbed_dims, obs_dim)
         self.command_slice = command_slice or slice(OBS_ROBOT_DIM, OBS_ROBOT_DIM + 2)
-        self.critic = TwinQ(self._feature_dim(obs_dim) + action_dim, config.critic_hidden)
+        self.scores_next_state = config.next_cpg_state == "action"
+        state_feature_dim = self.actor.state_features(self.actor.initial_state(1)).shape[-1]
+        self.critic = TwinQ(obs_dim + state_feature_dim * (1 + self.scores_next_state)
+                            + action_dim, config.critic_hidden)
         self.target_critic = copy.deepcopy(self.critic).requires_grad_(False)
         self.log_alpha = nn.Parameter(torch.tensor(math.log(config.initial_temperature)))
         self.target_entropy = (
@@ -104,10 +110,6 @@ class SAC(nn.Module):
         self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=config.learning_rate)
         self._online = list(self.critic.parameters())
         self._target = list(self.target_critic.parameters())
-
-    def _feature_dim(self, obs_dim: int) -> int:
-        probe = self.actor.state_features(self.actor.initial_state(1))
-        return obs_dim + probe.shape[-1]
 
     def critic_features(self, obs: torch.Tensor, state: torch.Tensor) -> torch.Tensor:
         """The critics' view of (s, CPG state); the action is appended to it."""
@@ -142,17 +144,24 @@ class SAC(nn.Module):
         # 2. Critics.
         features = self.critic_features(obs, state)
         with torch.no_grad():
-            next_input = torch.cat([self.critic_features(next_obs, next_state), action_next], -1)
-            soft_next = self.target_critic(next_input).min(0).values - alpha * log_prob_next
+            next_input = [self.critic_features(next_obs, next_state), action_next]
+            if self.scores_next_state:  # where the current actor moves the CPG from s'
+                next_input.append(self.actor.state_features(neighbours.next_state[:n]))
+            soft_next = self.target_critic(torch.cat(next_input, -1)).min(0).values \
+                - alpha * log_prob_next
             target = batch["reward"] + cfg.discount * (1.0 - batch["done"]) * soft_next
-        q = self.critic(torch.cat([features, action], dim=-1))
+        scored, scored_pi = [features, action], [features, action_pi]
+        if self.scores_next_state:
+            scored.append(self.actor.state_features(next_state))
+            scored_pi.append(self.actor.state_features(out.next_state))  # with gradient
+        q = self.critic(torch.cat(scored, dim=-1))
         critic_loss = ((q - target) ** 2).mean(-1).sum()
         self.critic_opt.zero_grad(set_to_none=True)
         critic_loss.backward()
         self.critic_opt.step()
 
         # 3. Actor with the smoothness regularisers (eq. 4) and the frequency loss (eq. 5).
-        q_pi = self.critic(torch.cat([features, action_pi], dim=-1), detach_params=True)
+        q_pi = self.critic(torch.cat(scored_pi, dim=-1), detach_params=True)
         sac_loss = (alpha * log_prob_pi - q_pi.min(0).values).mean()
         temporal = (out.setpoint - setpoint_next).pow(2).sum(-1).mean()
         spatial = (out.setpoint - setpoint_perturbed).pow(2).sum(-1).mean()

@@ -26,10 +26,11 @@ properties:
     default: [0, 1, 2]
   task:
     description: >
-      Initial-state and goal distribution of training: `paper` (section III-H) or `forward`
-      (1 m/s straight ahead, the reduced task for short budgets).
+      Initial-state and goal distribution of training: `paper` (section III-H), `forward`
+      (1 m/s straight ahead, the reduced task for short budgets) or `steer` (commands drawn
+      per episode from v_x in [0, 2] m/s, v_y in [-0.5, 0.5] m/s, yaw rate in [-1, 1] rad/s).
     type: string
-    enum: [forward, paper]
+    enum: [forward, steer, paper]
     default: forward
   train:
     description: SAC training budget and bookkeeping, in environment steps of 0.04 s.
