@@ -1,0 +1,15 @@
+"""rsl-rl-lib's PPO for the MLP-CPG actor and the external-phase baseline.
+
+* `cpg_env.CPGStateEnv`: the vectorised env (mlpcpg.envs.vec_env) with the actor's CPG state
+  carried as an observation group, advanced by the actor (the stateless reformulation);
+* `models`: the actor and critic as rsl-rl model classes, named in the runner configuration;
+* `algorithm.CPGPPO`: rsl-rl's PPO plus the chi regularisers (eq. 4) and the frequency loss
+  (eq. 5-6);
+* `config`: PPOConfig and the runner configuration built from it;
+* `train`: `train_ppo`, writing the run folder of mlpcpg/train.py.
+"""
+
+from mlpcpg.rl.ppo.config import PPOConfig, runner_config
+from mlpcpg.rl.ppo.train import PPOTrainer, make_runner, train_ppo
+
+__all__ = ["PPOConfig", "PPOTrainer", "make_runner", "runner_config", "train_ppo"]

@@ -1,0 +1,271 @@
+"""Training with rsl-rl's PPO: the run folder of mlpcpg/train.py, from an on-policy learner.
+
+Each iteration is one `OnPolicyRunner.learn` iteration: a rollout of `num_steps_per_env` steps
+in each of `num_envs` environments (stepped by `workers` processes), then PPO's epochs over it.
+Between iterations the loop logs, evaluates and checkpoints on the env-step counts of
+`TrainConfig` (`log_interval`, `eval_interval`, `checkpoint_interval`), each at the first
+iteration boundary at or after a multiple; the budget `steps` is rounded up to whole iterations.
+
+The run folder is that of the SAC trainer: `metrics.csv` (per log interval: episode return and
+length, every reward term, PPO's losses with eq. 4-6, learning rate, action std, frequency
+mean/std, and at each evaluation the deterministic walking check `eval/*` of
+mlpcpg.evaluation.rollout.evaluate_walking; identical for the same config and seed),
+`timing.csv` (wall-clock speed), `best_policy.pt`, `checkpoint.pt` (atomic: actor, critic,
+optimiser, learning rate, random streams, logging state), and at the end `policy.pt` (the
+actor, read by `mlpcpg.checkpoint.load_policy` like SAC's) and `run.json`. Their
+`train_config` is the shared TrainConfig (its SAC-only fields unused); the PPO settings are in
+the checkpoint's `ppo_config` and in the provenance `config` (`algo: ppo`, `ppo: {...}`).
+
+Resume: `checkpoint.pt` is written at an iteration boundary, where episodes are still running;
+their physics state is not saved, so a resumed run starts a new episode in every environment
+(on the saved random streams). A resumed run is therefore deterministic but not identical to
+one that was never stopped.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from collections import defaultdict
+from functools import partial
+from pathlib import Path
+
+import numpy as np
+import torch
+from rsl_rl.runners import OnPolicyRunner
+from tqdm import tqdm
+
+from mlpcpg.checkpoint import load_checkpoint, policy_payload, save_checkpoint
+from mlpcpg.configurations import get_configuration
+from mlpcpg.envs.vec_env import JueyingVecEnv
+from mlpcpg.evaluation.rollout import SELECTION_SEED, evaluate_walking
+from mlpcpg.io import atomic_write_json
+from mlpcpg.provenance import git_commit, now_iso, provenance
+from mlpcpg.rl.ppo.config import PPOConfig, runner_config
+from mlpcpg.rl.ppo.cpg_env import CPGStateEnv
+from mlpcpg.train import (
+    DivergenceError,
+    TrainConfig,
+    _changed_settings,
+    _check_finite,
+    _write_csv,
+    make_env,
+    run_record,
+)
+
+#: PPO settings that may change between a run and its resumption (machine facts).
+PPO_RESUMABLE_ACROSS = ("workers",)
+
+
+def make_runner(env: CPGStateEnv, cfg: dict) -> OnPolicyRunner:
+    """rsl-rl's OnPolicyRunner on `env` (no rsl-rl log folder), with the env bound to the
+    actor the runner built, so that it advances the CPG state with the trained weights."""
+    runner = OnPolicyRunner(env, cfg, log_dir=None, device="cpu")
+    env.bind(runner.alg.get_policy().actor)
+    return runner
+
+
+class PPOTrainer:
+    """Owns the vectorised env, the runner and the logs of one run; `run()` trains."""
+
+    def __init__(self, config: TrainConfig, ppo: PPOConfig, out: Path, resume: bool = False,
+                 progress: bool = True):
+        self.config, self.ppo, self.out, self.progress = config, ppo, Path(out), progress
+        try:
+            self.out.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise PermissionError(f"output directory is not writable: {self.out} ({e})") from e
+        if not os.access(self.out, os.W_OK):
+            raise PermissionError(f"output directory is not writable: {self.out}")
+        self.checkpoint_path = self.out / "checkpoint.pt"
+        self.best_policy_path = self.out / "best_policy.pt"
+        torch.set_num_threads(config.threads)
+        torch.set_flush_denormal(True)
+        torch.manual_seed(config.seed)
+        self.policy = get_configuration(config.configuration)
+        overrides = config.env_overrides()
+        self.generator = torch.Generator().manual_seed(config.seed)  # initial CPG states
+        physics = JueyingVecEnv(partial(make_env, config.task, **overrides), ppo.num_envs,
+                                ppo.workers, seed=config.seed * ppo.num_envs)
+        self.env = CPGStateEnv(physics, config.configuration, config.actor_options(),
+                               self.generator)
+        try:
+            self._build(resume)
+        except BaseException:
+            self.env.close()  # the worker processes
+            raise
+
+    def _build(self, resume: bool) -> None:
+        """The runner, the evaluation env and the logging state, restored when resuming."""
+        config, ppo, overrides = self.config, self.ppo, self.config.env_overrides()
+        self.runner = make_runner(self.env, runner_config(
+            config.configuration, config.actor_options(), ppo))
+        self.alg = self.runner.alg
+        self.actor = self.alg.get_policy().actor
+        self.eval_env = make_env("forward", **overrides)
+        self.record_config = {**config.to_dict(), "algo": "ppo", "ppo": ppo.to_dict()}
+        self.step = self.iteration = self.episodes = 0
+        self.rows: list[dict] = []  # metrics.csv: deterministic for a given config and seed
+        self.timing: list[dict] = []  # timing.csv: wall-clock speed
+        self.interval: dict[str, list[float]] = defaultdict(list)  # values since the last row
+        self.started, self.commit, self.wall_time = now_iso(), git_commit(), 0.0
+        self.best: dict | None = None  # step, walk_success_rate, distance_m of best_policy.pt
+        if resume and self.checkpoint_path.exists():
+            payload = load_checkpoint(self.checkpoint_path, config.configuration)
+            changed = self._changed(payload)
+            if changed:
+                stale = self.checkpoint_path.with_name("checkpoint.stale.pt")
+                self.checkpoint_path.replace(stale)
+                print(f"mlpcpg train: {self.checkpoint_path} was written with other settings "
+                      f"({', '.join(changed)}); moved to {stale.name}, starting afresh",
+                      file=sys.stderr)
+            else:
+                self._restore(payload)
+
+    # ------------------------------------------------------------------ checkpointing
+    def _changed(self, payload: dict) -> list[str]:
+        if payload.get("algo") != "ppo":
+            return ["algo (not a PPO checkpoint)"]
+        changed = _changed_settings(payload["train_config"], self.config.to_dict())
+        saved, current = payload["ppo_config"], self.ppo.to_dict()
+        changed += sorted(f"ppo.{k}" for k in saved.keys() | current.keys()
+                          if k not in PPO_RESUMABLE_ACROSS and saved.get(k) != current.get(k))
+        if payload["progress"]["step"] > self.config.steps:
+            changed.append("steps (below the checkpoint's step)")
+        return changed
+
+    def _payload(self) -> dict:
+        return {
+            "algo": "ppo", "train_config": self.config.to_dict(),
+            "ppo_config": self.ppo.to_dict(), "actor_type": self.policy.actor_type,
+            "actor": self.actor.state_dict(), "algorithm": self.alg.save(),
+            "rng": {"torch": torch.get_rng_state(), "generator": self.generator.get_state(),
+                    "envs": self.env.env.rng_states()},
+            "progress": {"step": self.step, "iteration": self.iteration,
+                         "episodes": self.episodes, "rows": self.rows, "timing": self.timing,
+                         "interval": dict(self.interval), "wall_time": self.wall_time,
+                         "started": self.started, "best": self.best},
+            "provenance": provenance(self.record_config, self.config.seed, self.started,
+                                     self.commit),
+        }
+
+    def _checkpoint(self, t0: float) -> dict:
+        """Write the rolling checkpoint, never over the last good one with broken weights."""
+        self.wall_time = time.perf_counter() - t0
+        for name, value in self.alg.save()["actor_state_dict"].items():
+            if value.is_floating_point() and not torch.isfinite(value).all():
+                raise DivergenceError(f"parameter {name} is not finite at step {self.step}; "
+                                      "the run stopped, the last good checkpoint is kept")
+        payload = self._payload()
+        save_checkpoint(self.checkpoint_path, payload)
+        return payload
+
+    def _restore(self, payload: dict) -> None:
+        self.alg.load(payload["algorithm"], None, strict=True)  # models, optimiser, lr
+        torch.set_rng_state(payload["rng"]["torch"])
+        self.generator.set_state(payload["rng"]["generator"])
+        self.env.reset(payload["rng"]["envs"])  # new episodes (module docstring)
+        progress = payload["progress"]
+        self.step, self.iteration = progress["step"], progress["iteration"]
+        self.episodes, self.rows, self.timing = \
+            progress["episodes"], progress["rows"], progress["timing"]
+        self.interval = defaultdict(list, progress["interval"])
+        self.wall_time, self.started, self.best = \
+            progress["wall_time"], progress["started"], progress["best"]
+
+    # ------------------------------------------------------------------ loop
+    def run(self) -> Path:
+        """Train to the budget; returns the checkpoint path."""
+        cfg, per_iteration = self.config, self.ppo.steps_per_iteration
+        bar = tqdm(total=cfg.steps, initial=self.step, disable=not self.progress,
+                   desc=f"{cfg.configuration} seed {cfg.seed} (ppo)", unit="step",
+                   smoothing=0.05)
+        t0 = time.perf_counter() - self.wall_time
+        try:
+            while self.step < cfg.steps:
+                self.runner.learn(num_learning_iterations=1)
+                self.step += per_iteration
+                self.iteration += 1
+                bar.update(per_iteration)
+                self._record()
+                last = self.step >= cfg.steps
+                if self._crossed(cfg.log_interval) or last:
+                    self._log(time.perf_counter() - t0, evaluate=(
+                        self._crossed(cfg.eval_interval) or last), bar=bar)
+                if self._crossed(cfg.checkpoint_interval) and not last:
+                    self._checkpoint(t0)
+            bar.close()
+            payload = self._checkpoint(t0)
+        finally:
+            self.env.close()
+        save_checkpoint(self.out / "policy.pt", policy_payload(payload))
+        self._write_metrics()
+        record = provenance(self.record_config, cfg.seed, self.started, self.commit)
+        atomic_write_json(self.out / "run.json",
+                          run_record(record, self.step, self.episodes, self.wall_time))
+        return self.checkpoint_path
+
+    def _crossed(self, every: int) -> bool:
+        """Whether the last iteration reached or passed a multiple of `every` steps."""
+        return self.step // every > (self.step - self.ppo.steps_per_iteration) // every
+
+    def _record(self) -> None:
+        """Take the iteration's env log and losses into the interval's values."""
+        interval = self.interval
+        for key, values in self.env.drain_log().items():
+            interval[key].extend(values)
+        losses = {f"loss/{k}": v for k, v in self.alg.last_losses.items()}
+        _check_finite(self.step, **losses)
+        for key, value in losses.items():
+            interval[key].append(value)
+        interval["learning_rate"].append(self.alg.learning_rate)
+        interval["action_std"].append(self.alg.get_policy().output_std.mean().item())
+
+    def _log(self, elapsed: float, evaluate: bool, bar: tqdm) -> None:
+        cfg, interval = self.config, self.interval
+        self.episodes += len(interval.get("train/episode_return", []))
+        self.timing.append({"step": self.step, "wall_time_s": round(elapsed, 2),
+                            "steps_per_s": round(self.step / max(elapsed, 1e-9), 2)})
+        row: dict[str, float | int | str] = {"step": self.step, "episodes": self.episodes}
+        for key, values in interval.items():
+            row[key] = float(np.mean(values))
+        if "train/frequency" in interval:
+            row["train/frequency_std"] = float(np.std(interval["train/frequency"]))
+        if evaluate:
+            report = evaluate_walking(self.actor, self.eval_env, cfg.eval_episodes,
+                                      seed=SELECTION_SEED + cfg.seed)
+            row.update({f"eval/{k}": v for k, v in report.items()})
+            self._keep_best(report, elapsed)
+        interval.clear()
+        self.rows.append(row)
+        self._write_metrics()
+        bar.set_postfix({k.split("/")[-1]: f"{row[k]:.2f}" for k in
+                         ("train/episode_return", "eval/distance_m") if k in row})
+
+    def _keep_best(self, report: dict[str, float], elapsed: float) -> None:
+        """Write the actor as `best_policy.pt` if this evaluation beats every earlier one
+        (walk success rate, then distance), as the SAC trainer does."""
+        score = (report["walk_success_rate"], report["distance_m"])
+        if self.best is not None and score <= (self.best["walk_success_rate"],
+                                               self.best["distance_m"]):
+            return
+        self.best = {"step": self.step, "walk_success_rate": score[0], "distance_m": score[1]}
+        save_checkpoint(self.best_policy_path, policy_payload({
+            "train_config": self.config.to_dict(), "actor_type": self.policy.actor_type,
+            "actor": self.actor.state_dict(),
+            "provenance": provenance(self.record_config, self.config.seed, self.started,
+                                     self.commit),
+            "progress": {"step": self.step, "wall_time": elapsed},
+        }))
+
+    def _write_metrics(self) -> None:
+        _write_csv(self.out / "metrics.csv", self.rows)
+        _write_csv(self.out / "timing.csv", self.timing)
+
+
+def train_ppo(config: TrainConfig, out: Path, ppo: PPOConfig | None = None, resume: bool = False,
+              progress: bool = True) -> Path:
+    """Train one configuration and seed with rsl-rl's PPO; returns the checkpoint path."""
+    return PPOTrainer(config, ppo or PPOConfig(), out, resume=resume, progress=progress).run()
+

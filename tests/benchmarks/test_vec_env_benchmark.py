@@ -1,0 +1,92 @@
+"""Environment steps per second of the vectorised env on 2 worker processes, against one env
+stepped in this process on one core, measured in the same run.
+
+Target: at least 1.7x (two cores, less the cost of the messages and of the slowest worker).
+"One core" is meant literally: the single env runs pinned to core 0 and worker w to core w, so
+that on a machine where other jobs keep the cores busy each of our processes shares its core
+alike (unpinned, the single env would float and take more than one core's share, and the
+workers, stepping in lockstep, would wait for whichever the scheduler slowed). Both rates are
+timed in interleaved rounds (single, vectorised, single, ...) and the medians compared, so that
+a change in the machine's load during the run hits both alike. The workers' start-up (spawning,
+imports) is not counted. On a loaded machine the ratio is lower than on an idle one; the
+numbers reported with the project say which.
+
+Measured when this benchmark was written (2026-12-15), with both cores busy with two training
+runs (load average 4.2): one env 444 env steps/s, the vectorised env 401 env steps/s, 0.90x
+(a first run, before the pinning, gave 501 and 463 env steps/s, 0.92x).
+On the same machine at the same time, two independent single-env processes pinned to the two
+cores stepped 277 and 262 steps/s against 545 for one alone: the cores gave two processes of
+ours together no more than one, so the target could not be checked there. What that run does
+bound is the cost of the vectorised env itself: at most about 10 % of one env's stepping rate
+(0.90x against the 1.0x those cores allowed two processes).
+"""
+
+import os
+import statistics
+import time
+from functools import partial
+
+import numpy as np
+import pytest
+import torch
+
+from mlpcpg import robot
+from mlpcpg.envs.vec_env import JueyingVecEnv
+from mlpcpg.train import make_env
+
+pytestmark = pytest.mark.benchmark
+
+NUM_ENVS, WORKERS = 16, 2
+SINGLE_STEPS, VEC_STEPS, ROUNDS = 160, 20, 5  # 160 and 320 env steps per round
+TARGET = 1.7
+ACTION = np.tanh(np.tile(robot.CPG_OFFSET_PER_LEG, 4))  # the nominal posture
+
+
+def _single_rate(env, steps: int) -> float:
+    start = time.perf_counter()
+    for _ in range(steps):
+        _, _, terminated, truncated, _ = env.step(ACTION)
+        if terminated or truncated:
+            env.reset()
+    return steps / (time.perf_counter() - start)
+
+
+def _vec_rate(vec: JueyingVecEnv, steps: int) -> float:
+    actions = torch.as_tensor(ACTION, dtype=torch.float32).expand(vec.num_envs, 12)
+    start = time.perf_counter()
+    for _ in range(steps):
+        vec.step(actions)
+    return steps * vec.num_envs / (time.perf_counter() - start)
+
+
+@pytest.mark.skipif(len(os.sched_getaffinity(0)) < WORKERS, reason="needs 2 cores")
+def test_vectorised_env_speed_on_two_workers(benchmark):
+    torch.set_num_threads(1)
+    factory = partial(make_env, "forward")
+    cores = sorted(os.sched_getaffinity(0))
+    affinity = set(cores)
+    os.sched_setaffinity(0, {cores[0]})  # the single env (and the idle parent) on one core
+    single = factory()
+    single.reset(seed=0)
+    with JueyingVecEnv(factory, NUM_ENVS, workers=WORKERS) as vec:
+        for w, pid in enumerate(vec.worker_pids):
+            os.sched_setaffinity(pid, {cores[w % len(cores)]})
+        _single_rate(single, 20), _vec_rate(vec, 3)  # warm-up
+        single_rates, vec_rates = [], []
+
+        def interleaved_rounds() -> None:
+            for _ in range(ROUNDS):
+                single_rates.append(_single_rate(single, SINGLE_STEPS))
+                vec_rates.append(_vec_rate(vec, VEC_STEPS))
+
+        benchmark.pedantic(interleaved_rounds, rounds=1, iterations=1)
+    single.close()
+    os.sched_setaffinity(0, affinity)
+    one, two = statistics.median(single_rates), statistics.median(vec_rates)
+    benchmark.extra_info.update({
+        "single_env_steps_per_s": one, "vec_env_steps_per_s": two, "speedup": two / one,
+        "target_speedup": TARGET, "num_envs": NUM_ENVS, "workers": WORKERS,
+        "load_average_1min": os.getloadavg()[0],
+        "single_rounds": single_rates, "vec_rounds": vec_rates})
+    print(f"\none env, one core: {one:.0f} env steps/s; {NUM_ENVS} envs on {WORKERS} workers: "
+          f"{two:.0f} env steps/s; {two / one:.2f}x (target {TARGET}x)")
