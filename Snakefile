@@ -37,8 +37,11 @@ rule all:
 
 
 rule figures:
+    """The figures and the across-seed tables they summarise, so that `--report` works after
+    it (the report shows both)."""
     input:
         figure_files(),
+        table_files(),
 
 
 rule tables:

@@ -85,7 +85,7 @@ def load_policy(path: Path, expected_configuration: str | None = None):
             f"checkpoint {path} holds a {payload.get('actor_type')!r} actor, but configuration "
             f"{name!r} uses {policy.actor_type!r}"
         )
-    from mlpcpg.train import ACTOR_OPTIONS
+    from mlpcpg.train_config import ACTOR_OPTIONS
 
     # actor options (newer checkpoints; an older one lacks some and gets their defaults)
     options = {k: payload["train_config"][k] for k in ACTOR_OPTIONS

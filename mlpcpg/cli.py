@@ -6,82 +6,33 @@ import argparse
 import sys
 from pathlib import Path
 
-from mlpcpg.configurations import CONFIGURATIONS
-from mlpcpg.envs.config import TASKS
 from mlpcpg.evaluation import cli as evaluation_cli
 from mlpcpg.evaluation.rollout import ACCEPTANCE_SEED
 from mlpcpg.figures.cli import add_subcommands as add_figure_subcommands
-from mlpcpg.policies.mlp_cpg import (
-    CPG_INITS,
-    CPG_STARTS,
-    INITIAL_AMPLITUDE,
-    PHASE_FEATURES,
-    XI_BOUND,
-)
-from mlpcpg.rl.collector import COLLECTORS
-from mlpcpg.rl.sac import NEXT_CPG_STATES, SACConfig
+from mlpcpg.options import add_arguments, from_arguments
+from mlpcpg.rl.sac import SACConfig
 
 
 def _add_train(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("train", help="train one configuration and seed with SAC")
-    p.add_argument("--config", required=True, choices=list(CONFIGURATIONS),
-                   help="policy configuration")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--steps", type=int, required=True, help="environment steps (25 Hz)")
+    from mlpcpg.train_config import TrainConfig
+
+    p = sub.add_parser("train", help="train one configuration and seed with SAC",
+                       description="Every TrainConfig and SACConfig field is an option "
+                                   "(mlpcpg/train_config.py, mlpcpg/rl/sac.py).")
     p.add_argument("--out", type=Path, required=True, help="run directory")
-    p.add_argument("--task", choices=TASKS, default="forward",
-                   help="initial-state/goal distribution: paper (section III-H) or forward")
-    p.add_argument("--threads", type=int, default=1, help="torch threads")
-    p.add_argument("--learning-starts", type=int, default=5_000)
-    p.add_argument("--eval-interval", type=int, default=10_000)
-    p.add_argument("--eval-episodes", type=int, default=5)
-    p.add_argument("--log-interval", type=int, default=1_000)
-    p.add_argument("--checkpoint-interval", type=int, default=10_000)
-    p.add_argument("--replay-capacity", type=int, default=1_000_000)
-    p.add_argument("--cpg-lr", type=float, default=None, help="learning rate of eps and phi")
-    p.add_argument("--cpg-init", choices=CPG_INITS, default="zero",
-                   help="initial coupling and phase bias of the MLP-CPG: zero or a trot prior")
-    p.add_argument("--phase-features", choices=PHASE_FEATURES, default="wrapped",
-                   help="how the MLP-CPG networks see the phases: wrapped (theta mod 2 pi, the "
-                        "paper) or sincos")
-    p.add_argument("--xi-bound", type=float, default=XI_BOUND,
-                   help="[rad/s] bound of the MLP-CPG phase feedback xi (default 2 pi)")
-    p.add_argument("--cpg-start", choices=CPG_STARTS, default="paper",
-                   help="initial CPG state of an episode: paper (random phase per oscillator, "
-                        "section III-H) or locked (trot pattern, one random common phase)")
-    p.add_argument("--initial-amplitude", type=float, default=INITIAL_AMPLITUDE,
-                   help="hip pitch and knee CPG amplitude of the untrained actor")
-    p.add_argument("--fixed-coupling", action="store_true",
-                   help="hold the MLP-CPG coupling and phase bias at --cpg-init (not learned)")
-    p.add_argument("--no-filters", action="store_true",
-                   help="train without the Butterworth observation and action filters")
-    p.add_argument("--next-cpg-state", choices=NEXT_CPG_STATES, default="stored",
-                   help="next CPG state in the critic target: stored (made by the acting "
-                        "policy) or recomputed (by the current actor)")
-    p.add_argument("--updates-per-step", type=int, default=SACConfig.updates_per_step,
-                   help="SAC gradient updates per environment step")
-    p.add_argument("--collector", choices=COLLECTORS, default="inline",
-                   help="inline: collect and learn in turn; process: collect in a child "
-                        "process while the learner updates (uses a second core)")
+    add_arguments(p, TrainConfig, required=("configuration", "steps"))
+    add_arguments(p.add_argument_group("SAC (Table III and the paper's open points)"),
+                  SACConfig)
     p.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
 def _run_train(args: argparse.Namespace) -> None:
-    from mlpcpg.train import TrainConfig, train
+    from mlpcpg.train import train
+    from mlpcpg.train_config import TrainConfig
 
-    sac = SACConfig(next_cpg_state=args.next_cpg_state, updates_per_step=args.updates_per_step,
-                    **({} if args.cpg_lr is None else {"cpg_learning_rate": args.cpg_lr}))
-    config = TrainConfig(
-        configuration=args.config, seed=args.seed, steps=args.steps, task=args.task,
-        learning_starts=args.learning_starts, replay_capacity=args.replay_capacity,
-        log_interval=args.log_interval, eval_interval=args.eval_interval,
-        eval_episodes=args.eval_episodes, checkpoint_interval=args.checkpoint_interval,
-        threads=args.threads, cpg_init=args.cpg_init, phase_features=args.phase_features,
-        xi_bound=args.xi_bound, cpg_start=args.cpg_start,
-        initial_amplitude=args.initial_amplitude, learn_coupling=not args.fixed_coupling,
-        filters=not args.no_filters, collector=args.collector, sac=sac,
-    )
+    config = TrainConfig(**from_arguments(args, TrainConfig),
+                         sac=SACConfig(**from_arguments(args, SACConfig)))
     path = train(config, args.out, resume=args.resume, progress=not args.no_progress)
     print(f"checkpoint: {path}")
 
@@ -115,14 +66,14 @@ def _run_walk_check(args: argparse.Namespace) -> None:
     from mlpcpg.evaluation.rollout import walking_episodes
     from mlpcpg.io import atomic_write_json
     from mlpcpg.provenance import provenance
-    from mlpcpg.train import TrainConfig, make_env
+    from mlpcpg.train_config import TrainConfig, make_env
 
     if args.episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
     if args.heading_hold and args.yaw_rate != 0.0:
         raise ValueError("--heading-hold sets the yaw rate itself; drop --yaw-rate")
     actor, payload = load_policy(args.checkpoint)
-    trained = TrainConfig.from_dict(payload["train_config"])  # the env it trained in
+    trained = TrainConfig.from_checkpoint(payload["train_config"])  # the env it trained in
     table = walking_episodes(actor, make_env("forward", **trained.env_overrides()),
                              args.episodes, args.seed, args.speed, args.yaw_rate,
                              heading_hold_on=args.heading_hold)
@@ -150,12 +101,42 @@ def _run_walk_check(args: argparse.Namespace) -> None:
         })
 
 
+def _add_status(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("status", help="where every training run under a folder is: step, "
+                       "speed, ETA, last evaluation (from each run's progress.json)")
+    p.add_argument("folder", type=Path, nargs="?", default=Path("results/runs"),
+                   help="folder searched for runs (default: results/runs)")
+
+
+def _run_status(args: argparse.Namespace) -> None:
+    import json
+
+    import pandas as pd
+
+    from mlpcpg.train import format_duration
+
+    records = [{"run": str(path.parent.relative_to(args.folder)), **json.loads(path.read_text())}
+               for path in sorted(Path(args.folder).rglob("progress.json"))]
+    if not records:
+        raise FileNotFoundError(f"no training runs (progress.json) under {args.folder}")
+    table = pd.DataFrame([{
+        "run": r["run"], "configuration": r["configuration"], "seed": r["seed"],
+        "step": f"{r['step']:,} / {r['steps']:,}", "steps/s": r["steps_per_s"],
+        "ETA": "done" if r["step"] >= r["steps"] else format_duration(r["eta_s"]),
+        "eval at": r.get("eval_step", ""), "survival [s]": r.get("eval_survival_s", ""),
+        "distance [m]": r.get("eval_distance_m", ""), "walks": r.get("eval_walk_rate", ""),
+        "updated": r["updated"],
+    } for r in records])
+    print(table.to_string(index=False))
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="mlpcpg", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     _add_train(sub)
     _add_walk_check(sub)
     _add_export(sub)
+    _add_status(sub)
     evaluation_cli.add_subcommands(sub)
     add_figure_subcommands(sub)
     args = parser.parse_args(argv)
@@ -164,6 +145,8 @@ def main(argv: list[str] | None = None) -> int:
             _run_train(args)
         elif args.command == "walk-check":
             _run_walk_check(args)
+        elif args.command == "status":
+            _run_status(args)
         elif args.command == "export-policy":
             from mlpcpg.train import export_policy
 

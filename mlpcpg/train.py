@@ -20,7 +20,6 @@ import os
 import sys
 import time
 from collections import defaultdict
-from dataclasses import asdict, dataclass, field, fields
 from functools import partial
 from pathlib import Path
 
@@ -30,125 +29,18 @@ from tqdm import tqdm
 
 from mlpcpg.checkpoint import load_checkpoint, policy_payload, save_checkpoint
 from mlpcpg.configurations import get_configuration
-from mlpcpg.envs.config import TASKS, EnvConfig, InitDistribution
-from mlpcpg.envs.jueying import OBS_DIM, JueyingEnv
+from mlpcpg.envs.jueying import OBS_DIM
 from mlpcpg.evaluation.rollout import SELECTION_SEED, evaluate_walking
 from mlpcpg.io import atomic_write_json, atomic_write_text
-from mlpcpg.policies.mlp_cpg import (
-    CPG_INITS,
-    CPG_STARTS,
-    INITIAL_AMPLITUDE,
-    PHASE_FEATURES,
-    XI_BOUND,
-    check_initial_amplitude,
-)
 from mlpcpg.provenance import git_commit, now_iso, provenance
-from mlpcpg.rl.collector import COLLECTORS, Collector, ProcessCollector, Transition
+from mlpcpg.rl.collector import Collector, ProcessCollector, Transition
 from mlpcpg.rl.replay import ReplayBuffer
-from mlpcpg.rl.sac import SAC, SACConfig
+from mlpcpg.rl.sac import SAC
+from mlpcpg.train_config import RETIRED_KEYS, TrainConfig, make_env
 
 
 class DivergenceError(RuntimeError):
     """A loss, parameter or observation became NaN or inf."""
-
-
-@dataclass(frozen=True)
-class TrainConfig:
-    """One training run. Budgets are in environment (policy) steps of 0.04 s."""
-
-    configuration: str = "adaptive-curve"  # see mlpcpg.configurations.CONFIGURATIONS
-    seed: int = 0
-    steps: int = 200_000  # environment steps
-    task: str = "forward"  # "paper": section III-H distributions; "forward": 1 m/s forward
-    learning_starts: int = 5_000  # steps collected with the initial policy before updates
-    replay_capacity: int = 1_000_000
-    log_interval: int = 1_000
-    eval_interval: int = 10_000
-    eval_episodes: int = 5
-    checkpoint_interval: int = 10_000
-    threads: int = 1
-    cpg_init: str = "zero"  # MLP-CPG initial coupling/phase bias: "zero" or "trot"
-    phase_features: str = "wrapped"  # MLP-CPG phase inputs: "wrapped" (paper) or "sincos"
-    xi_bound: float = XI_BOUND  # [rad/s] MLP-CPG phase feedback bound
-    cpg_start: str = "paper"  # MLP-CPG initial CPG state: "paper" (random phases) or "locked"
-    initial_amplitude: float = INITIAL_AMPLITUDE  # MLP-CPG untrained hip/knee amplitude
-    learn_coupling: bool = True  # MLP-CPG: train eps and phi (paper) or hold them at cpg_init
-    filters: bool = True  # the Butterworth observation and action filters of Fig. 4
-    collector: str = "inline"  # "process": collect beside the learner (mlpcpg.rl.collector)
-    sac: SACConfig = field(default_factory=SACConfig)
-
-    def __post_init__(self) -> None:
-        get_configuration(self.configuration)
-        if self.task not in TASKS:
-            raise ValueError(f"unknown task {self.task!r}; allowed: {', '.join(TASKS)}")
-        if self.collector not in COLLECTORS:
-            raise ValueError(f"train.collector must be one of {', '.join(COLLECTORS)}, "
-                             f"got {self.collector!r}")
-        if self.phase_features not in PHASE_FEATURES:
-            raise ValueError(f"train.phase_features must be one of {', '.join(PHASE_FEATURES)}, "
-                             f"got {self.phase_features!r}")
-        if isinstance(self.xi_bound, bool) or not isinstance(self.xi_bound, int | float) or \
-                not (math.isfinite(self.xi_bound) and self.xi_bound > 0):
-            raise ValueError(f"train.xi_bound must be a finite number > 0 [rad/s], got "
-                             f"{self.xi_bound!r}")
-        if self.cpg_init not in CPG_INITS:
-            raise ValueError(f"train.cpg_init must be one of {', '.join(CPG_INITS)}, "
-                             f"got {self.cpg_init!r}")
-        if self.cpg_start not in CPG_STARTS:
-            raise ValueError(f"train.cpg_start must be one of {', '.join(CPG_STARTS)}, "
-                             f"got {self.cpg_start!r}")
-        for name in ("learn_coupling", "filters"):
-            if not isinstance(getattr(self, name), bool):
-                raise ValueError(f"train.{name} must be true or false, got "
-                                 f"{getattr(self, name)!r}")
-        check_initial_amplitude(self.initial_amplitude, "train.initial_amplitude")
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if f.name in ("configuration", "task", "sac", "seed", "cpg_init", "phase_features",
-                          "xi_bound", "collector", "cpg_start", "initial_amplitude",
-                          "learn_coupling", "filters"):
-                continue
-            if isinstance(value, bool) or not isinstance(value, int):
-                raise ValueError(f"train.{f.name} must be an integer, got {value!r}")
-            minimum = 0 if f.name == "learning_starts" else 1
-            if value < minimum:
-                raise ValueError(f"train.{f.name} must be >= {minimum}, got {value}")
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise ValueError(f"train.seed must be an integer >= 0, got {self.seed!r}")
-
-    def to_dict(self) -> dict:
-        return asdict(self)
-
-    def actor_options(self) -> dict:
-        """The MLP-CPG actor's keyword options (see MLPCPGActor)."""
-        return {name: getattr(self, name) for name in ACTOR_OPTIONS}
-
-    def env_overrides(self) -> dict:
-        """EnvConfig fields this run changes from the defaults (the filters)."""
-        return {} if self.filters else {"observation_filter_hz": None, "action_filter_hz": None}
-
-    @classmethod
-    def from_dict(cls, data: dict) -> TrainConfig:
-        """Build from plain data (a YAML/JSON config); unknown keys fail with their name."""
-        data = dict(data)
-        sac = dict(data.pop("sac", {}))
-        for keys, where, allowed in ((data, "train", cls), (sac, "sac", SACConfig)):
-            names = {f.name for f in fields(allowed)}
-            unknown = sorted(set(keys) - names)
-            if unknown:
-                raise ValueError(f"unknown {where} config key(s) {unknown}; allowed: "
-                                 f"{', '.join(sorted(names))}")
-        return cls(**data, sac=SACConfig(**sac))
-
-
-#: TrainConfig fields that are MLPCPGActor keyword options.
-ACTOR_OPTIONS = ("cpg_init", "phase_features", "xi_bound", "cpg_start", "initial_amplitude",
-                 "learn_coupling")
-
-
-def make_env(task: str, **overrides) -> JueyingEnv:
-    """The environment of `task`, with EnvConfig fields overridden (TrainConfig.env_overrides)."""
-    return JueyingEnv(EnvConfig(init=InitDistribution.preset(task), **overrides))
 
 
 def _check_finite(step: int, **values: float) -> None:
@@ -184,9 +76,8 @@ class Trainer:
         self.eval_env = make_env("forward", **overrides)
         self.make_actor = partial(self.policy.make_actor, OBS_DIM, **config.actor_options())
         self.actor = self.make_actor()
-        sac_config = SACConfig(**{**asdict(config.sac),
-                                  "use_frequency_loss": self.policy.frequency_loss})
-        self.agent = SAC(self.actor, OBS_DIM, 12, sac_config)
+        self.agent = SAC(self.actor, OBS_DIM, 12, config.sac,
+                         frequency_loss=self.policy.frequency_loss)
         self.buffer = ReplayBuffer(config.replay_capacity, OBS_DIM, self.actor.state_dim, 12)
         self.generator = torch.Generator().manual_seed(config.seed)
         self.step = 0
@@ -292,6 +183,7 @@ class Trainer:
         bar = tqdm(total=cfg.steps, initial=self.step, disable=not self.progress,
                    desc=f"{cfg.configuration} seed {cfg.seed}", unit="step", smoothing=0.05)
         t0 = time.perf_counter() - self.wall_time
+        self._session_start_step, self._session_start_time = self.step, self.wall_time
         self.collector = self._make_collector()
         try:
             while self.step < cfg.steps:
@@ -389,6 +281,20 @@ class Trainer:
         self._write_metrics()
         bar.set_postfix({k.split("/")[-1]: f"{row[k]:.2f}" for k in
                          ("train/episode_return", "eval/distance_m") if k in row})
+        self._report_progress(elapsed, evaluated="eval/length_s" in row)
+
+    def _report_progress(self, elapsed: float, evaluated: bool) -> None:
+        """Write `progress.json` (what `mlpcpg status` tabulates) and, without a progress
+        bar (as in a pipeline job's log), print one line per evaluation."""
+        cfg = self.config
+        session_steps = self.step - self._session_start_step
+        session_time = elapsed - self._session_start_time
+        speed = session_steps / session_time if session_time > 0 else math.nan
+        last_eval = next((row for row in reversed(self.rows) if "eval/length_s" in row), None)
+        record = progress_record(cfg, self.step, speed, last_eval)
+        atomic_write_json(self.out / "progress.json", record)
+        if not self.progress and (evaluated or self.step == cfg.steps):
+            print(format_progress(record), flush=True)
 
 
 #: Settings that may change between a run and its resumption: threads (a machine fact) and the
@@ -404,10 +310,49 @@ def _changed_settings(saved: dict, current: dict) -> list[str]:
         for k, v in d.items():
             out.update(flat(v, f"{prefix}{k}.") if isinstance(v, dict) else {prefix + k: v})
         return out
-    # a setting added after the checkpoint was written reads as its default
-    a, b = {**flat(TrainConfig().to_dict()), **flat(saved)}, flat(current)
+    # a setting added after the checkpoint was written reads as its default, and one retired
+    # since (RETIRED_KEYS) is ignored
+    retired = {f"{group}.{key}" for group, keys in RETIRED_KEYS.items() for key in keys}
+    a = {k: v for k, v in {**flat(TrainConfig().to_dict()), **flat(saved)}.items()
+         if k not in retired}
+    b = flat(current)
     return sorted(k for k in a.keys() | b.keys()
                   if k not in RESUMABLE_ACROSS and a.get(k) != b.get(k))
+
+
+def progress_record(config: TrainConfig, step: int, steps_per_s: float,
+                    last_eval: dict | None) -> dict:
+    """What `progress.json` holds: where a run is, how fast it goes, its last evaluation."""
+    remaining = config.steps - step
+    eta = remaining / steps_per_s if steps_per_s > 0 else math.nan
+    record = {"configuration": config.configuration, "seed": config.seed, "step": step,
+              "steps": config.steps, "steps_per_s": round(steps_per_s, 2),
+              "eta_s": round(eta, 1) if math.isfinite(eta) else None, "updated": now_iso()}
+    if last_eval is not None:
+        record.update({"eval_step": last_eval["step"],
+                       "eval_survival_s": last_eval["eval/length_s"],
+                       "eval_distance_m": last_eval["eval/distance_m"],
+                       "eval_walk_rate": last_eval["eval/walk_success_rate"]})
+    return record
+
+
+def format_duration(seconds: float | None) -> str:
+    """"1:05 h" for 3900 s; "?" when unknown."""
+    if seconds is None:
+        return "?"
+    minutes = round(seconds / 60)
+    return f"{minutes // 60}:{minutes % 60:02d} h"
+
+
+def format_progress(record: dict) -> str:
+    """One readable line of a progress record."""
+    text = (f"{record['configuration']} seed {record['seed']}: step {record['step']:,} / "
+            f"{record['steps']:,} ({100 * record['step'] / record['steps']:.0f} %), "
+            f"{record['steps_per_s']:.1f} steps/s, ETA {format_duration(record['eta_s'])}")
+    if "eval_step" in record:
+        text += (f"; eval at {record['eval_step']:,}: survives {record['eval_survival_s']:.1f}"
+                 f" s, {record['eval_distance_m']:.2f} m, walks {record['eval_walk_rate']:.0%}")
+    return text
 
 
 def run_record(provenance_record: dict, steps: int, episodes: int, wall_time_s: float) -> dict:

@@ -72,10 +72,13 @@ def test_dry_run_with_the_default_profile(tmp_path):
     profile = ROOT / "workflows" / "profiles" / "default"
     result = snakemake(tmp_path, "-n", "-p", "--workflow-profile", str(profile))
     assert result.returncode == 0, result.stderr
-    assert "mlpcpg train --config adaptive-curve --seed 0" in result.stdout
+    assert "mlpcpg train --configuration adaptive-curve --seed 0" in result.stdout
     assert "--threads 1 " in result.stdout
-    assert ("--cpg-init zero --phase-features wrapped --xi-bound 6.283185307179586 "
-            "--collector inline --threads 1 " in result.stdout)
+    for option in ("--cpg-init zero", "--phase-features wrapped", "--filters",
+                   "--xi-bound 6.283185307179586", "--collector inline", "--discount 0.95",
+                   "--updates-per-step 4", "--next-cpg-state stored", "--learn-coupling"):
+        assert f" {option} " in result.stdout, option
+    assert "--target-entropy" not in result.stdout  # null: the code's default
 
 
 def test_default_config_meets_the_experiment_design():
@@ -91,20 +94,32 @@ def test_schema_names_exactly_the_known_configurations():
     assert schema["properties"]["configurations"]["items"]["enum"] == list(CONFIGURATIONS)
 
 
-def test_schema_defaults_are_the_code_defaults():
-    """The schema's defaults document the CLI's: TrainConfig and EvalSettings fields."""
-    from dataclasses import fields
-
+def test_schema_and_settings_dataclasses_agree():
+    """The schema's train and evaluate blocks say what the dataclasses say: every field but
+    the wildcards, the task and threads, with the same type, default, allowed values and
+    bounds (mlpcpg.options.schema_properties)."""
     from mlpcpg.evaluation.settings import EvalSettings
-    from mlpcpg.train import TrainConfig
+    from mlpcpg.options import schema_properties
+    from mlpcpg.rl.sac import SACConfig
+    from mlpcpg.train_config import TrainConfig
 
     schema = yaml.safe_load(SCHEMA.read_text())["properties"]
-    train = {k: v["default"] for k, v in schema["train"]["properties"].items()}
-    assert train == {f.name: f.default for f in fields(TrainConfig) if f.name in train}
-    assert set(train) == {f.name for f in fields(TrainConfig)} - {
-        "configuration", "seed", "task", "threads", "sac"}  # wildcards, task, machine, code
-    evaluate = {k: v["default"] for k, v in schema["evaluate"]["properties"].items()}
-    assert evaluate == {f.name: f.default for f in fields(EvalSettings)}
+    expected = {
+        "train": {**schema_properties(TrainConfig, skip=("configuration", "seed", "task",
+                                                         "threads")),
+                  **schema_properties(SACConfig)},
+        "evaluate": schema_properties(EvalSettings),
+    }
+    for block, properties in expected.items():
+        written = schema[block]["properties"]
+        assert set(written) == set(properties), block
+        for name, prop in properties.items():
+            for key in set(prop) | set(written[name]):
+                if key != "description":
+                    assert written[name].get(key) == prop.get(key), (block, name, key)
+    task = schema["task"]
+    assert set(task["enum"]) == set(TrainConfig.__dataclass_fields__["task"].metadata["choices"])
+    assert task["default"] == TrainConfig().task
 
 
 def test_dag_draws_every_figure_and_snapshot_scene(tmp_path):
@@ -129,9 +144,12 @@ def test_dag_draws_every_figure_and_snapshot_scene(tmp_path):
         ({"train": {"collector": "thread"}}, "['train']['collector']", "is not one of"),
         ({"train": {"phase_features": "angle"}}, "['train']['phase_features']", "is not one of"),
         ({"train": {"xi_bound": 0}}, "['train']['xi_bound']", "less than or equal to the minimum"),
+        ({"train": {"discount": 1.0}}, "['train']['discount']", "greater than or equal to the"),
+        ({"train": {"next_cpg_state": "fresh"}}, "['train']['next_cpg_state']", "is not one of"),
     ],
     ids=["unknown-key", "wrong-type", "unknown-configuration", "zero-budget", "unknown-cpg-init",
-         "unknown-collector", "unknown-phase-features", "zero-xi-bound"],
+         "unknown-collector", "unknown-phase-features", "zero-xi-bound", "discount-one",
+         "unknown-next-cpg-state"],
 )
 def test_invalid_config_is_rejected_naming_the_field(tmp_path, bad, field, message):
     config = write_config(tmp_path / "bad.yaml", bad)
@@ -141,6 +159,20 @@ def test_invalid_config_is_rejected_naming_the_field(tmp_path, bad, field, messa
     assert "Error validating config file" in output
     assert message in output
     assert field in output
+
+
+@pytest.mark.parametrize(("bad", "message"), [
+    ({"train": {"xi_bound": float("nan")}}, "train.xi_bound must be a finite number > 0"),
+    ({"evaluate": {"sweep_seconds": float("inf")}},
+     "eval.sweep_seconds must be a finite number > 0, got inf"),
+    ({"evaluate": {"warmup_seconds": 20.0}}, "eval.warmup_seconds (20.0) must be shorter"),
+], ids=["nan-xi-bound", "inf-sweep", "warmup-over-sweep"])
+def test_values_the_dataclasses_refuse_fail_at_parse_time(tmp_path, bad, message):
+    """Non-finite numbers pass JSON-schema validation; the dataclass checks run when the
+    workflow is parsed, so even a dry run fails before any job."""
+    result = snakemake(tmp_path, "-n", "--configfile", str(write_config(tmp_path / "b.yaml", bad)))
+    assert result.returncode != 0
+    assert message in result.stdout + result.stderr
 
 
 def test_changing_the_budget_reruns_training(tmp_path):

@@ -108,7 +108,7 @@ def test_actor_loss_has_gradients_on_coupling_phase_bias_and_mlp_from_one_transi
     with torch.no_grad():  # away from the zero initialisation, where sin(0) terms vanish
         actor.coupling.normal_(0, 0.5)
         actor.phase_bias.normal_(0, 0.5)
-    sac = SAC(actor, OBS_DIM, 12, SACConfig(use_frequency_loss=True))
+    sac = SAC(actor, OBS_DIM, 12, SACConfig(), frequency_loss=True)
     obs, state = _batch(actor, 1)
     batch = {"obs": obs, "state": state, "action": torch.zeros(1, 12),
              "reward": torch.ones(1), "next_obs": obs, "next_state": state,

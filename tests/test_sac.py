@@ -141,8 +141,8 @@ def test_update_moves_target_critics_by_polyak_average():
 def test_frequency_loss_pulls_f_toward_reference():
     torch.manual_seed(0)
     actor = MLPCPGActor(OBS_DIM)
-    config = SACConfig(use_frequency_loss=True, frequency_weight=10.0, learning_rate=1e-3)
-    sac = SAC(actor, OBS_DIM, 12, config)
+    config = SACConfig(frequency_weight=10.0, learning_rate=1e-3)
+    sac = SAC(actor, OBS_DIM, 12, config, frequency_loss=True)
     batch = _locomotion_batch(actor, command_speed=3.0)
     f_ref = float(reference_frequency(3.0))
     start = sac.update(batch)["loss/frequency"].item()

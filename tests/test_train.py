@@ -152,18 +152,24 @@ def test_divergence_stops_with_the_step_and_keeps_the_checkpoint(tmp_path, monke
 
 
 @pytest.mark.parametrize("kwargs, message", [
-    ({"steps": 0}, "train.steps must be >= 1"),
-    ({"steps": -5}, "train.steps must be >= 1"),
-    ({"steps": 1.5}, "train.steps must be an integer"),
-    ({"configuration": "fixed-4hz"}, "unknown configuration 'fixed-4hz'; allowed: fixed-1.5hz"),
-    ({"task": "moon"}, "unknown task 'moon'; allowed: paper, forward"),
+    ({"steps": 0}, "train.steps must be an integer >= 1, got 0"),
+    ({"steps": -5}, "train.steps must be an integer >= 1"),
+    ({"steps": 1.5}, "train.steps must be an integer >= 1, got 1.5"),
+    ({"steps": True}, "train.steps must be an integer >= 1, got True"),
+    ({"configuration": "fixed-4hz"},
+     "train.configuration must be one of fixed-1.5hz, fixed-3hz, fixed-2hz, adaptive-curve"),
+    ({"task": "moon"}, "train.task must be one of paper, forward, steer, got 'moon'"),
     ({"seed": -1}, "train.seed must be an integer >= 0"),
     ({"cpg_init": "pace"}, "train.cpg_init must be one of zero, trot, got 'pace'"),
     ({"phase_features": "angle"},
      "train.phase_features must be one of wrapped, sincos, got 'angle'"),
     ({"xi_bound": -1.0}, "train.xi_bound must be a finite number > 0 [rad/s], got -1.0"),
     ({"collector": "thread"}, "train.collector must be one of inline, process, got 'thread'"),
-    ({"learning_starts": -1}, "train.learning_starts must be >= 0"),
+    ({"learning_starts": -1}, "train.learning_starts must be an integer >= 0"),
+    ({"xi_bound": math.inf}, "train.xi_bound must be a finite number > 0 [rad/s], got inf"),
+    ({"filters": "no"}, "train.filters must be true or false, got 'no'"),
+    ({"initial_amplitude": 1.4}, "train.initial_amplitude must be a finite number in (0, 1.4)"),
+    ({"threads": 0}, "train.threads must be an integer >= 1"),
 ])
 def test_bad_train_config(kwargs, message):
     with pytest.raises(ValueError, match=re.escape(message)):
@@ -193,12 +199,43 @@ def test_nan_in_a_config_value_is_rejected():
     message = r"sac\.learning_rate must be a finite number > 0, got nan"
     with pytest.raises(ValueError, match=message):
         SACConfig(learning_rate=math.nan)
+    with pytest.raises(ValueError, match=re.escape("sac.discount must be a finite number in "
+                                                   "(0, 1), got 1.0")):
+        SACConfig(discount=1.0)
+    with pytest.raises(ValueError, match=re.escape("sac.target_entropy must be a finite number "
+                                                   "or null, got nan")):
+        SACConfig(target_entropy=math.nan)
+
+
+def test_every_config_field_is_a_train_option(tmp_path):
+    """`mlpcpg train --<field-name>` sets every TrainConfig and SACConfig field."""
+    import argparse
+    from dataclasses import fields
+
+    from mlpcpg.cli import _add_train
+    from mlpcpg.options import from_arguments
+    parser = argparse.ArgumentParser()
+    _add_train(parser.add_subparsers(dest="command"))
+    args = parser.parse_args([
+        "train", "--config", "fixed-2hz", "--steps", "7", "--out", str(tmp_path),
+        "--no-filters", "--no-learn-coupling", "--discount", "0.9", "--cpg-lr", "1e-4",
+        "--updates-per-step", "2", "--next-cpg-state", "action", "--target-entropy", "-6"])
+    config = TrainConfig(**from_arguments(args, TrainConfig),
+                         sac=SACConfig(**from_arguments(args, SACConfig)))
+    assert (config.configuration, config.steps, config.filters, config.learn_coupling) == \
+        ("fixed-2hz", 7, False, False)
+    assert (config.sac.discount, config.sac.cpg_learning_rate, config.sac.updates_per_step,
+            config.sac.next_cpg_state, config.sac.target_entropy) == (0.9, 1e-4, 2, "action", -6)
+    defaults = TrainConfig(configuration="fixed-2hz", steps=7)
+    untouched = {f.name for f in fields(TrainConfig)} - {
+        "configuration", "steps", "filters", "learn_coupling", "sac"}
+    assert all(getattr(config, name) == getattr(defaults, name) for name in untouched)
 
 
 def test_cli_reports_bad_input_clearly(tmp_path, capsys):
     assert main(["train", "--config", "adaptive-curve", "--steps", "0",
                  "--out", str(tmp_path)]) == 2
-    assert "train.steps must be >= 1" in capsys.readouterr().err
+    assert "train.steps must be an integer >= 1" in capsys.readouterr().err
     locked = tmp_path / "locked"
     locked.mkdir()
     os.chmod(locked, 0o500)
@@ -275,3 +312,22 @@ def test_a_policy_is_rebuilt_with_its_architecture_options(tmp_path):
     obs = torch.zeros(1, trainer.actor.feedback[0].in_features - 36)
     state = trainer.actor.initial_state(1, torch.Generator().manual_seed(0))
     assert torch.equal(actor(obs, state).mean, trainer.actor.eval()(obs, state).mean)
+
+
+def test_progress_is_readable_in_the_log_and_in_status(tiny_run, capsys):
+    progress = json.loads((tiny_run / "progress.json").read_text())
+    assert (progress["step"], progress["steps"], progress["eval_step"]) == (240, 240, 240)
+    assert progress["steps_per_s"] > 0 and progress["eta_s"] == 0
+    assert main(["status", str(tiny_run.parent)]) == 0
+    table = capsys.readouterr().out
+    assert "240 / 240" in table and "done" in table and "adaptive-curve" in table
+    assert main(["status", str(tiny_run / "nothing-here")]) == 2
+
+
+def test_a_run_without_progress_bar_prints_a_line_per_evaluation(tmp_path, capsys):
+    config = replace(TINY, steps=120, eval_interval=60, log_interval=30, checkpoint_interval=120)
+    train(config, tmp_path, progress=False)
+    lines = [line for line in capsys.readouterr().out.splitlines() if "steps/s" in line]
+    assert len(lines) == 2  # at 60 and 120 steps
+    assert re.match(r"adaptive-curve seed 0: step 60 / 120 \(50 %\), [\d.]+ steps/s, ETA "
+                    r"\d+:\d\d h; eval at 60: survives [\d.]+ s, [-\d.]+ m, walks \d+%", lines[0])

@@ -66,7 +66,7 @@ def test_initial_amplitude_sets_the_untrained_target_amplitude():
     ({"cpg_start": "random"}, "train.cpg_start must be one of paper, locked"),
     ({"filters": "no"}, "train.filters must be true or false"),
     ({"learn_coupling": 1}, "train.learn_coupling must be true or false"),
-    ({"task": "turn"}, "unknown task 'turn'; allowed: paper, forward, steer"),
+    ({"task": "turn"}, "train.task must be one of paper, forward, steer, got 'turn'"),
 ])
 def test_bad_campaign_options_are_refused(kwargs, message):
     with pytest.raises(ValueError, match=re.escape(message)):

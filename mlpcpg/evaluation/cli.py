@@ -12,13 +12,13 @@ run can shrink every duration and trial count.
 from __future__ import annotations
 
 import argparse
-from dataclasses import MISSING, fields
 from pathlib import Path
 
 from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.evaluation.evaluate import SUITES, evaluate
 from mlpcpg.evaluation.settings import EvalSettings
 from mlpcpg.evaluation.trajectory import CURVES
+from mlpcpg.options import add_arguments, from_arguments
 
 COMMANDS = ("evaluate", "aggregate")
 
@@ -35,10 +35,7 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
                     help=f"curves to follow, of: {', '.join(CURVES)} (default: all)")
     ev.add_argument("--config", choices=list(CONFIGURATIONS), default=None,
                     help="fail unless the checkpoint holds this configuration")
-    for f in fields(EvalSettings):
-        default = f.default if f.default is not MISSING else None
-        ev.add_argument(f"--{f.name.replace('_', '-')}", type=type(default), default=default,
-                        help=f"{f.metadata['help']} (default: {default})")
+    add_arguments(ev, EvalSettings)
     ag = sub.add_parser("aggregate", help="across-seed tables and claim verdicts")
     ag.add_argument("--evals", type=Path, nargs="+", required=True,
                     help="evaluation folders written by `mlpcpg evaluate`")
@@ -51,7 +48,7 @@ def run(args: argparse.Namespace) -> None:
 
     torch.set_num_threads(1)  # one small network per step: threads only add overhead
     if args.command == "evaluate":
-        settings = EvalSettings(**{f.name: getattr(args, f.name) for f in fields(EvalSettings)})
+        settings = EvalSettings(**from_arguments(args, EvalSettings))
         written = evaluate(args.checkpoint, args.out, args.suite, settings, args.trajectory,
                            expected_configuration=args.config)
     else:

@@ -18,6 +18,7 @@ import torch
 from torch import nn
 
 from mlpcpg.envs.jueying import OBS_ROBOT_DIM
+from mlpcpg.options import option, validate
 from mlpcpg.policies.base import ActorOutput, sample_squashed
 from mlpcpg.rl.critic import TwinQ
 from mlpcpg.rl.frequency import reference_frequency
@@ -32,21 +33,27 @@ SATURATION_MARGIN = 0.05
 class SACConfig:
     """Table III, plus the choices the paper leaves open (marked "open")."""
 
-    discount: float = 0.95
-    target_smoothing: float = 0.999  # Polyak coefficient: target <- 0.999 target + 0.001 online
-    learning_rate: float = 3e-4
-    cpg_learning_rate: float = 3e-4  # open: learning rate of the coupling and phase bias
-    weight_decay: float = 1e-6
-    batch_size: int = 128
-    updates_per_step: int = 4  # "gradient update steps 4", read as updates per env step
-    temporal_weight: float = 1e-3  # lambda_T
-    spatial_weight: float = 1e-3  # lambda_S
-    spatial_noise_std: float = 0.05  # open: delta, std of the perturbation of the robot obs
-    frequency_weight: float = 1e-2  # lambda_f (used only when use_frequency_loss)
-    use_frequency_loss: bool = False
-    initial_temperature: float = 0.1  # open
-    target_entropy: float | None = None  # open: default -action_dim
-    critic_hidden: int = 256
+    discount: float = option(0.95, "discount gamma", gt=0, lt=1)
+    target_smoothing: float = option(0.999, "Polyak coefficient of the target critics: "
+                                     "target <- 0.999 target + 0.001 online", gt=0, lt=1)
+    learning_rate: float = option(3e-4, "Adam(W) learning rate of actor, critics and "
+                                  "temperature", gt=0)
+    cpg_learning_rate: float = option(3e-4, "learning rate of the coupling and phase bias "
+                                      "(open)", gt=0, flag="--cpg-lr")
+    weight_decay: float = option(1e-6, "decoupled (AdamW) weight decay; the paper says only "
+                                 "'weight decay' (mlpcpg/rl/optim.py)", ge=0)
+    batch_size: int = option(128, "minibatch size", ge=1)
+    updates_per_step: int = option(4, "gradient updates per environment step (the paper's "
+                                   "'gradient update steps 4')", ge=1)
+    temporal_weight: float = option(1e-3, "lambda_T of eq. 4", ge=0)
+    spatial_weight: float = option(1e-3, "lambda_S of eq. 4", ge=0)
+    spatial_noise_std: float = option(0.05, "delta of eq. 4, std of the perturbation of the "
+                                      "robot observation (open)", ge=0)
+    frequency_weight: float = option(1e-2, "lambda_f of eq. 5 (configurations with the "
+                                     "frequency loss only)", ge=0)
+    initial_temperature: float = option(0.1, "initial entropy temperature alpha (open)", gt=0)
+    target_entropy: float | None = option(None, "target entropy (open; none: -action_dim)")
+    critic_hidden: int = option(256, "width of the critics' two hidden layers", ge=1)
     # open (not from the paper): how the critics treat the next CPG state c'. "stored": the
     # target uses the c' the acting (older) policy made, as stored in the replay buffer;
     # "recomputed": the target uses the c' the current actor makes from the stored (s, c) (c'
@@ -54,41 +61,26 @@ class SACConfig:
     # the staleness of stored recurrent states); "action": c' is part of the action the
     # critics score, Q(s, c, a, c'), so f, kappa and xi get credit for where they move the
     # oscillators, and the stored c' is then simply the next state that action reached.
-    next_cpg_state: str = "stored"
+    next_cpg_state: str = option("stored", "next CPG state for the critics: stored (made by the "
+                                 "acting policy, the paper), recomputed (by the current actor) "
+                                 "or action (scored with the action)", choices=NEXT_CPG_STATES)
 
     def __post_init__(self) -> None:
-        if self.next_cpg_state not in NEXT_CPG_STATES:
-            raise ValueError(f"sac.next_cpg_state must be one of {', '.join(NEXT_CPG_STATES)}, "
-                             f"got {self.next_cpg_state!r}")
-        for name in ("discount", "target_smoothing"):
-            value = getattr(self, name)
-            if not 0.0 < value < 1.0:
-                raise ValueError(f"sac.{name} must be in (0, 1), got {value!r}")
-        for name in ("learning_rate", "cpg_learning_rate", "initial_temperature"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"sac.{name} must be a finite number > 0, got {value!r}")
-        for name in ("batch_size", "updates_per_step", "critic_hidden"):
-            value = getattr(self, name)
-            if not (isinstance(value, int) and value >= 1):
-                raise ValueError(f"sac.{name} must be an int >= 1, got {value!r}")
-        for name in ("weight_decay", "temporal_weight", "spatial_weight", "spatial_noise_std",
-                     "frequency_weight"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0):
-                raise ValueError(f"sac.{name} must be a finite number >= 0, got {value!r}")
+        validate(self, "sac")
 
 
 class SAC(nn.Module):
     """Actor, twin critics, target critics and temperature, with their optimisers."""
 
     def __init__(self, actor: nn.Module, obs_dim: int, action_dim: int, config: SACConfig,
-                 perturbed_dims: int = OBS_ROBOT_DIM, command_slice: slice | None = None):
-        """`perturbed_dims`: leading observation entries perturbed by the spatial regulariser
+                 frequency_loss: bool = False, perturbed_dims: int = OBS_ROBOT_DIM,
+                 command_slice: slice | None = None):
+        """`frequency_loss`: add lambda_f L_f of eq. 5 (the configuration decides).
+        `perturbed_dims`: leading observation entries perturbed by the spatial regulariser
         (the robot observation, not the goal). `command_slice`: where the goal's (v_x, v_y)
         sit in the observation, for f_ref of eq. 6 (default: right after the robot part)."""
         super().__init__()
-        self.config, self.actor = config, actor
+        self.config, self.actor, self.frequency_loss = config, actor, frequency_loss
         self.perturbed_dims = min(perturbed_dims, obs_dim)
         self.command_slice = command_slice or slice(OBS_ROBOT_DIM, OBS_ROBOT_DIM + 2)
         self.scores_next_state = config.next_cpg_state == "action"
@@ -169,7 +161,7 @@ class SAC(nn.Module):
         f_ref = reference_frequency(obs[:, self.command_slice].norm(dim=-1))
         frequency_loss = (frequency - f_ref).pow(2).mean()
         actor_loss = sac_loss + cfg.temporal_weight * temporal + cfg.spatial_weight * spatial
-        if cfg.use_frequency_loss:
+        if self.frequency_loss:
             actor_loss = actor_loss + cfg.frequency_weight * frequency_loss
         self.actor_opt.zero_grad(set_to_none=True)
         actor_loss.backward()

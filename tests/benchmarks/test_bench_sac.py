@@ -104,7 +104,7 @@ def test_sac_update_speed(benchmark):
     torch.set_flush_denormal(True)
     torch.manual_seed(0)
     actor = MLPCPGActor(OBS_DIM)
-    sac = SAC(actor, OBS_DIM, ACTION_DIM, SACConfig(use_frequency_loss=True))
+    sac = SAC(actor, OBS_DIM, ACTION_DIM, SACConfig(), frequency_loss=True)
     batch = _batch(actor)
     benchmark.pedantic(sac.update, args=(batch,), rounds=UPDATES, warmup_rounds=20)
     ours = benchmark.stats.stats.median
@@ -137,7 +137,7 @@ def test_torch_compile_speed(benchmark, compiled):
     torch.set_num_threads(1)
     torch.manual_seed(0)
     actor = MLPCPGActor(OBS_DIM)
-    sac = SAC(actor, OBS_DIM, ACTION_DIM, SACConfig(use_frequency_loss=True))
+    sac = SAC(actor, OBS_DIM, ACTION_DIM, SACConfig(), frequency_loss=True)
     batch = _batch(actor)
     for _ in range(20):
         sac.update(batch)

@@ -48,7 +48,19 @@ FIGURES = {
 
 
 def check_config():
-    """Cross-field checks the JSON schema cannot express."""
+    """What the JSON schema cannot express: the checks of the dataclasses the jobs build
+    (non-finite numbers, cross-field rules), run at parse time so that a bad value fails
+    before any job; and cross-field checks of the pipeline config itself."""
+    from mlpcpg.evaluation.settings import EvalSettings
+    from mlpcpg.train_config import TrainConfig
+
+    try:
+        for name in config["configurations"]:
+            TrainConfig.from_flat({**config["train"], "configuration": name,
+                                   "task": config["task"]})
+        EvalSettings(**config["evaluate"])
+    except ValueError as e:
+        raise ValueError(f"config: {e}") from None
     shot = config["snapshots"]
     if shot["configuration"] not in config["configurations"]:
         raise ValueError(
@@ -65,15 +77,19 @@ check_config()
 
 
 def cli_options(settings):
-    """Config keys as command line options: {"speed_step": 0.5} -> "--speed-step 0.5".
+    """Config keys as command line options: {"speed_step": 0.5} -> "--speed-step 0.5",
+    {"filters": False} -> "--no-filters"; a null value gives no option (the default).
 
     Passed as a rule's `params`, so changing any of the values reruns that rule; sorted, so
     reordering the keys of a config file does not."""
-    return " ".join(
-        f"--{key.replace('_', '-')} {shlex.quote(str(value))}"
-        for key, value in sorted(settings.items())
-        if value is not None
-    )
+    def option(key, value):
+        flag = key.replace("_", "-")
+        if isinstance(value, bool):
+            return f"--{flag}" if value else f"--no-{flag}"
+        return f"--{flag} {shlex.quote(str(value))}"
+
+    return " ".join(option(key, value) for key, value in sorted(settings.items())
+                    if value is not None)
 
 
 def run_dirs():

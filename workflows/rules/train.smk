@@ -11,17 +11,8 @@ rule train:
     params:
         out=lambda wildcards, output: os.path.dirname(output.policy),
         task=config["task"],
-        steps=config["train"]["steps"],
-        learning_starts=config["train"]["learning_starts"],
-        eval_interval=config["train"]["eval_interval"],
-        eval_episodes=config["train"]["eval_episodes"],
-        log_interval=config["train"]["log_interval"],
-        checkpoint_interval=config["train"]["checkpoint_interval"],
-        replay_capacity=config["train"]["replay_capacity"],
-        cpg_init=config["train"]["cpg_init"],
-        phase_features=config["train"]["phase_features"],
-        xi_bound=config["train"]["xi_bound"],
-        collector=config["train"]["collector"],
+        # every key of the config's train block, as the `mlpcpg train` option of its name
+        options=cli_options(config["train"]),
         # a process collector takes one of the job's cores; the learner's torch gets the rest
         learner_threads=lambda wildcards, threads: max(
             1, threads - (config["train"]["collector"] == "process")),
@@ -33,13 +24,6 @@ rule train:
     resources:
         mem_mb=2000,
     shell:
-        "mlpcpg train --config {wildcards.configuration} --seed {wildcards.seed}"
-        " --task {params.task} --steps {params.steps} --out {params.out}"
-        " --learning-starts {params.learning_starts} --eval-interval {params.eval_interval}"
-        " --eval-episodes {params.eval_episodes} --log-interval {params.log_interval}"
-        " --checkpoint-interval {params.checkpoint_interval}"
-        " --replay-capacity {params.replay_capacity} --cpg-init {params.cpg_init}"
-        " --phase-features {params.phase_features} --xi-bound {params.xi_bound}"
-        " --collector {params.collector}"
-        " --threads {params.learner_threads}"
-        " --resume --no-progress > {log} 2>&1"
+        "mlpcpg train --configuration {wildcards.configuration} --seed {wildcards.seed}"
+        " --task {params.task} --out {params.out} {params.options}"
+        " --threads {params.learner_threads} --resume --no-progress > {log} 2>&1"

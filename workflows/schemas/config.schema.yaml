@@ -33,44 +33,212 @@ properties:
     enum: [forward, steer, paper]
     default: forward
   train:
-    description: SAC training budget and bookkeeping, in environment steps of 0.04 s.
+    description: >
+      One training run's settings: every TrainConfig and SACConfig field (mlpcpg/train_config.py,
+      mlpcpg/rl/sac.py) but the configuration and seed (the wildcards), the task (above) and
+      torch threads (a machine fact, from the job's threads). Each key is the `mlpcpg train`
+      option of the same name; tests/test_pipeline.py checks names, types, defaults, allowed
+      values and bounds against the dataclasses. Budgets are environment steps of 0.04 s.
     type: object
     additionalProperties: false
     default: {}
     properties:
-      steps: {type: integer, minimum: 1, default: 200000, description: environment steps per run}
+      steps:
+        type: integer
+        minimum: 1
+        default: 200000
+        description: >
+          environment steps (25 Hz) (`--steps`)
       learning_starts:
-        {type: integer, minimum: 0, default: 5000, description: steps before the first update}
-      eval_interval: {type: integer, minimum: 1, default: 10000}
-      eval_episodes: {type: integer, minimum: 1, default: 5}
-      log_interval: {type: integer, minimum: 1, default: 1000}
-      checkpoint_interval: {type: integer, minimum: 1, default: 10000}
-      replay_capacity: {type: integer, minimum: 1, default: 1000000}
+        type: integer
+        minimum: 0
+        default: 5000
+        description: >
+          steps collected with the initial policy before the first update
+          (`--learning-starts`)
+      replay_capacity:
+        type: integer
+        minimum: 1
+        default: 1000000
+        description: >
+          replay buffer size [transitions] (`--replay-capacity`)
+      log_interval:
+        type: integer
+        minimum: 1
+        default: 1000
+        description: >
+          steps between metrics.csv rows (`--log-interval`)
+      eval_interval:
+        type: integer
+        minimum: 1
+        default: 10000
+        description: >
+          steps between deterministic evaluations (`--eval-interval`)
+      eval_episodes:
+        type: integer
+        minimum: 1
+        default: 5
+        description: >
+          episodes per evaluation (`--eval-episodes`)
+      checkpoint_interval:
+        type: integer
+        minimum: 1
+        default: 10000
+        description: >
+          steps between checkpoints (`--checkpoint-interval`)
       cpg_init:
         type: string
         enum: [zero, trot]
         default: zero
-        description: initial coupling and phase bias of the MLP-CPG actors (`mlpcpg train --cpg-init`)
+        description: >
+          MLP-CPG initial coupling and phase bias: zero or a trot prior (not from the paper)
+          (`--cpg-init`)
       phase_features:
         type: string
         enum: [wrapped, sincos]
         default: wrapped
         description: >
-          how the MLP-CPG actor and critics see the phases: wrapped (theta mod 2 pi, the
-          paper) or sincos (`mlpcpg train --phase-features`)
+          how the MLP-CPG networks see the phases: wrapped (theta mod 2 pi, the paper) or
+          sincos (`--phase-features`)
       xi_bound:
         type: number
         exclusiveMinimum: 0
         default: 6.283185307179586
-        description: "[rad/s] bound of the MLP-CPG phase feedback xi (`mlpcpg train --xi-bound`)"
+        description: >
+          [rad/s] bound of the MLP-CPG phase feedback xi (`--xi-bound`)
+      cpg_start:
+        type: string
+        enum: [paper, locked]
+        default: paper
+        description: >
+          initial CPG state of an episode: paper (random phase per oscillator, section III-H)
+          or locked (trot pattern with one random common phase; not from the paper)
+          (`--cpg-start`)
+      initial_amplitude:
+        type: number
+        exclusiveMinimum: 0.0
+        exclusiveMaximum: 1.4
+        default: 0.2
+        description: >
+          hip pitch and knee CPG amplitude of the untrained actor (not from the paper)
+          (`--initial-amplitude`)
+      learn_coupling:
+        type: boolean
+        default: true
+        description: >
+          train the MLP-CPG coupling and phase bias (the paper); --no-learn-coupling holds
+          them at cpg_init (`--learn-coupling`)
+      filters:
+        type: boolean
+        default: true
+        description: >
+          the Butterworth observation and action filters of Fig. 4; --no-filters trains and
+          checks without them (not from the paper) (`--filters`)
       collector:
         type: string
         enum: [inline, process]
         default: inline
         description: >
-          `inline` collects and learns in turn on one core; `process` collects in a child
-          process beside the learner, one environment step behind it (`mlpcpg train
-          --collector`, mlpcpg/rl/collector.py), and the train job takes one more core
+          inline: collect and learn in turn; process: collect in a child process while the
+          learner updates (uses a second core) (`--collector`)
+      discount:
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+        default: 0.95
+        description: >
+          discount gamma (`--discount`)
+      target_smoothing:
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+        default: 0.999
+        description: >
+          Polyak coefficient of the target critics: target <- 0.999 target + 0.001 online
+          (`--target-smoothing`)
+      learning_rate:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.0003
+        description: >
+          Adam(W) learning rate of actor, critics and temperature (`--learning-rate`)
+      cpg_learning_rate:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.0003
+        description: >
+          learning rate of the coupling and phase bias (open) (`--cpg-learning-rate`)
+      weight_decay:
+        type: number
+        minimum: 0
+        default: 1.0e-06
+        description: >
+          decoupled (AdamW) weight decay; the paper says only 'weight decay'
+          (mlpcpg/rl/optim.py) (`--weight-decay`)
+      batch_size:
+        type: integer
+        minimum: 1
+        default: 128
+        description: >
+          minibatch size (`--batch-size`)
+      updates_per_step:
+        type: integer
+        minimum: 1
+        default: 4
+        description: >
+          gradient updates per environment step (the paper's 'gradient update steps 4')
+          (`--updates-per-step`)
+      temporal_weight:
+        type: number
+        minimum: 0
+        default: 0.001
+        description: >
+          lambda_T of eq. 4 (`--temporal-weight`)
+      spatial_weight:
+        type: number
+        minimum: 0
+        default: 0.001
+        description: >
+          lambda_S of eq. 4 (`--spatial-weight`)
+      spatial_noise_std:
+        type: number
+        minimum: 0
+        default: 0.05
+        description: >
+          delta of eq. 4, std of the perturbation of the robot observation (open)
+          (`--spatial-noise-std`)
+      frequency_weight:
+        type: number
+        minimum: 0
+        default: 0.01
+        description: >
+          lambda_f of eq. 5 (configurations with the frequency loss only)
+          (`--frequency-weight`)
+      initial_temperature:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.1
+        description: >
+          initial entropy temperature alpha (open) (`--initial-temperature`)
+      target_entropy:
+        type: [number, 'null']
+        default: null
+        description: >
+          target entropy (open; none: -action_dim) (`--target-entropy`)
+      critic_hidden:
+        type: integer
+        minimum: 1
+        default: 256
+        description: >
+          width of the critics' two hidden layers (`--critic-hidden`)
+      next_cpg_state:
+        type: string
+        enum: [stored, recomputed, action]
+        default: stored
+        description: >
+          next CPG state for the critics: stored (made by the acting policy, the paper),
+          recomputed (by the current actor) or action (scored with the action)
+          (`--next-cpg-state`)
   evaluate:
     description: >
       Section IV evaluation protocol, one `mlpcpg evaluate --<key-with-dashes>` option per key

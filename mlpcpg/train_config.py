@@ -1,0 +1,121 @@
+"""What one training run is: `TrainConfig` (with its `SACConfig`), and the env it trains in.
+
+Every field is declared once with `mlpcpg.options.option` (default, help, bounds), and from that
+declaration come its validation, its `mlpcpg train --<field-name>` flag and (checked by
+tests/test_pipeline.py) its key in the pipeline config's `train` block. Options marked "not
+from the paper" are choices of the walking campaign (results/reference/README.md).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field, fields
+
+from mlpcpg.configurations import CONFIGURATIONS
+from mlpcpg.envs.config import TASKS, EnvConfig, InitDistribution
+from mlpcpg.envs.jueying import JueyingEnv
+from mlpcpg.options import option, validate
+from mlpcpg.policies.mlp_cpg import (
+    CPG_INITS,
+    CPG_STARTS,
+    INITIAL_AMPLITUDE,
+    INITIAL_AMPLITUDE_RANGE,
+    PHASE_FEATURES,
+    XI_BOUND,
+)
+from mlpcpg.rl.collector import COLLECTORS
+from mlpcpg.rl.sac import SACConfig
+
+#: TrainConfig fields that are MLPCPGActor keyword options.
+ACTOR_OPTIONS = ("cpg_init", "phase_features", "xi_bound", "cpg_start", "initial_amplitude",
+                 "learn_coupling")
+#: Settings of older checkpoints that no longer exist, dropped when such a checkpoint is read:
+#: sac.use_frequency_loss now follows from the configuration alone.
+RETIRED_KEYS = {"sac": ("use_frequency_loss",)}
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """One training run. Budgets are in environment (policy) steps of 0.04 s."""
+
+    configuration: str = option("adaptive-curve", "policy configuration",
+                                choices=tuple(CONFIGURATIONS), flag="--config")
+    seed: int = option(0, "run seed", ge=0)
+    steps: int = option(200_000, "environment steps (25 Hz)", ge=1)
+    task: str = option("forward", "initial-state and goal distribution: paper (section "
+                       "III-H), forward (1 m/s straight ahead) or steer (commands drawn per "
+                       "episode; not from the paper)", choices=TASKS)
+    learning_starts: int = option(5_000, "steps collected with the initial policy before the "
+                                  "first update", ge=0)
+    replay_capacity: int = option(1_000_000, "replay buffer size [transitions]", ge=1)
+    log_interval: int = option(1_000, "steps between metrics.csv rows", ge=1)
+    eval_interval: int = option(10_000, "steps between deterministic evaluations", ge=1)
+    eval_episodes: int = option(5, "episodes per evaluation", ge=1)
+    checkpoint_interval: int = option(10_000, "steps between checkpoints", ge=1)
+    threads: int = option(1, "torch threads (a machine fact: may change on resume)", ge=1)
+    cpg_init: str = option("zero", "MLP-CPG initial coupling and phase bias: zero or a trot "
+                           "prior (not from the paper)", choices=CPG_INITS)
+    phase_features: str = option("wrapped", "how the MLP-CPG networks see the phases: wrapped "
+                                 "(theta mod 2 pi, the paper) or sincos", choices=PHASE_FEATURES)
+    xi_bound: float = option(XI_BOUND, "bound of the MLP-CPG phase feedback xi", gt=0,
+                             unit="rad/s")
+    cpg_start: str = option("paper", "initial CPG state of an episode: paper (random phase per "
+                            "oscillator, section III-H) or locked (trot pattern with one "
+                            "random common phase; not from the paper)", choices=CPG_STARTS)
+    initial_amplitude: float = option(INITIAL_AMPLITUDE, "hip pitch and knee CPG amplitude of "
+                                      "the untrained actor (not from the paper)",
+                                      gt=INITIAL_AMPLITUDE_RANGE[0],
+                                      lt=INITIAL_AMPLITUDE_RANGE[1])
+    learn_coupling: bool = option(True, "train the MLP-CPG coupling and phase bias (the "
+                                  "paper); --no-learn-coupling holds them at cpg_init")
+    filters: bool = option(True, "the Butterworth observation and action filters of Fig. 4; "
+                           "--no-filters trains and checks without them (not from the paper)")
+    collector: str = option("inline", "inline: collect and learn in turn; process: collect in "
+                            "a child process while the learner updates (uses a second core)",
+                            choices=COLLECTORS)
+    sac: SACConfig = field(default_factory=SACConfig)  # SAC hyperparameters (Table III)
+
+    def __post_init__(self) -> None:
+        validate(self, "train")
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    def actor_options(self) -> dict:
+        """The MLP-CPG actor's keyword options (see MLPCPGActor)."""
+        return {name: getattr(self, name) for name in ACTOR_OPTIONS}
+
+    def env_overrides(self) -> dict:
+        """EnvConfig fields this run changes from the defaults (the filters)."""
+        return {} if self.filters else {"observation_filter_hz": None, "action_filter_hz": None}
+
+    @classmethod
+    def from_dict(cls, data: dict) -> TrainConfig:
+        """Build from plain data (a YAML/JSON config); unknown keys fail with their name."""
+        data = dict(data)
+        sac = dict(data.pop("sac", {}))
+        for keys, where, allowed in ((data, "train", cls), (sac, "sac", SACConfig)):
+            names = {f.name for f in fields(allowed)}
+            unknown = sorted(set(keys) - names)
+            if unknown:
+                raise ValueError(f"unknown {where} config key(s) {unknown}; allowed: "
+                                 f"{', '.join(sorted(names))}")
+        return cls(**data, sac=SACConfig(**sac))
+
+    @classmethod
+    def from_flat(cls, data: dict) -> TrainConfig:
+        """Build from one flat mapping of TrainConfig and SACConfig fields, as the pipeline
+        config's `train` block and the `mlpcpg train` options have them."""
+        sac_names = {f.name for f in fields(SACConfig)}
+        return cls.from_dict({**{k: v for k, v in data.items() if k not in sac_names},
+                              "sac": {k: v for k, v in data.items() if k in sac_names}})
+
+    @classmethod
+    def from_checkpoint(cls, data: dict) -> TrainConfig:
+        """The config a checkpoint recorded, without settings that have since been retired."""
+        sac = {k: v for k, v in data.get("sac", {}).items() if k not in RETIRED_KEYS["sac"]}
+        return cls.from_dict({**data, "sac": sac})
+
+
+def make_env(task: str, **overrides) -> JueyingEnv:
+    """The environment of `task`, with EnvConfig fields overridden (TrainConfig.env_overrides)."""
+    return JueyingEnv(EnvConfig(init=InitDistribution.preset(task), **overrides))
