@@ -10,19 +10,23 @@ from mlpcpg.evaluation import cli as evaluation_cli
 from mlpcpg.evaluation.rollout import ACCEPTANCE_SEED
 from mlpcpg.figures.cli import add_subcommands as add_figure_subcommands
 from mlpcpg.options import add_arguments, from_arguments
+from mlpcpg.rl.ppo_settings import PPOConfig
 from mlpcpg.rl.sac import SACConfig
 
 
 def _add_train(sub: argparse._SubParsersAction) -> None:
     from mlpcpg.train_config import TrainConfig
 
-    p = sub.add_parser("train", help="train one configuration and seed with SAC",
-                       description="Every TrainConfig and SACConfig field is an option "
-                                   "(mlpcpg/train_config.py, mlpcpg/rl/sac.py).")
+    p = sub.add_parser("train", help="train one configuration and seed with SAC (or PPO)",
+                       description="Every TrainConfig, SACConfig and PPOConfig field is an "
+                                   "option (mlpcpg/train_config.py, mlpcpg/rl/sac.py, "
+                                   "mlpcpg/rl/ppo_settings.py).")
     p.add_argument("--out", type=Path, required=True, help="run directory")
     add_arguments(p, TrainConfig, required=("configuration", "steps"))
     add_arguments(p.add_argument_group("SAC (Table III and the paper's open points)"),
                   SACConfig)
+    add_arguments(p.add_argument_group("PPO (with --algo ppo; mlpcpg/rl/ppo_settings.py)"),
+                  PPOConfig, prefix="ppo_")
     p.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
@@ -32,7 +36,8 @@ def _run_train(args: argparse.Namespace) -> None:
     from mlpcpg.train_config import TrainConfig
 
     config = TrainConfig(**from_arguments(args, TrainConfig),
-                         sac=SACConfig(**from_arguments(args, SACConfig)))
+                         sac=SACConfig(**from_arguments(args, SACConfig)),
+                         ppo=PPOConfig(**from_arguments(args, PPOConfig, prefix="ppo_")))
     path = train(config, args.out, resume=args.resume, progress=not args.no_progress)
     print(f"checkpoint: {path}")
 

@@ -123,8 +123,9 @@ def flag_name(name: str) -> str:
 
 
 def add_arguments(parser: argparse.ArgumentParser, cls: type, required: tuple[str, ...] = (),
-                  skip: tuple[str, ...] = ()) -> None:
-    """One flag per `option` field of `cls` (not in `skip`), with its default and help; the
+                  skip: tuple[str, ...] = (), prefix: str = "") -> None:
+    """One flag per `option` field of `cls` (not in `skip`), with its default and help, named
+    `--<prefix><field-name>` (a prefix keeps the fields of two classes apart: "ppo_"); the
     parsed values are checked by the dataclass itself, so a bad value fails with its name."""
     hints = field_types(cls)
     for f in fields(cls):
@@ -132,10 +133,10 @@ def add_arguments(parser: argparse.ArgumentParser, cls: type, required: tuple[st
             continue
         kind, nullable = _base_type(hints[f.name])
         meta = f.metadata
-        names = [flag_name(f.name)] + ([meta["flag"]] if meta.get("flag") else [])
+        names = [flag_name(prefix + f.name)] + ([meta["flag"]] if meta.get("flag") else [])
         default = None if f.name in required else \
             (f.default if f.default is not MISSING else f.default_factory())
-        kwargs: dict[str, Any] = {"dest": f.name, "default": default}
+        kwargs: dict[str, Any] = {"dest": prefix + f.name, "default": default}
         if kind is bool:
             kwargs["action"] = argparse.BooleanOptionalAction
         else:
@@ -152,9 +153,11 @@ def add_arguments(parser: argparse.ArgumentParser, cls: type, required: tuple[st
         parser.add_argument(*names, **kwargs)
 
 
-def from_arguments(args: argparse.Namespace, cls: type) -> dict[str, Any]:
-    """The values of `cls`'s fields that `args` holds (as parsed by `add_arguments`)."""
-    return {f.name: getattr(args, f.name) for f in fields(cls) if hasattr(args, f.name)}
+def from_arguments(args: argparse.Namespace, cls: type, prefix: str = "") -> dict[str, Any]:
+    """The values of `cls`'s fields that `args` holds (as parsed by `add_arguments` with the
+    same `prefix`)."""
+    return {f.name: getattr(args, prefix + f.name) for f in fields(cls)
+            if hasattr(args, prefix + f.name)}
 
 
 _JSON_TYPES = {bool: "boolean", int: "integer", float: "number", str: "string"}
@@ -162,9 +165,10 @@ _JSON_BOUNDS = {"ge": "minimum", "gt": "exclusiveMinimum", "le": "maximum",
                 "lt": "exclusiveMaximum"}
 
 
-def schema_properties(cls: type, skip: tuple[str, ...] = ()) -> dict[str, dict]:
+def schema_properties(cls: type, skip: tuple[str, ...] = (), prefix: str = "") -> dict[str, dict]:
     """JSON-schema properties of `cls`'s `option` fields (type, default, allowed values,
-    bounds, description): what the pipeline config schema must say about them."""
+    bounds, description naming the `--<prefix><field-name>` option): what the pipeline config
+    schema must say about them."""
     hints = field_types(cls)
     properties = {}
     for f in fields(cls):
@@ -179,6 +183,6 @@ def schema_properties(cls: type, skip: tuple[str, ...] = ()) -> dict[str, dict]:
         prop.update({_JSON_BOUNDS[k]: meta[k] for k in _JSON_BOUNDS if meta.get(k) is not None})
         prop["default"] = f.default
         unit = f"[{meta['unit']}] " if meta.get("unit") else ""
-        prop["description"] = f"{unit}{meta['help']} (`{flag_name(f.name)}`)"
+        prop["description"] = f"{unit}{meta['help']} (`{flag_name(prefix + f.name)}`)"
         properties[f.name] = prop
     return properties

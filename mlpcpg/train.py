@@ -297,10 +297,10 @@ class Trainer:
             print(format_progress(record), flush=True)
 
 
-#: Settings that may change between a run and its resumption: threads (a machine fact) and the
-#: budget `steps`, which a resumed run may extend (the first `steps` of a run do not depend on
-#: its budget), but not cut below the checkpoint's step.
-RESUMABLE_ACROSS = ("threads", "steps")
+#: Settings that may change between a run and its resumption: threads and PPO's worker count
+#: (machine facts) and the budget `steps`, which a resumed run may extend (the first `steps` of
+#: a run do not depend on its budget), but not cut below the checkpoint's step.
+RESUMABLE_ACROSS = ("threads", "steps", "ppo.workers")
 
 
 def _changed_settings(saved: dict, current: dict) -> list[str]:
@@ -393,5 +393,10 @@ def _write_csv(path: Path, rows: list[dict]) -> None:
 
 
 def train(config: TrainConfig, out: Path, resume: bool = False, progress: bool = True) -> Path:
-    """Train one configuration and seed; returns the final checkpoint path."""
+    """Train one configuration and seed with `config.algo` (SAC, or rsl-rl's PPO); returns
+    the final checkpoint path."""
+    if config.algo == "ppo":
+        from mlpcpg.rl.ppo.train import train_ppo  # imports rsl-rl, and this module
+
+        return train_ppo(config, out, resume=resume, progress=progress)
     return Trainer(config, out, resume=resume, progress=progress).run()

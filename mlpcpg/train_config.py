@@ -23,8 +23,10 @@ from mlpcpg.policies.mlp_cpg import (
     XI_BOUND,
 )
 from mlpcpg.rl.collector import COLLECTORS
+from mlpcpg.rl.ppo_settings import PPOConfig
 from mlpcpg.rl.sac import SACConfig
 
+ALGOS = ("sac", "ppo")
 #: TrainConfig fields that are MLPCPGActor keyword options.
 ACTOR_OPTIONS = ("cpg_init", "phase_features", "xi_bound", "cpg_start", "initial_amplitude",
                  "learn_coupling")
@@ -72,7 +74,10 @@ class TrainConfig:
     collector: str = option("inline", "inline: collect and learn in turn; process: collect in "
                             "a child process while the learner updates (uses a second core)",
                             choices=COLLECTORS)
+    algo: str = option("sac", "trainer: sac (the paper's SAC, Table III) or ppo (rsl-rl-lib's "
+                       "PPO over vectorised envs; not from the paper)", choices=ALGOS)
     sac: SACConfig = field(default_factory=SACConfig)  # SAC hyperparameters (Table III)
+    ppo: PPOConfig = field(default_factory=PPOConfig)  # PPO settings, when algo is ppo
 
     def __post_init__(self) -> None:
         validate(self, "train")
@@ -92,19 +97,20 @@ class TrainConfig:
     def from_dict(cls, data: dict) -> TrainConfig:
         """Build from plain data (a YAML/JSON config); unknown keys fail with their name."""
         data = dict(data)
-        sac = dict(data.pop("sac", {}))
-        for keys, where, allowed in ((data, "train", cls), (sac, "sac", SACConfig)):
+        sac, ppo = dict(data.pop("sac", {})), dict(data.pop("ppo", {}))
+        for keys, where, allowed in ((data, "train", cls), (sac, "sac", SACConfig),
+                                     (ppo, "ppo", PPOConfig)):
             names = {f.name for f in fields(allowed)}
             unknown = sorted(set(keys) - names)
             if unknown:
                 raise ValueError(f"unknown {where} config key(s) {unknown}; allowed: "
                                  f"{', '.join(sorted(names))}")
-        return cls(**data, sac=SACConfig(**sac))
+        return cls(**data, sac=SACConfig(**sac), ppo=PPOConfig(**ppo))
 
     @classmethod
     def from_flat(cls, data: dict) -> TrainConfig:
-        """Build from one flat mapping of TrainConfig and SACConfig fields, as the pipeline
-        config's `train` block and the `mlpcpg train` options have them."""
+        """Build from one flat mapping of TrainConfig and SACConfig fields (and the PPO settings
+        as a `ppo` mapping), as the pipeline config's `train` block has them."""
         sac_names = {f.name for f in fields(SACConfig)}
         return cls.from_dict({**{k: v for k, v in data.items() if k not in sac_names},
                               "sac": {k: v for k, v in data.items() if k in sac_names}})

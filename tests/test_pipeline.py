@@ -81,6 +81,17 @@ def test_dry_run_with_the_default_profile(tmp_path):
     assert "--target-entropy" not in result.stdout  # null: the code's default
 
 
+def test_a_ppo_run_gets_its_options_and_a_core_per_worker(tmp_path):
+    ppo = ROOT / "workflows" / "config" / "smoke-ppo.yaml"
+    result = snakemake(tmp_path, "results/runs/adaptive-curve/seed0/policy.pt", "-n", "-p",
+                       "--cores", "2", "--configfile", str(SMOKE), str(ppo))
+    assert result.returncode == 0, result.stderr
+    for option in ("--algo ppo", "--ppo-num-envs 4", "--ppo-workers 1", "--steps 384",
+                   "--threads 1 "):
+        assert f" {option}" in result.stdout, option
+    assert job_counts(result.stdout) == {"train": 1}
+
+
 def test_default_config_meets_the_experiment_design():
     config = yaml.safe_load(DEFAULT.read_text())
     assert len(config["configurations"]) == 5
@@ -100,18 +111,24 @@ def test_schema_and_settings_dataclasses_agree():
     bounds (mlpcpg.options.schema_properties)."""
     from mlpcpg.evaluation.settings import EvalSettings
     from mlpcpg.options import schema_properties
+    from mlpcpg.rl.ppo_settings import PPOConfig
     from mlpcpg.rl.sac import SACConfig
     from mlpcpg.train_config import TrainConfig
 
     schema = yaml.safe_load(SCHEMA.read_text())["properties"]
+    train = schema["train"]["properties"]
+    blocks = {"train": {k: v for k, v in train.items() if k != "ppo"},
+              "train.ppo": train["ppo"]["properties"],
+              "evaluate": schema["evaluate"]["properties"]}
     expected = {
         "train": {**schema_properties(TrainConfig, skip=("configuration", "seed", "task",
                                                          "threads")),
                   **schema_properties(SACConfig)},
+        "train.ppo": schema_properties(PPOConfig, prefix="ppo_"),
         "evaluate": schema_properties(EvalSettings),
     }
     for block, properties in expected.items():
-        written = schema[block]["properties"]
+        written = blocks[block]
         assert set(written) == set(properties), block
         for name, prop in properties.items():
             for key in set(prop) | set(written[name]):
@@ -205,6 +222,22 @@ def test_lint_leaves_only_the_justified_warning(tmp_path):
     result = snakemake(tmp_path, "--lint")
     titles = set(re.findall(r"^\s+\* (.+?):$", result.stdout + result.stderr, re.MULTILINE))
     assert titles <= {"Specify a conda environment or container for each rule."}
+
+
+@pytest.mark.slow
+def test_smoke_ppo_run_through_the_pipeline(tmp_path):
+    """The PPO path end to end: one tiny rsl-rl PPO run by the train rule, then walk-checked."""
+    ppo = ROOT / "workflows" / "config" / "smoke-ppo.yaml"
+    result = snakemake(tmp_path, "results/runs/adaptive-curve/seed0/policy.pt", "--cores", "2",
+                       "--configfile", str(SMOKE), str(ppo), timeout=600)
+    assert result.returncode == 0, result.stderr[-5000:]
+    run = tmp_path / "results" / "runs" / "adaptive-curve" / "seed0"
+    assert '"algo": "ppo"' in (run / "run.json").read_text()
+    check = subprocess.run([str(Path(sys.executable).parent / "mlpcpg"), "walk-check",
+                            "--checkpoint", str(run / "policy.pt"), "--episodes", "1"],
+                           capture_output=True, text=True, check=False)
+    assert check.returncode == 0, check.stderr
+    assert "walked" in check.stdout
 
 
 @pytest.mark.slow

@@ -17,12 +17,12 @@ from mlpcpg.rl.ppo import PPOConfig, make_runner, runner_config, train_ppo
 from mlpcpg.rl.ppo.algorithm import successor_positions
 from mlpcpg.rl.ppo.cpg_env import STATE_GROUP, CPGStateEnv
 from mlpcpg.rl.ppo.models import CPGActorModel
-from mlpcpg.train import TrainConfig, make_env
+from mlpcpg.train import TrainConfig, make_env, train
 
 TINY_PPO = PPOConfig(num_envs=4, workers=0, num_steps_per_env=8, num_mini_batches=2,
                      num_learning_epochs=2)
 TINY = TrainConfig(steps=96, log_interval=32, eval_interval=96, eval_episodes=1,
-                   checkpoint_interval=64)
+                   checkpoint_interval=64, algo="ppo", ppo=TINY_PPO)
 
 
 @pytest.fixture(autouse=True, scope="module")
@@ -142,7 +142,7 @@ def test_auxiliary_losses_join_through_the_optimiser_hook():
 @pytest.fixture(scope="module")
 def tiny_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("ppo-run")
-    train_ppo(TINY, out, TINY_PPO, progress=False)
+    train_ppo(TINY, out, progress=False)
     return out
 
 
@@ -167,26 +167,25 @@ def test_run_folder_is_that_of_the_sac_trainer(tiny_run):
 
 
 def test_baseline_trains_and_loads(tmp_path):
-    train_ppo(replace(TINY, configuration="baseline-phase-mlp", steps=32), tmp_path, TINY_PPO,
-              progress=False)
+    train(replace(TINY, configuration="baseline-phase-mlp", steps=32), tmp_path,
+          progress=False)  # mlpcpg.train.train dispatches on algo
     actor, _ = load_policy(tmp_path / "policy.pt", "baseline-phase-mlp")
     assert type(actor).__name__ == "PhaseMLPActor"
 
 
 def test_same_seed_same_metrics_on_any_number_of_workers(tiny_run, tmp_path):
-    train_ppo(TINY, tmp_path, replace(TINY_PPO, workers=2), progress=False)
+    train_ppo(replace(TINY, ppo=replace(TINY_PPO, workers=2)), tmp_path, progress=False)
     assert (tmp_path / "metrics.csv").read_text() == (tiny_run / "metrics.csv").read_text()
 
 
 def test_resume_continues_and_refuses_changed_settings(tiny_run, tmp_path):
     shutil.copytree(tiny_run, tmp_path / "run")
-    train_ppo(replace(TINY, steps=160), tmp_path / "run", TINY_PPO, resume=True,
-              progress=False)
+    train_ppo(replace(TINY, steps=160), tmp_path / "run", resume=True, progress=False)
     metrics = pd.read_csv(tmp_path / "run" / "metrics.csv")
     assert metrics["step"].tolist() == [32, 64, 96, 128, 160]
     assert load_checkpoint(tmp_path / "run" / "checkpoint.pt")["progress"]["step"] == 160
-    train_ppo(replace(TINY, steps=160), tmp_path / "run", replace(TINY_PPO, clip_param=0.1),
-              resume=True, progress=False)
+    train_ppo(replace(TINY, steps=160, ppo=replace(TINY_PPO, clip_param=0.1)),
+              tmp_path / "run", resume=True, progress=False)
     assert (tmp_path / "run" / "checkpoint.stale.pt").exists()
     assert pd.read_csv(tmp_path / "run" / "metrics.csv")["step"].tolist()[:2] == [32, 64]
 

@@ -76,20 +76,32 @@ def check_config():
 check_config()
 
 
-def cli_options(settings):
+def cli_options(settings, prefix=""):
     """Config keys as command line options: {"speed_step": 0.5} -> "--speed-step 0.5",
-    {"filters": False} -> "--no-filters"; a null value gives no option (the default).
+    {"filters": False} -> "--no-filters", {"ppo": {"num_envs": 4}} -> "--ppo-num-envs 4"; a
+    null value gives no option (the default).
 
     Passed as a rule's `params`, so changing any of the values reruns that rule; sorted, so
     reordering the keys of a config file does not."""
     def option(key, value):
-        flag = key.replace("_", "-")
+        if isinstance(value, dict):
+            return cli_options(value, prefix=f"{prefix}{key}_")
+        flag = (prefix + key).replace("_", "-")
         if isinstance(value, bool):
             return f"--{flag}" if value else f"--no-{flag}"
         return f"--{flag} {shlex.quote(str(value))}"
 
     return " ".join(option(key, value) for key, value in sorted(settings.items())
-                    if value is not None)
+                    if value is not None and value != {})
+
+
+def helper_processes():
+    """Processes a train job runs beside its learner: PPO's env workers, or SAC's process
+    collector (each takes a core of the job)."""
+    train = config["train"]
+    if train["algo"] == "ppo":
+        return train["ppo"]["workers"]
+    return int(train["collector"] == "process")
 
 
 def run_dirs():

@@ -13,14 +13,13 @@ rule train:
         task=config["task"],
         # every key of the config's train block, as the `mlpcpg train` option of its name
         options=cli_options(config["train"]),
-        # a process collector takes one of the job's cores; the learner's torch gets the rest
-        learner_threads=lambda wildcards, threads: max(
-            1, threads - (config["train"]["collector"] == "process")),
+        # collector or PPO worker processes take some of the job's cores; torch gets the rest
+        learner_threads=lambda wildcards, threads: max(1, threads - helper_processes()),
     log:
         "results/logs/train/{configuration}/seed{seed}.log",
     benchmark:
         "results/benchmarks/train/{configuration}/seed{seed}.tsv"
-    threads: 1 + (config["train"]["collector"] == "process")
+    threads: 1 + helper_processes()
     resources:
         mem_mb=2000,
     shell:

@@ -54,8 +54,7 @@ properties:
         minimum: 0
         default: 5000
         description: >
-          steps collected with the initial policy before the first update
-          (`--learning-starts`)
+          steps collected with the initial policy before the first update (`--learning-starts`)
       replay_capacity:
         type: integer
         minimum: 1
@@ -98,8 +97,8 @@ properties:
         enum: [wrapped, sincos]
         default: wrapped
         description: >
-          how the MLP-CPG networks see the phases: wrapped (theta mod 2 pi, the paper) or
-          sincos (`--phase-features`)
+          how the MLP-CPG networks see the phases: wrapped (theta mod 2 pi, the paper) or sincos
+          (`--phase-features`)
       xi_bound:
         type: number
         exclusiveMinimum: 0
@@ -111,9 +110,8 @@ properties:
         enum: [paper, locked]
         default: paper
         description: >
-          initial CPG state of an episode: paper (random phase per oscillator, section III-H)
-          or locked (trot pattern with one random common phase; not from the paper)
-          (`--cpg-start`)
+          initial CPG state of an episode: paper (random phase per oscillator, section III-H) or
+          locked (trot pattern with one random common phase; not from the paper) (`--cpg-start`)
       initial_amplitude:
         type: number
         exclusiveMinimum: 0.0
@@ -126,8 +124,8 @@ properties:
         type: boolean
         default: true
         description: >
-          train the MLP-CPG coupling and phase bias (the paper); --no-learn-coupling holds
-          them at cpg_init (`--learn-coupling`)
+          train the MLP-CPG coupling and phase bias (the paper); --no-learn-coupling holds them
+          at cpg_init (`--learn-coupling`)
       filters:
         type: boolean
         default: true
@@ -141,6 +139,13 @@ properties:
         description: >
           inline: collect and learn in turn; process: collect in a child process while the
           learner updates (uses a second core) (`--collector`)
+      algo:
+        type: string
+        enum: [sac, ppo]
+        default: sac
+        description: >
+          trainer: sac (the paper's SAC, Table III) or ppo (rsl-rl-lib's PPO over vectorised
+          envs; not from the paper) (`--algo`)
       discount:
         type: number
         exclusiveMinimum: 0
@@ -212,8 +217,7 @@ properties:
         minimum: 0
         default: 0.01
         description: >
-          lambda_f of eq. 5 (configurations with the frequency loss only)
-          (`--frequency-weight`)
+          lambda_f of eq. 5 (configurations with the frequency loss only) (`--frequency-weight`)
       initial_temperature:
         type: number
         exclusiveMinimum: 0
@@ -239,6 +243,132 @@ properties:
           next CPG state for the critics: stored (made by the acting policy, the paper),
           recomputed (by the current actor) or action (scored with the action)
           (`--next-cpg-state`)
+      ppo:
+        description: >
+          PPO settings (with algo ppo): every PPOConfig field (mlpcpg/rl/ppo_settings.py),
+          as the `mlpcpg train --ppo-<field-name>` option.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          num_envs:
+            type: integer
+            minimum: 1
+            default: 16
+            description: >
+              environments stepped together (`--ppo-num-envs`)
+          workers:
+            type: integer
+            minimum: 0
+            default: 2
+            description: >
+              processes stepping them (a machine fact: may change on resume) (`--ppo-workers`)
+          num_steps_per_env:
+            type: integer
+            minimum: 2
+            default: 24
+            description: >
+              rollout length per iteration [env steps] (`--ppo-num-steps-per-env`)
+          num_learning_epochs:
+            type: integer
+            minimum: 1
+            default: 5
+            description: >
+              passes over each rollout (`--ppo-num-learning-epochs`)
+          num_mini_batches:
+            type: integer
+            minimum: 1
+            default: 4
+            description: >
+              minibatches per pass (`--ppo-num-mini-batches`)
+          clip_param:
+            type: number
+            exclusiveMinimum: 0
+            maximum: 1
+            default: 0.2
+            description: >
+              PPO clipping of the probability ratio (`--ppo-clip-param`)
+          discount:
+            type: number
+            exclusiveMinimum: 0
+            maximum: 1
+            default: 0.99
+            description: >
+              discount gamma: a 4 s horizon at 25 Hz (SAC uses Table III's 0.95)
+              (`--ppo-discount`)
+          gae_lambda:
+            type: number
+            exclusiveMinimum: 0
+            maximum: 1
+            default: 0.95
+            description: >
+              GAE lambda (`--ppo-gae-lambda`)
+          value_loss_coef:
+            type: number
+            minimum: 0
+            default: 1.0
+            description: >
+              weight of the value loss (`--ppo-value-loss-coef`)
+          entropy_coef:
+            type: number
+            minimum: 0
+            default: 0.001
+            description: >
+              entropy bonus (rsl-rl: 0.01; small here, see code) (`--ppo-entropy-coef`)
+          learning_rate:
+            type: number
+            exclusiveMinimum: 0
+            default: 0.001
+            description: >
+              initial learning rate, adapted to desired_kl (`--ppo-learning-rate`)
+          desired_kl:
+            type: number
+            exclusiveMinimum: 0
+            default: 0.01
+            description: >
+              target KL of rsl-rl's adaptive learning rate (`--ppo-desired-kl`)
+          max_grad_norm:
+            type: number
+            exclusiveMinimum: 0
+            default: 1.0
+            description: >
+              gradient clipping norm (`--ppo-max-grad-norm`)
+          critic_hidden:
+            type: integer
+            minimum: 1
+            default: 256
+            description: >
+              width of the critic's two hidden layers (`--ppo-critic-hidden`)
+          critic_activation:
+            type: string
+            enum: [elu, relu, tanh]
+            default: elu
+            description: >
+              activation of the critic (`--ppo-critic-activation`)
+          temporal_weight:
+            type: number
+            minimum: 0
+            default: 0.001
+            description: >
+              lambda_T of eq. 4 (`--ppo-temporal-weight`)
+          spatial_weight:
+            type: number
+            minimum: 0
+            default: 0.001
+            description: >
+              lambda_S of eq. 4 (`--ppo-spatial-weight`)
+          spatial_noise_std:
+            type: number
+            minimum: 0
+            default: 0.05
+            description: >
+              delta of eq. 4 (`--ppo-spatial-noise-std`)
+          frequency_weight:
+            type: number
+            minimum: 0
+            default: 0.01
+            description: >
+              lambda_f of eq. 5 (`--ppo-frequency-weight`)
   evaluate:
     description: >
       Section IV evaluation protocol, one `mlpcpg evaluate --<key-with-dashes>` option per key

@@ -13,8 +13,8 @@ mlpcpg.evaluation.rollout.evaluate_walking; identical for the same config and se
 `timing.csv` (wall-clock speed), `best_policy.pt`, `checkpoint.pt` (atomic: actor, critic,
 optimiser, learning rate, random streams, logging state), and at the end `policy.pt` (the
 actor, read by `mlpcpg.checkpoint.load_policy` like SAC's) and `run.json`. Their
-`train_config` is the shared TrainConfig (its SAC-only fields unused); the PPO settings are in
-the checkpoint's `ppo_config` and in the provenance `config` (`algo: ppo`, `ppo: {...}`).
+`train_config` is the shared TrainConfig with `algo: ppo` and the PPO settings in `ppo` (its
+SAC-only fields unused).
 
 Resume: `checkpoint.pt` is written at an iteration boundary, where episodes are still running;
 their physics state is not saved, so a resumed run starts a new episode in every environment
@@ -42,7 +42,7 @@ from mlpcpg.envs.vec_env import JueyingVecEnv
 from mlpcpg.evaluation.rollout import SELECTION_SEED, evaluate_walking
 from mlpcpg.io import atomic_write_json
 from mlpcpg.provenance import git_commit, now_iso, provenance
-from mlpcpg.rl.ppo.config import PPOConfig, runner_config
+from mlpcpg.rl.ppo.config import runner_config
 from mlpcpg.rl.ppo.cpg_env import CPGStateEnv
 from mlpcpg.train import (
     DivergenceError,
@@ -53,9 +53,6 @@ from mlpcpg.train import (
     make_env,
     run_record,
 )
-
-#: PPO settings that may change between a run and its resumption (machine facts).
-PPO_RESUMABLE_ACROSS = ("workers",)
 
 
 def make_runner(env: CPGStateEnv, cfg: dict) -> OnPolicyRunner:
@@ -69,8 +66,11 @@ def make_runner(env: CPGStateEnv, cfg: dict) -> OnPolicyRunner:
 class PPOTrainer:
     """Owns the vectorised env, the runner and the logs of one run; `run()` trains."""
 
-    def __init__(self, config: TrainConfig, ppo: PPOConfig, out: Path, resume: bool = False,
+    def __init__(self, config: TrainConfig, out: Path, resume: bool = False,
                  progress: bool = True):
+        if config.algo != "ppo":
+            raise ValueError(f"PPOTrainer trains train.algo = ppo, got {config.algo!r}")
+        ppo = config.ppo
         self.config, self.ppo, self.out, self.progress = config, ppo, Path(out), progress
         try:
             self.out.mkdir(parents=True, exist_ok=True)
@@ -104,7 +104,7 @@ class PPOTrainer:
         self.alg = self.runner.alg
         self.actor = self.alg.get_policy().actor
         self.eval_env = make_env("forward", **overrides)
-        self.record_config = {**config.to_dict(), "algo": "ppo", "ppo": ppo.to_dict()}
+        self.record_config = config.to_dict()
         self.step = self.iteration = self.episodes = 0
         self.rows: list[dict] = []  # metrics.csv: deterministic for a given config and seed
         self.timing: list[dict] = []  # timing.csv: wall-clock speed
@@ -128,9 +128,6 @@ class PPOTrainer:
         if payload.get("algo") != "ppo":
             return ["algo (not a PPO checkpoint)"]
         changed = _changed_settings(payload["train_config"], self.config.to_dict())
-        saved, current = payload["ppo_config"], self.ppo.to_dict()
-        changed += sorted(f"ppo.{k}" for k in saved.keys() | current.keys()
-                          if k not in PPO_RESUMABLE_ACROSS and saved.get(k) != current.get(k))
         if payload["progress"]["step"] > self.config.steps:
             changed.append("steps (below the checkpoint's step)")
         return changed
@@ -138,7 +135,7 @@ class PPOTrainer:
     def _payload(self) -> dict:
         return {
             "algo": "ppo", "train_config": self.config.to_dict(),
-            "ppo_config": self.ppo.to_dict(), "actor_type": self.policy.actor_type,
+            "actor_type": self.policy.actor_type,
             "actor": self.actor.state_dict(), "algorithm": self.alg.save(),
             "rng": {"torch": torch.get_rng_state(), "generator": self.generator.get_state(),
                     "envs": self.env.env.rng_states()},
@@ -264,8 +261,9 @@ class PPOTrainer:
         _write_csv(self.out / "timing.csv", self.timing)
 
 
-def train_ppo(config: TrainConfig, out: Path, ppo: PPOConfig | None = None, resume: bool = False,
+def train_ppo(config: TrainConfig, out: Path, resume: bool = False,
               progress: bool = True) -> Path:
-    """Train one configuration and seed with rsl-rl's PPO; returns the checkpoint path."""
-    return PPOTrainer(config, ppo or PPOConfig(), out, resume=resume, progress=progress).run()
+    """Train one configuration and seed with rsl-rl's PPO (`config.algo` = "ppo", settings
+    in `config.ppo`); returns the checkpoint path."""
+    return PPOTrainer(config, out, resume=resume, progress=progress).run()
 
