@@ -118,7 +118,7 @@ def _run_status(args: argparse.Namespace) -> None:
 
     import pandas as pd
 
-    from mlpcpg.train import format_duration
+    from mlpcpg.run_folder import format_duration
 
     records = [{"run": str(path.parent.relative_to(args.folder)), **json.loads(path.read_text())}
                for path in sorted(Path(args.folder).rglob("progress.json"))]
@@ -153,7 +153,7 @@ def main(argv: list[str] | None = None) -> int:
         elif args.command == "status":
             _run_status(args)
         elif args.command == "export-policy":
-            from mlpcpg.train import export_policy
+            from mlpcpg.run_folder import export_policy
 
             print(f"policy: {export_policy(args.checkpoint, args.out)}")
         elif args.command in evaluation_cli.COMMANDS:

@@ -24,35 +24,25 @@ one that was never stopped.
 
 from __future__ import annotations
 
-import os
-import sys
 import time
 from collections import defaultdict
 from functools import partial
 from pathlib import Path
 
-import numpy as np
 import torch
 from rsl_rl.runners import OnPolicyRunner
 from tqdm import tqdm
 
-from mlpcpg.checkpoint import load_checkpoint, policy_payload, save_checkpoint
+from mlpcpg.checkpoint import save_checkpoint
 from mlpcpg.configurations import get_configuration
 from mlpcpg.envs.vec_env import JueyingVecEnv
 from mlpcpg.evaluation.rollout import SELECTION_SEED, evaluate_walking
-from mlpcpg.io import atomic_write_json
-from mlpcpg.provenance import git_commit, now_iso, provenance
+from mlpcpg.provenance import git_commit, now_iso
 from mlpcpg.rl.ppo.config import runner_config
 from mlpcpg.rl.ppo.cpg_env import CPGStateEnv
-from mlpcpg.train import (
-    DivergenceError,
-    TrainConfig,
-    _changed_settings,
-    _check_finite,
-    _write_csv,
-    make_env,
-    run_record,
-)
+from mlpcpg.run_folder import RunFolder, log_row, speed
+from mlpcpg.train import DivergenceError, check_finite
+from mlpcpg.train_config import TrainConfig, make_env
 
 
 def make_runner(env: CPGStateEnv, cfg: dict) -> OnPolicyRunner:
@@ -71,15 +61,9 @@ class PPOTrainer:
         if config.algo != "ppo":
             raise ValueError(f"PPOTrainer trains train.algo = ppo, got {config.algo!r}")
         ppo = config.ppo
-        self.config, self.ppo, self.out, self.progress = config, ppo, Path(out), progress
-        try:
-            self.out.mkdir(parents=True, exist_ok=True)
-        except OSError as e:
-            raise PermissionError(f"output directory is not writable: {self.out} ({e})") from e
-        if not os.access(self.out, os.W_OK):
-            raise PermissionError(f"output directory is not writable: {self.out}")
-        self.checkpoint_path = self.out / "checkpoint.pt"
-        self.best_policy_path = self.out / "best_policy.pt"
+        self.config, self.ppo, self.progress = config, ppo, progress
+        self.folder = RunFolder(out, config, now_iso(), git_commit())
+        self.checkpoint_path = self.folder.checkpoint
         torch.set_num_threads(config.threads)
         torch.set_flush_denormal(True)
         torch.manual_seed(config.seed)
@@ -104,34 +88,20 @@ class PPOTrainer:
         self.alg = self.runner.alg
         self.actor = self.alg.get_policy().actor
         self.eval_env = make_env("forward", **overrides)
-        self.record_config = config.to_dict()
         self.step = self.iteration = self.episodes = 0
         self.rows: list[dict] = []  # metrics.csv: deterministic for a given config and seed
         self.timing: list[dict] = []  # timing.csv: wall-clock speed
         self.interval: dict[str, list[float]] = defaultdict(list)  # values since the last row
-        self.started, self.commit, self.wall_time = now_iso(), git_commit(), 0.0
+        self.wall_time = 0.0
         self.best: dict | None = None  # step, walk_success_rate, distance_m of best_policy.pt
-        if resume and self.checkpoint_path.exists():
-            payload = load_checkpoint(self.checkpoint_path, config.configuration)
-            changed = self._changed(payload)
-            if changed:
-                stale = self.checkpoint_path.with_name("checkpoint.stale.pt")
-                self.checkpoint_path.replace(stale)
-                print(f"mlpcpg train: {self.checkpoint_path} was written with other settings "
-                      f"({', '.join(changed)}); moved to {stale.name}, starting afresh",
-                      file=sys.stderr)
-            else:
-                self._restore(payload)
+        self._session_start_step = self._session_start_time = 0
+        payload = self.folder.resumable(config.configuration, extra_changes=lambda p: (
+            [] if p.get("algo") == "ppo" else ["algo (not a PPO checkpoint)"])) if resume \
+            else None
+        if payload is not None:
+            self._restore(payload)
 
     # ------------------------------------------------------------------ checkpointing
-    def _changed(self, payload: dict) -> list[str]:
-        if payload.get("algo") != "ppo":
-            return ["algo (not a PPO checkpoint)"]
-        changed = _changed_settings(payload["train_config"], self.config.to_dict())
-        if payload["progress"]["step"] > self.config.steps:
-            changed.append("steps (below the checkpoint's step)")
-        return changed
-
     def _payload(self) -> dict:
         return {
             "algo": "ppo", "train_config": self.config.to_dict(),
@@ -142,9 +112,8 @@ class PPOTrainer:
             "progress": {"step": self.step, "iteration": self.iteration,
                          "episodes": self.episodes, "rows": self.rows, "timing": self.timing,
                          "interval": dict(self.interval), "wall_time": self.wall_time,
-                         "started": self.started, "best": self.best},
-            "provenance": provenance(self.record_config, self.config.seed, self.started,
-                                     self.commit),
+                         "started": self.folder.started, "best": self.best},
+            "provenance": self.folder.provenance(),
         }
 
     def _checkpoint(self, t0: float) -> dict:
@@ -168,7 +137,7 @@ class PPOTrainer:
         self.episodes, self.rows, self.timing = \
             progress["episodes"], progress["rows"], progress["timing"]
         self.interval = defaultdict(list, progress["interval"])
-        self.wall_time, self.started, self.best = \
+        self.wall_time, self.folder.started, self.best = \
             progress["wall_time"], progress["started"], progress["best"]
 
     # ------------------------------------------------------------------ loop
@@ -179,6 +148,7 @@ class PPOTrainer:
                    desc=f"{cfg.configuration} seed {cfg.seed} (ppo)", unit="step",
                    smoothing=0.05)
         t0 = time.perf_counter() - self.wall_time
+        self._session_start_step, self._session_start_time = self.step, self.wall_time
         try:
             while self.step < cfg.steps:
                 self.runner.learn(num_learning_iterations=1)
@@ -196,11 +166,8 @@ class PPOTrainer:
             payload = self._checkpoint(t0)
         finally:
             self.env.close()
-        save_checkpoint(self.out / "policy.pt", policy_payload(payload))
-        self._write_metrics()
-        record = provenance(self.record_config, cfg.seed, self.started, self.commit)
-        atomic_write_json(self.out / "run.json",
-                          run_record(record, self.step, self.episodes, self.wall_time))
+        self.folder.finish(payload, self.rows, self.timing, self.step, self.episodes,
+                           self.wall_time)
         return self.checkpoint_path
 
     def _crossed(self, every: int) -> bool:
@@ -213,7 +180,7 @@ class PPOTrainer:
         for key, values in self.env.drain_log().items():
             interval[key].extend(values)
         losses = {f"loss/{k}": v for k, v in self.alg.last_losses.items()}
-        _check_finite(self.step, **losses)
+        check_finite(self.step, **losses)
         for key, value in losses.items():
             interval[key].append(value)
         interval["learning_rate"].append(self.alg.learning_rate)
@@ -224,41 +191,22 @@ class PPOTrainer:
         self.episodes += len(interval.get("train/episode_return", []))
         self.timing.append({"step": self.step, "wall_time_s": round(elapsed, 2),
                             "steps_per_s": round(self.step / max(elapsed, 1e-9), 2)})
-        row: dict[str, float | int | str] = {"step": self.step, "episodes": self.episodes}
-        for key, values in interval.items():
-            row[key] = float(np.mean(values))
-        if "train/frequency" in interval:
-            row["train/frequency_std"] = float(np.std(interval["train/frequency"]))
+        row = log_row(self.step, self.episodes, interval)
         if evaluate:
             report = evaluate_walking(self.actor, self.eval_env, cfg.eval_episodes,
                                       seed=SELECTION_SEED + cfg.seed)
             row.update({f"eval/{k}": v for k, v in report.items()})
-            self._keep_best(report, elapsed)
+            self.best = self.folder.keep_best(self.best, report, self.step, elapsed,
+                                              self.policy.actor_type, self.actor.state_dict())
         interval.clear()
         self.rows.append(row)
-        self._write_metrics()
+        self.folder.write_metrics(self.rows, self.timing)
         bar.set_postfix({k.split("/")[-1]: f"{row[k]:.2f}" for k in
                          ("train/episode_return", "eval/distance_m") if k in row})
-
-    def _keep_best(self, report: dict[str, float], elapsed: float) -> None:
-        """Write the actor as `best_policy.pt` if this evaluation beats every earlier one
-        (walk success rate, then distance), as the SAC trainer does."""
-        score = (report["walk_success_rate"], report["distance_m"])
-        if self.best is not None and score <= (self.best["walk_success_rate"],
-                                               self.best["distance_m"]):
-            return
-        self.best = {"step": self.step, "walk_success_rate": score[0], "distance_m": score[1]}
-        save_checkpoint(self.best_policy_path, policy_payload({
-            "train_config": self.config.to_dict(), "actor_type": self.policy.actor_type,
-            "actor": self.actor.state_dict(),
-            "provenance": provenance(self.record_config, self.config.seed, self.started,
-                                     self.commit),
-            "progress": {"step": self.step, "wall_time": elapsed},
-        }))
-
-    def _write_metrics(self) -> None:
-        _write_csv(self.out / "metrics.csv", self.rows)
-        _write_csv(self.out / "timing.csv", self.timing)
+        self.folder.report_progress(
+            self.step, speed(self.step - self._session_start_step,
+                             elapsed - self._session_start_time),
+            self.rows, print_line=not self.progress and evaluate)
 
 
 def train_ppo(config: TrainConfig, out: Path, resume: bool = False,

@@ -1,0 +1,212 @@
+"""The run folder every trainer (SAC, PPO) writes, and what reads and exports it.
+
+    checkpoint.pt    rolling training checkpoint (atomic; what `--resume` continues from)
+    best_policy.pt   the actor of the best in-training evaluation (walk rate, then distance)
+    policy.pt        the final actor (small: what evaluations and figures read)
+    metrics.csv      one row per log interval (deterministic for a config and seed)
+    timing.csv       wall-clock speed (kept apart: it differs between runs)
+    progress.json    where the run is (what `mlpcpg status` tabulates)
+    run.json         provenance, steps, episodes, wall time (written at the end)
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from mlpcpg.checkpoint import load_checkpoint, policy_payload, save_checkpoint
+from mlpcpg.io import atomic_write_json, atomic_write_text
+from mlpcpg.provenance import now_iso, provenance
+from mlpcpg.train_config import RETIRED_KEYS, TrainConfig
+
+#: Settings that may change between a run and its resumption: threads and PPO's worker count
+#: (machine facts) and the budget `steps`, which a resumed run may extend (the first `steps` of
+#: a run do not depend on its budget), but not cut below the checkpoint's step.
+RESUMABLE_ACROSS = ("threads", "steps", "ppo.workers")
+
+
+class RunFolder:
+    """The files of one run in `out` (module docstring), for a trainer of `config`."""
+
+    def __init__(self, out: Path, config: TrainConfig, started: str, commit: str | None):
+        self.out, self.config, self.started, self.commit = Path(out), config, started, commit
+        try:
+            self.out.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise PermissionError(f"output directory is not writable: {self.out} ({e})") from e
+        if not os.access(self.out, os.W_OK):
+            raise PermissionError(f"output directory is not writable: {self.out}")
+        self.checkpoint = self.out / "checkpoint.pt"
+        self.best_policy = self.out / "best_policy.pt"
+
+    def provenance(self) -> dict:
+        return provenance(self.config.to_dict(), self.config.seed, self.started, self.commit)
+
+    def resumable(self, expected_configuration: str, extra_changes=None) -> dict | None:
+        """The checkpoint's payload if it continues this run; a checkpoint written with other
+        settings (or `extra_changes(payload)`, a list of reasons) is moved aside to
+        checkpoint.stale.pt and None returned, so the run starts afresh."""
+        if not self.checkpoint.exists():
+            return None
+        payload = load_checkpoint(self.checkpoint, expected_configuration)
+        changed = changed_settings(payload["train_config"], self.config.to_dict())
+        if extra_changes is not None:
+            changed += extra_changes(payload)
+        if payload["progress"]["step"] > self.config.steps:
+            changed.append("steps (below the checkpoint's step)")
+        if not changed:
+            return payload
+        stale = self.checkpoint.with_name("checkpoint.stale.pt")
+        self.checkpoint.replace(stale)
+        print(f"mlpcpg train: {self.checkpoint} was written with other settings "
+              f"({', '.join(changed)}); moved to {stale.name}, starting afresh",
+              file=sys.stderr)
+        return None
+
+    def write_metrics(self, rows: list[dict], timing: list[dict]) -> None:
+        write_csv(self.out / "metrics.csv", rows)
+        write_csv(self.out / "timing.csv", timing)
+
+    def keep_best(self, best: dict | None, report: dict[str, float], step: int, elapsed: float,
+                  actor_type: str, actor_state: dict) -> dict | None:
+        """Write the actor as `best_policy.pt` if this evaluation beats `best`, every earlier
+        one of the run (walk success rate first, then mean distance along the initial
+        heading); returns the best so far (step, walk_success_rate, distance_m)."""
+        score = (report["walk_success_rate"], report["distance_m"])
+        if best is not None and score <= (best["walk_success_rate"], best["distance_m"]):
+            return best
+        save_checkpoint(self.best_policy, policy_payload({
+            "train_config": self.config.to_dict(), "actor_type": actor_type,
+            "actor": actor_state, "provenance": self.provenance(),
+            "progress": {"step": step, "wall_time": elapsed},
+        }))
+        return {"step": step, "walk_success_rate": score[0], "distance_m": score[1]}
+
+    def report_progress(self, step: int, steps_per_s: float, rows: list[dict],
+                        print_line: bool) -> None:
+        """Write `progress.json` and, if `print_line`, its readable line (a job's log)."""
+        last_eval = next((row for row in reversed(rows) if "eval/length_s" in row), None)
+        record = progress_record(self.config, step, steps_per_s, last_eval)
+        atomic_write_json(self.out / "progress.json", record)
+        if print_line:
+            print(format_progress(record), flush=True)
+
+    def finish(self, payload: dict, rows: list[dict], timing: list[dict], step: int,
+               episodes: int, wall_time: float) -> None:
+        """The end of a run: `policy.pt` from the final checkpoint payload, the metrics, and
+        `run.json`."""
+        save_checkpoint(self.out / "policy.pt", policy_payload(payload))
+        self.write_metrics(rows, timing)
+        atomic_write_json(self.out / "run.json",
+                          run_record(self.provenance(), step, episodes, wall_time))
+
+
+def log_row(step: int, episodes: int, interval: dict[str, list[float]]) -> dict:
+    """One metrics.csv row: the mean of every value logged since the last row, and the spread
+    of the CPG frequency."""
+    row: dict[str, float | int | str] = {"step": step, "episodes": episodes}
+    for key, values in interval.items():
+        row[key] = float(np.mean(values))
+    if "train/frequency" in interval:
+        row["train/frequency_std"] = float(np.std(interval["train/frequency"]))
+    return row
+
+
+def changed_settings(saved: dict, current: dict) -> list[str]:
+    """Names of the settings (other than RESUMABLE_ACROSS) that differ, e.g. ['sac.discount']."""
+    def flat(d: dict, prefix: str = "") -> dict:
+        out = {}
+        for k, v in d.items():
+            out.update(flat(v, f"{prefix}{k}.") if isinstance(v, dict) else {prefix + k: v})
+        return out
+    # a setting added after the checkpoint was written reads as its default, and one retired
+    # since (RETIRED_KEYS) is ignored
+    retired = {f"{group}.{key}" for group, keys in RETIRED_KEYS.items() for key in keys}
+    a = {k: v for k, v in {**flat(TrainConfig().to_dict()), **flat(saved)}.items()
+         if k not in retired}
+    b = flat(current)
+    return sorted(k for k in a.keys() | b.keys()
+                  if k not in RESUMABLE_ACROSS and a.get(k) != b.get(k))
+
+
+def progress_record(config: TrainConfig, step: int, steps_per_s: float,
+                    last_eval: dict | None) -> dict:
+    """What `progress.json` holds: where a run is, how fast it goes, its last evaluation."""
+    remaining = config.steps - step
+    eta = remaining / steps_per_s if steps_per_s > 0 else math.nan
+    record = {"configuration": config.configuration, "seed": config.seed, "algo": config.algo,
+              "step": step, "steps": config.steps, "steps_per_s": round(steps_per_s, 2),
+              "eta_s": round(eta, 1) if math.isfinite(eta) else None, "updated": now_iso()}
+    if last_eval is not None:
+        record.update({"eval_step": last_eval["step"],
+                       "eval_survival_s": last_eval["eval/length_s"],
+                       "eval_distance_m": last_eval["eval/distance_m"],
+                       "eval_walk_rate": last_eval["eval/walk_success_rate"]})
+    return record
+
+
+def format_duration(seconds: float | None) -> str:
+    """"1:05 h" for 3900 s; "?" when unknown."""
+    if seconds is None:
+        return "?"
+    minutes = round(seconds / 60)
+    return f"{minutes // 60}:{minutes % 60:02d} h"
+
+
+def format_progress(record: dict) -> str:
+    """One readable line of a progress record."""
+    text = (f"{record['configuration']} seed {record['seed']}: step {record['step']:,} / "
+            f"{record['steps']:,} ({100 * record['step'] / record['steps']:.0f} %), "
+            f"{record['steps_per_s']:.1f} steps/s, ETA {format_duration(record['eta_s'])}")
+    if "eval_step" in record:
+        text += (f"; eval at {record['eval_step']:,}: survives {record['eval_survival_s']:.1f}"
+                 f" s, {record['eval_distance_m']:.2f} m, walks {record['eval_walk_rate']:.0%}")
+    return text
+
+
+def run_record(provenance_record: dict, steps: int, episodes: int, wall_time_s: float) -> dict:
+    """What `run.json` holds: the run's provenance and how far it got."""
+    return {**provenance_record, "steps": steps, "episodes": episodes,
+            "wall_time_s": wall_time_s}
+
+
+def export_policy(checkpoint: Path, out: Path) -> Path:
+    """Write the actor of a training checkpoint as a small `policy.pt` (what evaluations read),
+    with the checkpoint's config, provenance and step; beside it, when `out` is in another
+    folder, the checkpoint's `metrics.csv` and `timing.csv` rows up to that step and its
+    `run.json`, so that folder reads as a run folder (figures' learning curves)."""
+    payload = load_checkpoint(checkpoint)
+    if "agent" not in payload and payload.get("algo") != "ppo":
+        raise ValueError(f"{checkpoint} is not a training checkpoint (it holds no agent)")
+    save_checkpoint(out, policy_payload(payload))
+    progress = payload["progress"]
+    folder = Path(out).parent
+    if folder.resolve() != Path(checkpoint).resolve().parent:
+        write_csv(folder / "metrics.csv", progress["rows"])
+        write_csv(folder / "timing.csv", progress.get("timing", []))
+        atomic_write_json(folder / "run.json", run_record(
+            payload["provenance"], progress["step"], progress["episodes"],
+            progress["wall_time"]))
+    return Path(out)
+
+
+def write_csv(path: Path, rows: list[dict]) -> None:
+    keys: list[str] = []
+    for row in rows:
+        keys += [k for k in row if k not in keys]
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=keys)
+    writer.writeheader()
+    writer.writerows(rows)
+    atomic_write_text(path, buffer.getvalue())
+
+
+def speed(steps: int, seconds: float) -> float:
+    """Environment steps per second (nan for no time)."""
+    return steps / seconds if seconds > 0 else math.nan
