@@ -73,7 +73,7 @@ def load_policy(path: Path, expected_configuration: str | None = None):
     Returns (actor, payload). Raises `CheckpointError` for a missing, corrupt or foreign file.
     """
     from mlpcpg.configurations import CONFIGURATIONS
-    from mlpcpg.envs.jueying import OBS_DIM
+    from mlpcpg.contract import OBS_DIM
 
     payload = load_checkpoint(path, expected_configuration)
     name = payload.get("train_config", {}).get("configuration")

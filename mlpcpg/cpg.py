@@ -23,6 +23,8 @@ from dataclasses import dataclass
 
 import torch
 
+from mlpcpg.contract import POLICY_DT
+
 TWO_PI = 2.0 * math.pi
 
 
@@ -30,7 +32,7 @@ TWO_PI = 2.0 * math.pi
 class CPGConstants:
     """Fixed CPG constants (Table II). `offset` and `amplitude` have one value per oscillator."""
 
-    dt: float = 0.04  # [s]
+    dt: float = POLICY_DT  # [s] one Euler step per policy step (mlpcpg.contract)
     gamma: float = 12.0  # amplitude convergence rate
     min_amplitude: float = 0.01  # r is clamped to [min_amplitude, max_amplitude] after each
     max_amplitude: float = 2.0  # step: the floor keeps r = 0 (a fixed point) unreachable

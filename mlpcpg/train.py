@@ -23,7 +23,7 @@ from tqdm import tqdm
 
 from mlpcpg.checkpoint import save_checkpoint
 from mlpcpg.configurations import get_configuration
-from mlpcpg.envs.jueying import OBS_DIM
+from mlpcpg.contract import N_JOINTS, OBS_DIM
 from mlpcpg.evaluation.rollout import SELECTION_SEED, evaluate_walking
 from mlpcpg.provenance import git_commit, now_iso
 from mlpcpg.rl.collector import Collector, ProcessCollector, Transition
@@ -65,9 +65,10 @@ class Trainer:
         self.eval_env = make_env("forward", **overrides)
         self.make_actor = partial(self.policy.make_actor, OBS_DIM, **config.actor_options())
         self.actor = self.make_actor()
-        self.agent = SAC(self.actor, OBS_DIM, 12, config.sac,
+        self.agent = SAC(self.actor, OBS_DIM, N_JOINTS, config.sac,
                          frequency_loss=self.policy.frequency_loss)
-        self.buffer = ReplayBuffer(config.replay_capacity, OBS_DIM, self.actor.state_dim, 12)
+        self.buffer = ReplayBuffer(config.replay_capacity, OBS_DIM, self.actor.state_dim,
+                                   N_JOINTS)
         self.generator = torch.Generator().manual_seed(config.seed)
         self.step = 0
         self.episodes = 0

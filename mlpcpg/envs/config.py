@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, fields
 
+from mlpcpg.contract import ACTION_REPEAT, PHYSICS_DT
+
 TERRAINS = ("flat", "bumps", "stairs")
 TASKS = ("paper", "forward", "steer")
 
@@ -66,8 +68,8 @@ class InitDistribution:
 class EnvConfig:
     """Simulation, control and test-scenario settings (section III, Fig. 4, section IV-E)."""
 
-    physics_dt: float = 0.001  # [s] 1 kHz physics and PD control
-    action_repeat: int = 40  # physics steps per policy step: 25 Hz policy
+    physics_dt: float = PHYSICS_DT  # [s] 1 kHz physics and PD control
+    action_repeat: int = ACTION_REPEAT  # physics steps per policy step: 25 Hz policy
     kp: float = 300.0  # [N m/rad]
     kd: float = 10.0  # [N m s/rad]
     observation_filter_hz: float | None = 10.0  # Butterworth cut-off, runs at the policy rate

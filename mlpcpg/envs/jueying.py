@@ -28,15 +28,13 @@ import numpy as np
 import pybullet as p
 
 from mlpcpg import robot
+from mlpcpg.contract import N_JOINTS, OBS_DIM, OBS_ROBOT_DIM
 from mlpcpg.envs.config import EnvConfig
 from mlpcpg.envs.filters import ButterworthFilter
 from mlpcpg.envs.rewards import RewardInputs, compute_reward
 from mlpcpg.envs.scenarios import CubeThrower, Payload
 from mlpcpg.envs.terrain import make_terrain
 
-OBS_ROBOT_DIM = 33
-OBS_DIM = OBS_ROBOT_DIM + 3
-N_JOINTS = 12
 CONTACT_LINKS = ("foot",)
 BODY_LINKS = ("upper",)  # with the trunk: contact with the ground ends the episode
 

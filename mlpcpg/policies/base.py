@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import torch
 from torch import nn
 
-from mlpcpg.envs.jueying import OBS_DIM
+from mlpcpg.contract import OBS_DIM
 
 # sigma in [0.05, 0.5] (pre-tanh units; 0.16 at initialisation). The first author's earlier
 # configurations bound it to [0.2, 0.5], but on this robot white noise of 0.2 alone topples it

@@ -44,6 +44,7 @@ import math
 import torch
 from torch import nn
 
+from mlpcpg.contract import N_JOINTS
 from mlpcpg.cpg import CPGConstants, hopf_step, wrap_phase
 from mlpcpg.policies.base import (
     LOG_STD_MAX,
@@ -54,7 +55,7 @@ from mlpcpg.policies.base import (
 )
 from mlpcpg.robot import CPG_OFFSET_PER_LEG
 
-N_OSC = 12
+N_OSC = N_JOINTS  # one oscillator per joint
 AMPLITUDE_PER_LEG = (0.0, 0.8, 0.8)  # eta of Table II
 KAPPA_RANGE = (-0.8, 0.6)
 XI_BOUND, CHI_BOUND = 2 * math.pi, 1.0  # default xi bound [rad/s]; chi bound

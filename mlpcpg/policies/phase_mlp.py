@@ -13,6 +13,7 @@ import math
 import torch
 from torch import nn
 
+from mlpcpg.contract import N_JOINTS, POLICY_DT
 from mlpcpg.policies.base import (
     LOG_STD_MAX,
     LOG_STD_MIN,
@@ -23,15 +24,13 @@ from mlpcpg.policies.base import (
 )
 from mlpcpg.robot import CPG_OFFSET_PER_LEG
 
-N_JOINTS = 12
-
 
 class PhaseMLPActor(nn.Module):
     """Recurrent state = [phase (1)] in rad, advanced by 2 pi f_clock dt each step."""
 
     state_dim = 1
 
-    def __init__(self, obs_dim: int, clock_frequency: float = 2.0, dt: float = 0.04,
+    def __init__(self, obs_dim: int, clock_frequency: float = 2.0, dt: float = POLICY_DT,
                  hidden: int = 256):
         super().__init__()
         self.clock_frequency, self.dt = clock_frequency, dt

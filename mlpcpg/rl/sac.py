@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import torch
 from torch import nn
 
-from mlpcpg.envs.jueying import OBS_ROBOT_DIM
+from mlpcpg.contract import OBS_ROBOT_DIM, PLANAR_COMMAND
 from mlpcpg.options import option, validate
 from mlpcpg.policies.base import ActorOutput, sample_squashed
 from mlpcpg.rl.critic import TwinQ
@@ -82,7 +82,7 @@ class SAC(nn.Module):
         super().__init__()
         self.config, self.actor, self.frequency_loss = config, actor, frequency_loss
         self.perturbed_dims = min(perturbed_dims, obs_dim)
-        self.command_slice = command_slice or slice(OBS_ROBOT_DIM, OBS_ROBOT_DIM + 2)
+        self.command_slice = command_slice or PLANAR_COMMAND
         self.scores_next_state = config.next_cpg_state == "action"
         state_feature_dim = self.actor.state_features(self.actor.initial_state(1)).shape[-1]
         self.critic = TwinQ(obs_dim + state_feature_dim * (1 + self.scores_next_state)

@@ -26,13 +26,13 @@ from collections import defaultdict
 import torch
 from rsl_rl.algorithms import PPO
 
-from mlpcpg.envs.jueying import OBS_ROBOT_DIM
+from mlpcpg.contract import OBS_ROBOT_DIM, PLANAR_COMMAND
 from mlpcpg.envs.vec_env import OBS_GROUP
 from mlpcpg.rl.frequency import reference_frequency
 from mlpcpg.rl.ppo.cpg_env import STATE_GROUP
 
 #: Where the goal's (v_x, v_y) [m/s] sit in the env observation (right after the robot part).
-COMMAND_SLICE = slice(OBS_ROBOT_DIM, OBS_ROBOT_DIM + 2)
+COMMAND_SLICE = PLANAR_COMMAND
 
 
 def successor_positions(dones: torch.Tensor) -> torch.Tensor:

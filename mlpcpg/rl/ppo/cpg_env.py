@@ -29,7 +29,7 @@ from tensordict import TensorDict
 from torch import nn
 
 from mlpcpg.configurations import get_configuration
-from mlpcpg.envs.jueying import OBS_DIM
+from mlpcpg.contract import OBS_DIM
 from mlpcpg.envs.vec_env import OBS_GROUP
 
 STATE_GROUP = "cpg_state"

@@ -1,0 +1,42 @@
+"""The env-policy contract (mlpcpg/contract.py): one definition of layout and time step."""
+
+import subprocess
+import sys
+
+import numpy as np
+
+from mlpcpg import contract
+from mlpcpg.cpg import CPGConstants
+from mlpcpg.envs.config import EnvConfig, InitDistribution
+from mlpcpg.envs.jueying import JueyingEnv
+from mlpcpg.policies.phase_mlp import PhaseMLPActor
+
+
+def test_the_cpg_steps_with_the_policy_time_step():
+    assert EnvConfig().policy_dt == contract.POLICY_DT == CPGConstants().dt == 0.04
+    assert PhaseMLPActor(contract.OBS_DIM).dt == contract.POLICY_DT
+
+
+def test_observation_slices_tile_the_observation_of_the_env():
+    env = JueyingEnv(EnvConfig(init=InitDistribution.preset("forward")))
+    try:
+        obs, info = env.reset(seed=0, options={"command": [1.0, 0.2, -0.3]})
+        assert obs.shape == (contract.OBS_DIM,)
+        parts = (contract.BASE_VELOCITY, contract.ANGULAR_VELOCITY, contract.GRAVITY,
+                 contract.JOINT_ANGLES, contract.JOINT_VELOCITIES, contract.GOAL)
+        covered = np.concatenate([np.arange(contract.OBS_DIM)[s] for s in parts])
+        assert covered.tolist() == list(range(contract.OBS_DIM))
+        assert np.allclose(obs[contract.GOAL], [1.0, 0.2, -0.3])
+        assert np.allclose(obs[contract.PLANAR_COMMAND], [1.0, 0.2])
+        assert np.allclose(obs[contract.GRAVITY], [0.0, 0.0, -1.0], atol=0.05)  # upright
+        assert np.allclose(obs[contract.JOINT_ANGLES], env.nominal_q, atol=0.5)
+    finally:
+        env.close()
+
+
+def test_policies_and_learners_do_not_import_the_simulator():
+    code = ("import sys; import mlpcpg.policies.mlp_cpg, mlpcpg.policies.phase_mlp, "
+            "mlpcpg.rl.sac, mlpcpg.cpg; print('pybullet' in sys.modules)")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                            check=True)
+    assert result.stdout.strip() == "False"
