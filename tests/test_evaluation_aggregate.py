@@ -70,9 +70,22 @@ def sweep_table(frequency_gain=0.5, fell_at_4=False, amplitude_gain=0.1):
         "frequency_feedback": 1.2 + frequency_gain * speeds,
         "step_length_velocity": 0.2 + 0.1 * speeds, "step_length_touchdown": 0.2 + 0.1 * speeds,
         "hip_amplitude": 0.3 + amplitude_gain * speeds, "knee_amplitude": 0.2 + 0.05 * speeds,
+        "step_frequency_note": "", "touchdown_frequency": 1.0 + frequency_gain * speeds,
         **{f"duty_{leg}": 0.6 for leg in ("FL", "FR", "RL", "RR")},
         "fell": [False] * 4 + [fell_at_4],
+        "fell_time": [np.nan] * 4 + [5.0 if fell_at_4 else np.nan],
+        "cpg_start": "paper", "as_trained": True,
     })
+
+
+def test_paper_start_rows_get_their_own_metrics_and_leave_the_others_alone():
+    trained = sweep_table().assign(cpg_start="locked")
+    paper = sweep_table(fell_at_4=True).assign(cpg_start="paper", as_trained=False,
+                                                 measured_speed=0.5)
+    m = metrics.sweep_metrics(pd.concat([trained, paper], ignore_index=True))
+    assert m == {**metrics.sweep_metrics(trained), **{
+        f"sweep/paper_start_{c}@{v:g}": (0.5 if c == "measured_speed" else float(v == 4))
+        for v in range(5) for c in ("measured_speed", "fell")}}
 
 
 def test_sweep_metrics_of_a_known_table():

@@ -138,3 +138,38 @@ def test_library_rejects_unknown_suite():
         resolve_suites(["sweep", "walk"])
     assert resolve_suites(["interpret", "sweep"]) == ("sweep", "interpret")
     assert len(resolve_suites(["all"])) == 6
+
+
+def test_every_suite_runs_in_the_env_the_policy_trained_in(tmp_path, monkeypatch):
+    """A policy trained without filters and from the locked CPG start: every evaluation env is
+    built without filters, the sweep also runs from the paper's start, provenance says so."""
+    from mlpcpg.evaluation import settings
+
+    built = []
+
+    class Recording(settings.JueyingEnv):
+        def __init__(self, config):
+            built.append(config)
+            super().__init__(config)
+
+    monkeypatch.setattr(settings, "JueyingEnv", Recording)
+    policy = CONFIGURATIONS["fixed-2hz"]
+    config = TrainConfig(configuration="fixed-2hz", filters=False, cpg_start="locked")
+    checkpoint = save_checkpoint(tmp_path / "p.pt", {
+        "kind": "policy", "train_config": config.to_dict(), "actor_type": policy.actor_type,
+        "actor": policy.make_actor(OBS_DIM, **config.actor_options()).state_dict(),
+    })
+    out = tmp_path / "out"
+    assert main(["evaluate", "--checkpoint", str(checkpoint), "--out", str(out), "--suite",
+                 "sweep", "ramp", "trajectory", "robustness", "--trajectory", "cosine_wave",
+                 *TINY]) == 0
+    # sweep, paper-start sweep, ramp, curve, and the scenarios (a bump field per trial)
+    assert len(built) == 1 + 1 + 1 + 1 + (2 + 1 + 1 + 1)
+    assert all(c.observation_filter_hz is None and c.action_filter_hz is None for c in built)
+    environment = json.loads((out / "provenance.json").read_text())["config"]["environment"]
+    assert environment == {"env_overrides": config.env_overrides(), "cpg_start": "locked",
+                           "paper_cpg_start_sweep": True}
+    sweep = pd.read_csv(out / "velocity_sweep.csv")
+    assert sweep.groupby("cpg_start")["as_trained"].all().to_dict() == {"locked": True,
+                                                                          "paper": False}
+    assert (sweep.groupby("cpg_start").size() == 3).all()

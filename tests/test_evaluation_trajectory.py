@@ -65,20 +65,46 @@ def test_distance_to_a_polyline():
                                [0.5, 1.0, 1.0, 0.0])
 
 
-def test_straight_line_walker_has_known_path_distance_and_tracking_error():
-    """Walking parallel to a straight path 0.2 m to its side at 0.8 m/s under a 1 m/s forward
-    and 0.3 m/s lateral command: 0.2 m from the path, velocity errors 0.2 and 0.3 m/s."""
+def test_straight_line_walker_has_known_tracking_and_path_completed():
+    """Walking parallel to a straight 8 m path 0.2 m to its side at 0.8 m/s under a 1 m/s
+    forward and 0.3 m/s lateral command, the target moving at 0.8 m/s just ahead: tracking
+    error 0.2 m, velocity errors 0.2 and 0.3 m/s, half the path done in 5 s; a fall at 2 s
+    stops the credit there."""
     def line(u):
         return np.stack([8.0 * u, np.zeros_like(u)], axis=-1)
 
     t = np.arange(0, 5, 0.04)
     rows = pd.DataFrame({
-        "trajectory": "line", "time": t, "x": 0.8 * t, "y": 0.2,
-        "command_vx": 1.0, "command_vy": 0.3, "vx": 0.8, "vy": 0.0, "fell": False,
+        "trajectory": "line", "time": t, "x": 0.8 * t, "y": 0.2, "target_x": 0.8 * t,
+        "target_y": 0.0, "command_vx": 1.0, "command_vy": 0.3, "vx": 0.8, "vy": 0.0,
+        "fell": False,
     })
-    summary = trajectory.summarise(rows, line)
+    summary = trajectory.summarise(rows, line, target_speed=0.8)
     assert summary["trajectory"] == "line"
-    assert summary["mean_distance_to_path"] == pytest.approx(0.2)
-    assert summary["max_distance_to_path"] == pytest.approx(0.2)
+    assert summary["tracking_error"] == pytest.approx(0.2)
+    assert summary["path_completed"] == pytest.approx(0.5, abs=0.01)  # 4 of 8 m in 5 s
+    assert math.isnan(summary["fall_time"]) and summary["fell"] is False
     assert summary["velocity_tracking_error"] == pytest.approx(math.hypot(0.2, 0.3))
-    assert summary["fell"] is False
+    fallen = rows[rows["time"] < 2.0].assign(fell=lambda r: r["time"] >= 1.96)
+    summary = trajectory.summarise(fallen, line, target_speed=0.8)
+    assert summary["fall_time"] == pytest.approx(2.0) and summary["fell"] is True
+    assert summary["path_completed"] == pytest.approx(0.2, abs=0.01)  # 1.6 of 8 m
+
+
+def test_a_robot_left_behind_is_not_credited_with_the_path():
+    """A robot standing at the start while the target walks away: the error grows with the
+    target's distance (not small because the target stopped), no path beyond the start."""
+    def line(u):
+        return np.stack([8.0 * u, np.zeros_like(u)], axis=-1)
+
+    t = np.arange(0, 20, 0.04)
+    target = np.minimum(0.8 * t, 8.0)
+    rows = pd.DataFrame({
+        "trajectory": "line", "time": t, "x": 0.0, "y": 0.0, "target_x": target,
+        "target_y": 0.0, "command_vx": 1.0, "command_vy": 0.0, "vx": 0.0, "vy": 0.0,
+        "fell": False,
+    })
+    summary = trajectory.summarise(rows, line, target_speed=0.8)
+    moving = target[0.8 * t < 8.0]
+    assert summary["tracking_error"] == pytest.approx(np.sqrt(np.mean(moving**2)))
+    assert summary["path_completed"] == pytest.approx(0.3 / 8.0, abs=0.005)

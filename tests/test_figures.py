@@ -14,6 +14,7 @@ from mlpcpg.cli import main
 from mlpcpg.configurations import CONFIGURATIONS, get_configuration
 from mlpcpg.envs.jueying import OBS_DIM
 from mlpcpg.evaluation.schema import TABLES
+from mlpcpg.evaluation.statistics import estimate, iqm
 from mlpcpg.figures import cpg_demo, overlays
 from mlpcpg.figures.make import FIGURES, FigureInputs, make_all_figures
 from mlpcpg.figures.snapshots import SCENARIOS, record_snapshots
@@ -35,12 +36,15 @@ def _velocity_sweep(rng: np.random.Generator, cpg: bool, k: int) -> dict:
     return {
         "command_speed": v, "measured_speed": measured,
         "cost_of_transport": (1.0 + 0.2 * k) / (1 + v) + rng.uniform(0, 0.05, v.size),
-        "step_frequency": frequency, "frequency_feedback": frequency if cpg else np.nan,
+        "step_frequency": frequency, "step_frequency_note": "", "touchdown_frequency": frequency,
+        "frequency_feedback": frequency if cpg else np.nan,
         "step_length_velocity": measured / frequency,
         "step_length_touchdown": measured / frequency * 1.05,
         "hip_amplitude": amplitude, "knee_amplitude": amplitude * 0.8,
         **{f"duty_{leg}": np.full(v.size, 0.5) for leg in LEGS},
         "fell": v > 3.5 if cpg else np.zeros(v.size, bool),  # a fall: left out of the curves
+        "fell_time": np.where(v > 3.5, 2.0, np.nan) if cpg else np.nan,
+        "cpg_start": "paper" if cpg else "none", "as_trained": True,
     }
 
 
@@ -71,6 +75,8 @@ def _gait(rng: np.random.Generator, cpg: bool) -> dict:
         columns["command_speed"] += [speed] * t.size
         columns["time"] += list(t)
         columns["step_frequency"] += [frequency] * t.size
+        columns["step_frequency_note"] += [""] * t.size
+        columns["fell_time"] += [np.nan] * t.size
         for leg in LEGS:
             phase = np.mod(2 * math.pi * frequency * t + offsets[leg], 2 * math.pi)
             columns[f"phase_{leg}"] += list(phase if cpg else np.full(t.size, np.nan))
@@ -99,8 +105,9 @@ def _trajectories(rng: np.random.Generator) -> tuple[dict, dict]:
             columns[command] += list(signal)
             columns[measured] += list(signal + rng.normal(0, 0.05, t.size))
         summary["trajectory"].append(name)
-        summary["mean_distance_to_path"].append(0.05)
-        summary["max_distance_to_path"].append(0.2)
+        summary["tracking_error"].append(0.05)
+        summary["path_completed"].append(0.9)
+        summary["fall_time"].append(np.nan)
         summary["velocity_tracking_error"].append(0.1)
         summary["fell"].append(False)
     return columns, summary
@@ -174,45 +181,46 @@ def _check_outputs(paths, count: int) -> None:
 
 def test_table_figures_are_written(pipeline, tmp_path):
     inputs = FigureInputs(evals=pipeline["evals"], runs=pipeline["runs"])
-    report = make_all_figures(tmp_path, inputs, ["2", "5", "7", "8", "9", "10"])
+    report = make_all_figures(tmp_path, inputs, ["2", "5", "6", "7", "8", "9"])
     _check_outputs(report.written, 6)
     assert not report.skipped
     # double-column figures are 7.16 in wide at 300 dpi (bbox tight trims a little)
-    width = image.imread(tmp_path / "fig7_comparison.png").shape[1]
+    width = image.imread(tmp_path / "fig6_compare.png").shape[1]
     assert 1900 < width <= 2200
 
 
 def test_figures_without_an_input_kind_are_skipped(tmp_path):
     report = make_all_figures(tmp_path, FigureInputs())
     assert set(report.skipped) == set(FIGURES) - {"2", "5"}
-    assert "--evals" in report.skipped["8"] and "--runs" in report.skipped["7"]
+    assert "--evals" in report.skipped["7"] and "--runs" in report.skipped["6"]
     _check_outputs(report.written, 2)
-    with pytest.raises(ValueError, match=r"Fig\. 8 needs --evals"):
-        make_all_figures(tmp_path, FigureInputs(), ["8"])
+    with pytest.raises(ValueError, match=r"Fig\. 7 needs --evals"):
+        make_all_figures(tmp_path, FigureInputs(), ["7"])
 
 
 def test_a_missing_table_is_named(pipeline, tmp_path):
     folder = tmp_path / "eval" / "fixed-3hz" / "seed0"
     folder.mkdir(parents=True)
     with pytest.raises(FileNotFoundError, match=r"seed0/velocity_sweep\.csv"):
-        make_all_figures(tmp_path, FigureInputs(evals=[folder]), ["8"])
+        make_all_figures(tmp_path, FigureInputs(evals=[folder]), ["7"])
     (folder / "gait.csv").write_text("configuration,seed,time\nadaptive-curve,0,0.0\n")
     with pytest.raises(ValueError, match=r"gait\.csv lacks the column"):
-        make_all_figures(tmp_path, FigureInputs(evals=[folder]), ["9"])
+        make_all_figures(tmp_path, FigureInputs(evals=[folder]), ["8"])
 
 
 def test_a_missing_configuration_is_named(pipeline, tmp_path):
     baseline_only = [e for e in pipeline["evals"] if BASELINE in str(e)]
     with pytest.raises(ValueError, match=r"gait\.csv holds no rows of configuration 'adaptive"):
-        make_all_figures(tmp_path, FigureInputs(evals=baseline_only), ["9"])
+        make_all_figures(tmp_path, FigureInputs(evals=baseline_only), ["8"])
 
 
-def test_seed_statistics_band():
-    table = pd.DataFrame({"x": [1, 1, 1, 2], "y": [1.0, 2.0, 3.0, 5.0]})
+def test_seed_statistics_band_is_the_tables_iqm_and_bootstrap():
+    table = pd.DataFrame({"x": [1, 1, 1, 1, 2], "y": [1.0, 2.0, 3.0, 10.0, 5.0]})
     stats = seed_statistics(table, "x", "y").set_index("x")
-    assert stats.loc[1, "mean"] == 2.0 and stats.loc[1, "n"] == 3
-    # t_{0.975, 2} = 4.303, sem = 1 / sqrt(3)
-    assert stats.loc[1, "high"] - 2.0 == pytest.approx(4.303 / math.sqrt(3), rel=1e-3)
+    assert stats.loc[1, "iqm"] == pytest.approx(2.5) and stats.loc[1, "n"] == 4  # mean 4.0
+    expected = estimate([np.array([1.0, 2.0, 3.0, 10.0])], iqm)
+    assert (stats.loc[1, "low"], stats.loc[1, "high"]) == (expected.ci_low, expected.ci_high)
+    assert stats.loc[2, "low"] == stats.loc[2, "high"] == 5.0  # one seed: no interval
     assert stats.loc[2, "low"] == stats.loc[2, "high"] == 5.0  # one seed: no band
 
 
@@ -261,13 +269,13 @@ def test_snapshots_render_and_overlay(tmp_path):
         assert data["background"].shape == (48, 64, 3)
         assert str(data["configuration"]) == "adaptive-curve"
         assert not np.array_equal(data["frames"][0], data["background"])  # the robot shows
-    # Fig. 11 reads four scenes: reuse the flat one under their names
+    # Fig. 10 reads four scenes: reuse the flat one under their names
     for scenario in SCENARIOS:
         with np.load(path) as data:
             np.savez(tmp_path / "snap" / f"{scenario}.npz", **{**data, "scenario": scenario})
     assert main(["figures", "--snapshots", str(tmp_path / "snap"), "--out",
-                 str(tmp_path / "figs"), "--only", "1", "11"]) == 0
-    for name in ("fig1_overlay", "fig11_robustness"):
+                 str(tmp_path / "figs"), "--only", "1", "10"]) == 0
+    for name in ("fig1_side_overlay", "fig10_robustness"):
         for suffix in (".png", ".pdf"):
             assert (tmp_path / "figs" / f"{name}{suffix}").stat().st_size > 1000
 
@@ -275,6 +283,6 @@ def test_snapshots_render_and_overlay(tmp_path):
 def test_cli_figures_error_names_the_file(pipeline, tmp_path, capsys):
     missing = tmp_path / "nowhere"
     assert main(["figures", "--evals", str(missing), "--out", str(tmp_path),
-                 "--only", "8"]) == 2
+                 "--only", "7"]) == 2
     assert "nowhere/velocity_sweep.csv" in capsys.readouterr().err
 

@@ -43,7 +43,8 @@ GROUPS: dict[str, Callable[[str], bool]] = {
     "sweep/cost_of_transport@low": _low_speed_cot,
     **{base: _any_task_of(base) for base in (
         "robustness/success_rate", "robustness/velocity_tracking_error",
-        "trajectory/mean_distance_to_path", "trajectory/velocity_tracking_error",
+        "trajectory/tracking_error", "trajectory/path_completed",
+        "trajectory/velocity_tracking_error",
     )},
 }
 

@@ -112,13 +112,13 @@ class DifferenceClaim:
 
 
 CLAIMS: tuple[ThresholdClaim | DifferenceClaim, ...] = (
-    ThresholdClaim("Adaptive configurations raise step frequency with speed (Fig. 7C)",
+    ThresholdClaim("Adaptive configurations raise step frequency with speed (Fig. 6C)",
                    ADAPTIVE, ("sweep/frequency_speed_slope",), 0.0),
     ThresholdClaim(f"Fixed 1.5 Hz fails to track 4 m/s (shortfall > {TRACKING_TOLERANCE} m/s)",
                    ("fixed-1.5hz",), ("sweep/speed_shortfall@4",), TRACKING_TOLERANCE),
-    DifferenceClaim("Fixed-frequency policies have higher CoT at low speed (Fig. 7B)",
+    DifferenceClaim("Fixed-frequency policies have higher CoT at low speed (Fig. 6B)",
                     FIXED, ADAPTIVE, "sweep/cost_of_transport@low"),
-    ThresholdClaim("Step length grows with CPG amplitude of hip and knee (Fig. 8B/C)",
+    ThresholdClaim("Step length grows with CPG amplitude of hip and knee (Fig. 7B/C)",
                    CPG_CONFIGURATIONS, ("sweep/step_length_hip_amplitude_corr",
                                         "sweep/step_length_knee_amplitude_corr"), 0.0),
     ThresholdClaim(f"All configurations pass the four robustness tests "

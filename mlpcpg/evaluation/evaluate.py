@@ -6,7 +6,11 @@ Suites and the tables they write (schema.TABLES):
   interpret -> cpg_matrices.csv + cpg_joints.csv.
 The constant-speed episodes are shared by sweep, gait and interpret. The `configuration` and
 `seed` columns are the checkpoint's training configuration and seed. `provenance.json` records
-the checkpoint, settings, suites, definitions (power model, command law) and the source tree.
+the checkpoint, settings, suites, definitions (power model, command law), the source tree, and
+the environment the policy ran in: every suite runs it in the env it trained in (the EnvConfig
+overrides of its training config, e.g. no filters) from its own initial CPG distribution
+(`cpg_start`); a policy trained from another distribution than the paper's also gets the sweep
+from the paper's (`velocity_sweep.csv` rows with as_trained false).
 """
 
 from __future__ import annotations
@@ -20,7 +24,7 @@ import torch
 
 from mlpcpg.checkpoint import load_policy
 from mlpcpg.evaluation import interpret, locomotion, robustness, trajectory
-from mlpcpg.evaluation.settings import EvalSettings
+from mlpcpg.evaluation.settings import EvalSettings, initial_cpg, trained_env
 from mlpcpg.evaluation.tables import write_table
 from mlpcpg.io import atomic_write_json
 from mlpcpg.provenance import now_iso, provenance
@@ -53,13 +57,17 @@ def evaluate(checkpoint: Path, out: Path, suites: Sequence[str] = ("all",),
     started = now_iso()
     configuration = payload["train_config"]["configuration"]
     seed = int(payload["train_config"]["seed"])
-    tables = _run_suites(actor, set(chosen), settings, curves)
+    trained = trained_env(payload["train_config"])
+    tables = _run_suites(actor, set(chosen), settings, curves, trained)
     written = [write_table(out, name, frame, configuration, seed)
                for name, frame in tables.items()]
     record = provenance(
         {"checkpoint": str(Path(checkpoint).resolve()), "suites": list(chosen),
          "trajectories": [name for name, _ in curves], "settings": asdict(settings),
          "configuration": configuration, "train_seed": seed,
+         "environment": {"env_overrides": trained, "cpg_start": initial_cpg(actor),
+                         "paper_cpg_start_sweep": "sweep" in chosen
+                         and initial_cpg(actor) not in ("paper", "none")},
          "definitions": {"cost_of_transport": locomotion.POWER_MODEL,
                          "command_law": trajectory.COMMAND_LAW},
          "checkpoint_provenance": payload.get("provenance")},
@@ -69,24 +77,28 @@ def evaluate(checkpoint: Path, out: Path, suites: Sequence[str] = ("all",),
 
 
 def _run_suites(actor: torch.nn.Module, suites: set[str], settings: EvalSettings,
-                curves: list[tuple[str, trajectory.Curve]]) -> dict[str, pd.DataFrame]:
+                curves: list[tuple[str, trajectory.Curve]],
+                trained: dict) -> dict[str, pd.DataFrame]:
     tables: dict[str, pd.DataFrame] = {}
     speeds = locomotion.required_speeds(settings, suites)
-    traces, mass_kg = locomotion.constant_speed_traces(actor, speeds, settings)
+    traces, mass_kg = locomotion.constant_speed_traces(actor, speeds, settings, trained)
     if "sweep" in suites:
-        tables["velocity_sweep.csv"] = locomotion.velocity_sweep(traces, actor, mass_kg,
-                                                                 settings)
+        tables["velocity_sweep.csv"] = locomotion.velocity_sweep(
+            traces, actor, mass_kg, settings,
+            locomotion.paper_start_traces(actor, settings, trained))
     if "ramp" in suites:
-        tables["velocity_ramp.csv"] = locomotion.velocity_ramp(actor, settings)
+        tables["velocity_ramp.csv"] = locomotion.velocity_ramp(actor, settings, trained)
     if "gait" in suites:
         tables["gait.csv"] = locomotion.gait(traces, actor, settings)
     if "trajectory" in suites:
-        rows = {name: trajectory.follow(actor, curve, settings) for name, curve in curves}
+        rows = {name: trajectory.follow(actor, curve, settings, trained)
+                for name, curve in curves}
         tables["trajectory.csv"] = pd.concat(rows.values(), ignore_index=True)
         tables["trajectory_summary.csv"] = pd.DataFrame(
-            [trajectory.summarise(rows[name], curve) for name, curve in curves])
+            [trajectory.summarise(rows[name], curve, settings.target_speed)
+             for name, curve in curves])
     if "robustness" in suites:
-        tables["robustness.csv"] = robustness.robustness(actor, settings)
+        tables["robustness.csv"] = robustness.robustness(actor, settings, trained)
     if "interpret" in suites:
         tables["cpg_matrices.csv"] = interpret.cpg_matrices(actor)
         tables["cpg_joints.csv"] = locomotion.cpg_joints(traces, actor, settings)

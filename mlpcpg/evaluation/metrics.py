@@ -13,7 +13,10 @@ commanded speed [m/s], a trajectory or a robustness scenario:
   between the touchdown step length and the mean hip-pitch (knee) CPG amplitude;
 * sweep/frequency_mismatch [Hz]: mean |measured step frequency - MLP frequency f| over the
   same speeds (how well f predicts the real gait frequency);
-* trajectory/<column>@<curve> for mean/max_distance_to_path, velocity_tracking_error, fell;
+* sweep/paper_start_<measured_speed|fell>@<v>: the same episodes started from the paper's
+  initial CPG distribution, for a policy trained from another (rows with as_trained false);
+* trajectory/<column>@<curve> for tracking_error, path_completed, fall_time,
+  velocity_tracking_error, fell;
 * robustness/<success_rate|distance|velocity_tracking_error>@<scenario>: means over trials.
 """
 
@@ -30,8 +33,9 @@ from mlpcpg.evaluation.tables import read_table
 SWEEP_COLUMNS = ("measured_speed", "cost_of_transport", "step_frequency", "frequency_feedback",
                  "step_length_velocity", "step_length_touchdown", "hip_amplitude",
                  "knee_amplitude", "fell")
-TRAJECTORY_COLUMNS = ("mean_distance_to_path", "max_distance_to_path",
-                      "velocity_tracking_error", "fell")
+TRAJECTORY_COLUMNS = ("tracking_error", "path_completed", "fall_time", "velocity_tracking_error",
+                      "fell")
+PAPER_START_COLUMNS = ("measured_speed", "fell")
 MIN_SPEEDS = 3  # commanded speeds needed for a slope or a correlation
 
 
@@ -42,6 +46,13 @@ def speed_label(speed: float) -> str:
 def sweep_metrics(sweep: pd.DataFrame) -> dict[str, float]:
     """The sweep/ metrics of one velocity_sweep.csv (see module docstring)."""
     out: dict[str, float] = {}
+    as_trained = (sweep["as_trained"].astype(str).str.lower().isin(("true", "1", "1.0"))
+                  if "as_trained" in sweep else pd.Series(True, index=sweep.index))
+    for row in sweep[~as_trained].itertuples(index=False):
+        for column in PAPER_START_COLUMNS:
+            out[f"sweep/paper_start_{column}@{speed_label(row.command_speed)}"] = float(
+                getattr(row, column))
+    sweep = sweep[as_trained]
     for row in sweep.itertuples(index=False):
         v = speed_label(row.command_speed)
         for column in SWEEP_COLUMNS:

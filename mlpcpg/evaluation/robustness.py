@@ -1,4 +1,4 @@
-"""Robustness tests of section IV-E (Fig. 11) on a policy trained on flat ground.
+"""Robustness tests of section IV-E (Fig. 10) on a policy trained on flat ground.
 
 Scenarios (the disturbances live in mlpcpg/envs/terrain.py and scenarios.py):
 * uneven_terrain: random flat-topped bumps 0-0.1 m high from 1 m ahead (terrain_seed = the
@@ -41,8 +41,10 @@ def trial_seed(settings: EvalSettings, trial: int) -> int:
     return 1000 * settings.seed + trial
 
 
-def robustness(actor: nn.Module, settings: EvalSettings) -> pd.DataFrame:
-    """robustness.csv: one row per scenario and trial."""
+def robustness(actor: nn.Module, settings: EvalSettings,
+               trained: dict | None = None) -> pd.DataFrame:
+    """robustness.csv: one row per scenario and trial, in the trained environment (`trained`:
+    EnvConfig overrides, settings.make_env) with the scenario's disturbance added."""
     rows = []
     command = np.array([settings.robustness_speed, 0.0, 0.0])
     for scenario, overrides_for in SCENARIOS.items():
@@ -54,8 +56,8 @@ def robustness(actor: nn.Module, settings: EvalSettings) -> pd.DataFrame:
                 if overrides != env_overrides:  # build a new world only when it differs
                     if env is not None:
                         env.close()
-                    env, env_overrides = make_env(settings.robustness_seconds, **overrides), \
-                        overrides
+                    env = make_env(settings.robustness_seconds, trained, **overrides)
+                    env_overrides = overrides
                 trace = rollout(actor, env, seed, command)
                 rows.append({
                     "scenario": scenario, "trial": trial, "trial_seed": seed,

@@ -12,12 +12,16 @@ ID_COLUMNS = ("configuration", "seed")
 
 #: File name -> columns (after ID_COLUMNS). `{leg}` expands to FL, FR, RL, RR.
 TABLES: dict[str, tuple[str, ...]] = {
-    # One row per commanded forward speed (section IV-A, Fig. 7B/C, Fig. 8).
+    # One row per commanded forward speed (section IV-A, Fig. 6B/C, Fig. 7), from the initial
+    # CPG distribution the policy trained with, and for a policy trained from another than the
+    # paper's, one more row per speed from the paper's (as_trained false).
     "velocity_sweep.csv": (
         "command_speed",  # [m/s] commanded v_x
         "measured_speed",  # [m/s] steady-state mean v_x (heading frame)
         "cost_of_transport",  # sum_j |tau_j qdot_j| dt / (m g distance), dimensionless
-        "step_frequency",  # [Hz] measured by time-frequency analysis of the gait
+        "step_frequency",  # [Hz] contact spectrum near the touchdown rate; NaN if unreliable
+        "step_frequency_note",  # why step_frequency is NaN (empty when it is not)
+        "touchdown_frequency",  # [Hz] touchdowns per second of a leg (bounces removed)
         "frequency_feedback",  # [Hz] mean MLP frequency output f
         "step_length_velocity",  # [m] measured_speed / step_frequency
         "step_length_touchdown",  # [m] mean distance between successive touchdowns of a foot
@@ -25,34 +29,43 @@ TABLES: dict[str, tuple[str, ...]] = {
         "knee_amplitude",  # mean CPG amplitude r of the knee oscillators
         "duty_FL", "duty_FR", "duty_RL", "duty_RR",  # stance fraction per leg
         "fell",  # bool
+        "fell_time",  # [s] when the robot fell; NaN if it did not
+        "cpg_start",  # initial CPG distribution of the episodes: paper | locked | none (no CPG)
+        "as_trained",  # bool: cpg_start is the one the policy trained with
     ),
-    # One row per policy step of the velocity ramp (Fig. 7 D1-D6).
+    # One row per policy step of the velocity ramp (Fig. 6 D1-D6).
     "velocity_ramp.csv": (
         "time", "command_speed", "measured_speed", "frequency_feedback", "step_frequency",
         "hip_amplitude", "knee_amplitude",
         "tau_hip_roll", "tau_hip_pitch", "tau_knee",  # [N m], front-left leg
         "qd_hip_roll", "qd_hip_pitch", "qd_knee",  # [rad/s], front-left leg
     ),
-    # One row per policy step at each gait speed 1, 2, 3, 4 m/s (Fig. 9).
+    # One row per steady policy step at each gait speed 1, 2, 3, 4 m/s (Fig. 8); a speed
+    # without steady steps keeps one row with time NaN.
     "gait.csv": (
         "command_speed", "time",
         "phase_FL", "phase_FR", "phase_RL", "phase_RR",  # [rad] hip-pitch CPG phase, wrapped
         "contact_FL", "contact_FR", "contact_RL", "contact_RR",  # bool
         "step_frequency",  # [Hz] measured at this speed (constant within a speed)
+        "step_frequency_note",  # why step_frequency is NaN (empty when it is not)
+        "fell_time",  # [s] when the robot fell at this speed; NaN if it did not
     ),
-    # One row per policy step while following each trajectory (Fig. 10).
+    # One row per policy step while following each trajectory (Fig. 9).
     "trajectory.csv": (
         "trajectory", "time", "target_x", "target_y", "x", "y",
         "command_vx", "command_vy", "command_yaw_rate",  # bounded command of section IV-D
         "vx", "vy", "yaw_rate",  # measured, heading frame
     ),
-    # One row per trajectory (Fig. 10 summary).
+    # One row per trajectory (Fig. 9 summary).
     "trajectory_summary.csv": (
-        "trajectory", "mean_distance_to_path", "max_distance_to_path",  # [m]
+        "trajectory",
+        "tracking_error",  # [m] RMS base-target distance while the target moved
+        "path_completed",  # fraction of the path followed (reached within 0.3 m)
+        "fall_time",  # [s] time of the first fall; NaN if none
         "velocity_tracking_error",  # [m/s] RMS of (command - measured) planar velocity
         "fell",
     ),
-    # One row per robustness trial (Fig. 11).
+    # One row per robustness trial (Fig. 10 shows the snapshots).
     "robustness.csv": (
         "scenario",  # uneven_terrain | perturbation | stairs | load
         "trial", "trial_seed", "success", "distance",  # success: no fall for the episode

@@ -7,15 +7,18 @@ CI smoke run. Each field is an `mlpcpg evaluate --<field-name>` option (mlpcpg.o
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
+from torch import nn
 
 from mlpcpg.envs.config import EnvConfig, InitDistribution
 from mlpcpg.envs.jueying import JueyingEnv
 from mlpcpg.options import option, validate
 
-GAIT_SPEEDS = (1.0, 2.0, 3.0, 4.0)  # [m/s] Fig. 9
+GAIT_SPEEDS = (1.0, 2.0, 3.0, 4.0)  # [m/s] Fig. 8
 POLICY_DT = EnvConfig().policy_dt  # [s] 25 Hz: the evaluation envs keep the default rates
 
 
@@ -55,8 +58,36 @@ class EvalSettings:
         return tuple(round(float(v), 6) for v in np.arange(n + 1) * self.speed_step)
 
 
-def make_env(seconds: float, **overrides) -> JueyingEnv:
-    """An evaluation environment: episodes of `seconds`, started at rest (`forward` preset);
-    `overrides` are EnvConfig fields (terrain, terrain_seed, cube_interval_s, payload_kg)."""
-    return JueyingEnv(EnvConfig(episode_seconds=seconds,
-                                init=InitDistribution.preset("forward"), **overrides))
+def trained_env(train_config: dict) -> dict:
+    """EnvConfig overrides of the environment a checkpoint's policy trained in (its recorded
+    `train_config`; e.g. no Butterworth filters): every evaluation runs the policy there."""
+    from mlpcpg.train_config import TrainConfig
+
+    return TrainConfig.from_checkpoint(train_config).env_overrides()
+
+
+def initial_cpg(actor: nn.Module) -> str:
+    """The actor's initial CPG state distribution (`cpg_start`: paper or locked), or `none`
+    for an actor without a CPG."""
+    return str(getattr(actor, "cpg_start", "none"))
+
+
+@contextmanager
+def cpg_start(actor: nn.Module, start: str) -> Iterator[nn.Module]:
+    """The actor with its episodes started from initial CPG distribution `start`, restored
+    on exit."""
+    trained = actor.cpg_start
+    actor.cpg_start = start
+    try:
+        yield actor
+    finally:
+        actor.cpg_start = trained
+
+
+def make_env(seconds: float, trained: dict | None = None, **overrides) -> JueyingEnv:
+    """An evaluation environment: episodes of `seconds`, started at rest (`forward` preset),
+    in the environment the policy trained in (`trained`: EnvConfig overrides, `trained_env`);
+    `overrides` are the scenario's EnvConfig fields (terrain, terrain_seed, cube_interval_s,
+    payload_kg)."""
+    return JueyingEnv(EnvConfig(episode_seconds=seconds, init=InitDistribution.preset("forward"),
+                                **{**(trained or {}), **overrides}))

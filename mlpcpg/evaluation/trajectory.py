@@ -1,4 +1,4 @@
-"""Target following of section IV-D (Fig. 10): a moving target on a parametric curve.
+"""Target following of section IV-D (Fig. 9): a moving target on a parametric curve.
 
 A curve maps a parameter u in [0, 1] (array, shape (n,)) to planar world points (n, 2) [m]
 and starts at the origin, where every episode starts the robot facing +x. Named curves are in
@@ -29,7 +29,7 @@ from torch import nn
 
 from mlpcpg.evaluation import signals
 from mlpcpg.evaluation.rollout import rollout
-from mlpcpg.evaluation.settings import EvalSettings, make_env
+from mlpcpg.evaluation.settings import POLICY_DT, EvalSettings, make_env
 
 Curve = Callable[[np.ndarray], np.ndarray]
 
@@ -37,6 +37,7 @@ VX_BOUNDS = (-1.0, 4.0)  # [m/s]
 VY_BOUNDS = (-0.75, 0.75)  # [m/s]
 YAW_RATE_BOUNDS = (-1.0, 1.0)  # [rad/s]
 CURVE_SAMPLES = 4001  # dense sampling for arc length and distance to the path
+PATH_TOLERANCE = 0.3  # [m] a path point counts as reached when the base passes this close
 COMMAND_LAW = ("e = target in the base heading frame [m]; v_x = clip(e_x, -1, 4), "
                "v_y = clip(e_y, -0.75, 0.75), yaw rate = clip(atan2(e_y, e_x), -1, 1)")
 
@@ -133,7 +134,8 @@ def distance_to_path(points: np.ndarray, path: np.ndarray, chunk: int = 64) -> n
     return out
 
 
-def follow(actor: nn.Module, curve: str | Curve, settings: EvalSettings) -> pd.DataFrame:
+def follow(actor: nn.Module, curve: str | Curve, settings: EvalSettings,
+           trained: dict | None = None) -> pd.DataFrame:
     """trajectory.csv rows of one curve: per step the target the command was computed from,
     the base position (world) [m], the bounded command and the measured velocities (heading
     frame) [m/s, rad/s]. Before the first step the base is at the origin facing +x."""
@@ -144,7 +146,7 @@ def follow(actor: nn.Module, curve: str | Curve, settings: EvalSettings) -> pd.D
         base = info.get("base_position", np.zeros(3))
         return command_toward(target.position(t), base, info.get("base_yaw", 0.0))
 
-    env = make_env(settings.trajectory_seconds)
+    env = make_env(settings.trajectory_seconds, trained)
     try:
         trace = rollout(actor, env, settings.seed, command)
     finally:
@@ -160,19 +162,46 @@ def follow(actor: nn.Module, curve: str | Curve, settings: EvalSettings) -> pd.D
     })
 
 
-def summarise(rows: pd.DataFrame, curve: str | Curve) -> dict[str, float | bool | str]:
-    """trajectory_summary.csv row of one followed curve (`follow` rows): mean and max distance
-    of the base to the whole path [m], RMS planar velocity tracking error |command - measured|
-    [m/s], whether the robot fell."""
+def path_completed(rows: pd.DataFrame, target: MovingTarget) -> float:
+    """Fraction of the path the robot followed: the furthest arc length, among the points the
+    target has already passed, that the base came within PATH_TOLERANCE of, over the path
+    length (a robot cannot be credited with path ahead of the target)."""
+    base = rows[["x", "y"]].to_numpy(dtype=float)
+    passed = np.minimum(target.speed * rows["time"].to_numpy(dtype=float) + target.speed
+                        * POLICY_DT, target.arc[-1])  # target's arc length at the step's end
+    best = 0.0
+    for start in range(0, len(base), 64):
+        points, reach = base[start:start + 64], passed[start:start + 64]
+        near = np.linalg.norm(points[:, None, :] - target.path[None], axis=2) <= PATH_TOLERANCE
+        near &= target.arc[None, :] <= reach[:, None]
+        if near.any():
+            best = max(best, float(target.arc[np.flatnonzero(near.any(axis=0))[-1]]))
+    return best / float(target.arc[-1])
+
+
+def summarise(rows: pd.DataFrame, curve: str | Curve,
+              target_speed: float) -> dict[str, float | bool | str]:
+    """trajectory_summary.csv row of one followed curve (`follow` rows, the target moving at
+    `target_speed` [m/s]):
+    * tracking_error [m]: RMS planar distance between base and target over the steps while
+      the target moved (until it reached the end of the curve or the robot fell);
+    * path_completed: fraction of the path followed (`path_completed`);
+    * fall_time [s]: when the robot fell (NaN if it did not); fell;
+    * velocity_tracking_error [m/s]: RMS planar |command - measured| velocity."""
     name, curve = resolve_curve(curve)
-    path = MovingTarget(curve, 1.0).path
-    distance = distance_to_path(rows[["x", "y"]].to_numpy(dtype=float), path)
+    target = MovingTarget(curve, target_speed)
+    moving = rows["time"].to_numpy(dtype=float) * target_speed < target.arc[-1]
+    offset = (rows[["x", "y"]].to_numpy(dtype=float)
+              - rows[["target_x", "target_y"]].to_numpy(dtype=float))[moving]
     error = (rows[["command_vx", "command_vy"]].to_numpy(dtype=float)
              - rows[["vx", "vy"]].to_numpy(dtype=float))
+    fell = rows["fell"].to_numpy(dtype=bool)
     return {
         "trajectory": name,
-        "mean_distance_to_path": float(distance.mean()) if len(distance) else float("nan"),
-        "max_distance_to_path": float(distance.max()) if len(distance) else float("nan"),
+        "tracking_error": signals.rms(offset),
+        "path_completed": path_completed(rows, target) if len(rows) else 0.0,
+        "fall_time": float(rows["time"].to_numpy()[fell][0]) + POLICY_DT if fell.any()
+        else float("nan"),
         "velocity_tracking_error": signals.rms(error),
-        "fell": bool(rows["fell"].any()),
+        "fell": bool(fell.any()),
     }

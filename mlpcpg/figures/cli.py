@@ -19,20 +19,20 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--evals", type=Path, nargs="+", default=[], metavar="DIR",
                    help="evaluation folders (results/eval/<configuration>/seed<seed>), "
-                        "all configurations and seeds: Fig. 7-10")
+                        "all configurations and seeds: Fig. 6-9")
     p.add_argument("--runs", type=Path, nargs="+", default=[], metavar="DIR",
                    help="training run folders (runs/<configuration>/seed<seed>, with "
-                        "metrics.csv): Fig. 7A")
+                        "metrics.csv): Fig. 6A")
     p.add_argument("--snapshots", type=Path, default=None, metavar="DIR",
-                   help="folder written by `mlpcpg snapshots`: Fig. 1 and 11")
+                   help="folder written by `mlpcpg snapshots`: Fig. 1 and 10")
     p.add_argument("--out", type=Path, default=Path("paper_figures"), help="output folder")
     p.add_argument("--only", nargs="+", choices=list(FIGURES), default=None, metavar="FIG",
                    help=f"make only these figures ({', '.join(FIGURES)})")
     p.add_argument("--seed", type=int, default=None,
-                   help="seed of the one-run panels (Fig. 7D, 9, 10); default: lowest present")
+                   help="seed of the one-run panels (Fig. 6D, 8, 9); default: lowest present")
     p.set_defaults(handler=_run_figures)
 
-    p = sub.add_parser("snapshots", help="render frames of a policy for Fig. 1 and 11")
+    p = sub.add_parser("snapshots", help="render frames of a policy for Fig. 1 and 10")
     p.add_argument("--checkpoint", type=Path, required=True, help="policy.pt or checkpoint.pt")
     p.add_argument("--out", type=Path, required=True, help="folder for <scenario>.npz")
     p.add_argument("--scenario", nargs="+", choices=list(SCENARIOS), default=list(SCENARIOS),

@@ -1,9 +1,11 @@
-"""Fig. 7: the configurations compared: learning curves, CoT, step frequency, velocity ramp.
+"""Fig. 6: the configurations compared: learning curves, CoT, step frequency, velocity ramp.
 
 Inputs: the training `metrics.csv` of every run (A), `velocity_sweep.csv` (B, C) and
-`velocity_ramp.csv` (D1-D6) of every evaluation. A-C show the across-seed mean and 95 %
-confidence band; D1-D6 show one run per configuration (the lowest seed unless `seed` is given).
-Sweep points of runs that fell are left out (`without_falls`).
+`velocity_ramp.csv` (D1-D6) of every evaluation. A-C show the across-seed IQM and 95 %
+bootstrap band; D1-D6 show one run per configuration (the lowest seed unless `seed` is given).
+Sweep points of runs that fell are left out (`without_falls`). Every panel accounts for the
+paper's four configurations and any other evaluated: one without data is named in the panel's
+legend as missing (not trained, not evaluated, fell at every speed, no CPG).
 """
 
 from __future__ import annotations
@@ -15,20 +17,35 @@ import pandas as pd
 
 from mlpcpg import robot
 from mlpcpg.figures import style
-from mlpcpg.figures.panels import band_line, legend_below, series_panel, sweep_panel
+from mlpcpg.figures.panels import (
+    band_line,
+    compared,
+    legend_below,
+    mark_missing,
+    missing_legend,
+    series_panel,
+    sweep_panel,
+)
 from mlpcpg.figures.tables import common_grid_curves, one_seed, rows_of, seed_statistics
 from mlpcpg.rl.frequency import reference_frequency
 
 VELOCITY_LABEL = "velocity [m/s]"
+COT_MIN_SPAN = 0.5  # y-axis spans at least this, so small differences do not fill the panel
+FREQUENCY_MIN_SPAN = 1.0  # [Hz]
 
 
 def learning_curve_panel(ax, curves: pd.DataFrame) -> None:
-    """Sum of rewards per training episode against environment steps, mean and band."""
-    for configuration in style.ordered(curves["configuration"]):
-        grid = common_grid_curves(curves[curves["configuration"] == configuration],
-                                  "step", "episode_return")
+    """Sum of rewards per training episode against environment steps: across-seed IQM and
+    bootstrap band; a configuration without a run is named as missing."""
+    for configuration in compared(curves["configuration"]):
+        rows = curves[curves["configuration"] == configuration]
+        if rows.empty:
+            mark_missing(ax, configuration, "not trained")
+            continue
+        grid = common_grid_curves(rows, "step", "episode_return")
         statistics = seed_statistics(grid, "step", "episode_return")
         band_line(ax, statistics["step"].to_numpy(), statistics, configuration)
+    missing_legend(ax)
     ax.set_xlabel("environment steps")
     ax.set_ylabel("sum of rewards")
     ax.ticklabel_format(axis="x", style="sci", scilimits=(0, 3))
@@ -53,24 +70,29 @@ def joint_panel(ax, run: pd.DataFrame, prefix: str, limits: dict[str, float], yl
     ax.legend(loc="upper left", ncol=3)
 
 
-def figure_7(out_dir: Path, curves: pd.DataFrame, sweep: pd.DataFrame, ramp: pd.DataFrame,
+def figure_6(out_dir: Path, curves: pd.DataFrame, sweep: pd.DataFrame, ramp: pd.DataFrame,
              seed: int | None = None, detail: str = "adaptive-curve") -> list[Path]:
-    """Fig. 7 (double column). `detail` is the configuration whose front-left leg D5/D6 show."""
+    """Fig. 6 (double column). `detail` is the configuration whose front-left leg D5/D6 show
+    (the first evaluated one when it was not evaluated)."""
     runs = ramp_runs(ramp, seed)
-    if detail not in runs:
-        raise ValueError(f"velocity_ramp.csv holds no rows of configuration {detail!r}")
+    if not runs:
+        raise ValueError("velocity_ramp.csv holds no rows")
+    if detail not in runs:  # D5/D6 name the configuration they show
+        detail = next(iter(runs))
     with style.paper_style():
         fig = style.new_figure(style.DOUBLE_COLUMN, 6.4)
         left, right = fig.subfigures(1, 2, width_ratios=(1.0, 1.25))
         a, b, c = left.subplots(3, 1)
         learning_curve_panel(a, curves)
         sweep_panel(b, sweep, "measured_speed", "cost_of_transport", VELOCITY_LABEL,
-                    "cost of transport")
+                    "cost of transport", min_span=COT_MIN_SPAN)
+        top = np.nanmax(sweep["measured_speed"], initial=1.0) if len(sweep) else 1.0
+        speed = np.linspace(0.0, max(1.0, float(top)), 100)
+        (reference,) = c.plot(speed, reference_frequency(speed), color="0.4", linestyle=":",
+                              label="$f_{ref}$ (eq. 6)")  # first: the y axis spans it
         sweep_panel(c, sweep, "measured_speed", "step_frequency", VELOCITY_LABEL,
-                    "step frequency [Hz]")
-        speed = np.linspace(0.0, max(1.0, float(np.nanmax(sweep["measured_speed"]))), 100)
-        c.plot(speed, reference_frequency(speed), color="0.4", linestyle=":", label="$f_{ref}$")
-        c.legend(loc="lower right", handles=c.get_lines()[-1:])
+                    "step frequency [Hz]", min_span=FREQUENCY_MIN_SPAN)
+        missing_legend(c, [reference], loc="lower right")
         d = right.subplots(6, 1, sharex=True)
         first = next(iter(runs.values()))
         d[0].plot(first["time"], first["command_speed"], label="target", **style.TARGET_STYLE)
@@ -91,4 +113,4 @@ def figure_7(out_dir: Path, curves: pd.DataFrame, sweep: pd.DataFrame, ramp: pd.
         for i, (ax, caption) in enumerate(zip(d, captions, strict=True), start=1):
             style.panel_letter(ax, f"D{i}", caption)
         legend_below(fig, [a, b, *d[:4]], ncol=6)
-        return style.save_figure(fig, out_dir, "fig7_comparison")
+        return style.save_figure(fig, out_dir, "fig6_compare")

@@ -95,4 +95,4 @@ def figure_2(out_dir: Path, experiment: TwoOscillatorExperiment | None = None) -
                             label=rf"$r_{i}$")
         axes[1, 1].set_ylabel("amplitude $r$")
         axes[1, 1].legend(loc="lower left", ncol=2)
-        return style.save_figure(fig, out_dir, "fig2_cpg_oscillators")
+        return style.save_figure(fig, out_dir, "fig2_cpg")

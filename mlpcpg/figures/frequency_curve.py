@@ -28,4 +28,4 @@ def figure_5(out_dir: Path, max_speed: float = 5.0, points: int = 400) -> list[P
         ax.set_xlabel("velocity $v$ [m/s]")
         ax.set_ylabel("step frequency $f$ [Hz]")
         ax.legend(loc="lower right")
-        return style.save_figure(fig, out_dir, "fig5_frequency_curve")
+        return style.save_figure(fig, out_dir, "fig5_curve")

@@ -1,4 +1,4 @@
-"""Fig. 9: joint phase, step frequency and foot contact pattern at each gait speed.
+"""Fig. 8: joint phase, step frequency and foot contact pattern at each gait speed.
 
 Input: `gait.csv` of the shown configuration (Adaptive Curve in the paper), one run (the lowest
 seed unless `seed` is given). One column of panels per commanded speed in the table (1, 2, 3,
@@ -8,6 +8,7 @@ seed unless `seed` is given). One column of panels per commanded speed in the ta
 from __future__ import annotations
 
 import string
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -15,8 +16,11 @@ import pandas as pd
 from matplotlib.axes import Axes
 
 from mlpcpg.figures import style
-from mlpcpg.figures.panels import legend_below
+from mlpcpg.figures.panels import legend_below, say_why_empty
 from mlpcpg.figures.tables import one_seed, rows_of
+
+DT = 0.04  # [s] one row of gait.csv is one policy step
+NOTE_WIDTH = 34  # characters per line of a panel's note
 
 
 def break_wraps(time: np.ndarray, phase: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -52,25 +56,58 @@ def gait_column(phase_ax: Axes, contact_ax: Axes, rows: pd.DataFrame) -> None:
     contact_ax.set_xlabel("time [s]")
 
 
-def figure_9(out_dir: Path, gait: pd.DataFrame, seed: int | None = None,
+def gait_notes(rows: pd.DataFrame, steady: pd.DataFrame, window_s: float) -> str:
+    """What a reader must know about one speed's panel: a fall, a short steady window, why
+    the step frequency is missing (wrapped to the panel's width)."""
+    notes = []
+    fell = float(rows["fell_time"].iloc[0])
+    seconds = len(steady) * DT
+    if steady.empty:
+        notes.append("no steady window")
+    elif seconds < window_s - 1e-6:
+        notes.append(f"only {seconds:.2f} s of steady walking")
+    if np.isfinite(fell):
+        notes.append(f"fell at {fell:.2f} s")
+    note = str(rows["step_frequency_note"].iloc[0])
+    if note and not np.isfinite(float(rows["step_frequency"].iloc[0])):
+        notes.append(note)
+    return "\n".join(textwrap.fill(n, NOTE_WIDTH) for n in dict.fromkeys(notes))
+
+
+def figure_8(out_dir: Path, gait: pd.DataFrame, seed: int | None = None,
              configuration: str = "adaptive-curve", window_s: float = 2.0) -> list[Path]:
-    """Fig. 9 (double column)."""
+    """Fig. 8 (double column)."""
     run = one_seed(rows_of(gait, configuration, "gait.csv"), seed)
     speeds = sorted(run["command_speed"].unique())
     with style.paper_style():
         fig = style.new_figure(style.DOUBLE_COLUMN, 2.6)
-        axes = fig.subplots(2, len(speeds), sharex=True, squeeze=False,
+        axes = fig.subplots(2, len(speeds), squeeze=False,
                             gridspec_kw={"height_ratios": (1.4, 1.0)})
         for column, (speed, letter) in enumerate(zip(speeds, string.ascii_uppercase,
                                                      strict=False)):
             rows = run[run["command_speed"] == speed]
-            rows = rows[rows["time"] >= rows["time"].max() - window_s]
-            gait_column(axes[0, column], axes[1, column], rows)
+            steady = rows[np.isfinite(rows["time"].to_numpy(float))]
             frequency = float(rows["step_frequency"].iloc[0])
-            style.panel_letter(axes[0, column], letter,
-                               f"{speed:g} m/s: {frequency:.1f} Hz step frequency")
+            text = f"{frequency:.1f} Hz step frequency" if np.isfinite(frequency) \
+                else "step frequency n/a"
+            style.panel_letter(axes[0, column], letter, f"{speed:g} m/s: {text}")
+            notes = gait_notes(rows, steady, window_s)
+            if steady.empty:
+                for ax in axes[:, column]:
+                    ax.set_xticks([])
+                    ax.set_yticks([])
+                say_why_empty(axes[0, column], notes)
+                continue
+            shown = steady[steady["time"] >= steady["time"].max() - window_s]
+            gait_column(axes[0, column], axes[1, column], shown)
+            axes[1, column].set_xlim(0.0, window_s)
+            axes[0, column].set_xlim(0.0, window_s)
+            if notes:
+                axes[0, column].text(0.02, 0.97, notes, transform=axes[0, column].transAxes,
+                                     ha="left", va="top", fontsize=5, color="0.2",
+                                     bbox={"facecolor": "white", "alpha": 0.8, "linewidth": 0})
         axes[0, 0].set_ylabel("hip CPG phase [rad]")
         axes[1, 0].set_ylabel("stance")
         legend_below(fig, [axes[0, 0]], ncol=len(style.LEGS))
         fig.suptitle(style.label(configuration), fontsize=7)
-        return style.save_figure(fig, out_dir, "fig9_gait")
+        return style.save_figure(fig, out_dir, "fig8_phase")

@@ -2,8 +2,8 @@
 
 Inputs and what happens when they are missing:
 * Fig. 2 and Fig. 5 need nothing (the CPG model and eq. 6 themselves).
-* Fig. 7 needs evaluation folders and training run folders; Fig. 8, 9 and 10 need evaluation
-  folders; Fig. 1 and 11 need a snapshot folder (`mlpcpg snapshots`).
+* Fig. 6 needs evaluation folders and training run folders; Fig. 7, 8 and 9 need evaluation
+  folders; Fig. 1 and 10 need a snapshot folder (`mlpcpg snapshots`).
 * A figure whose kind of input was not given at all is skipped (reported in
   `FigureReport.skipped`) when no figure list is given; when the figure was asked for by name,
   that is an error. An input that was given but lacks a file, column or configuration is
@@ -18,14 +18,14 @@ from pathlib import Path
 
 import pandas as pd
 
-from mlpcpg.figures.comparison import figure_7
+from mlpcpg.figures.comparison import figure_6
 from mlpcpg.figures.cpg_demo import figure_2
 from mlpcpg.figures.frequency_curve import figure_5
-from mlpcpg.figures.gait import figure_9
-from mlpcpg.figures.overlays import figure_1, figure_11
-from mlpcpg.figures.step_length import figure_8
+from mlpcpg.figures.gait import figure_8
+from mlpcpg.figures.overlays import figure_1, figure_10
+from mlpcpg.figures.step_length import figure_7
 from mlpcpg.figures.tables import read_evaluations, read_learning_curves, without_falls
-from mlpcpg.figures.trajectory import figure_10
+from mlpcpg.figures.trajectory import figure_9
 
 
 @dataclass
@@ -45,7 +45,10 @@ class FigureInputs:
         return self._cache[name]
 
     def sweep(self) -> pd.DataFrame:
-        return without_falls(self.evaluation("velocity_sweep.csv"))
+        """The velocity sweep from the initial CPG distribution each policy trained with,
+        runs that fell left out (`without_falls`)."""
+        sweep = self.evaluation("velocity_sweep.csv")
+        return without_falls(sweep[sweep["as_trained"]])
 
 
 @dataclass(frozen=True)
@@ -58,16 +61,16 @@ FIGURES: dict[str, FigureSpec] = {
     "1": FigureSpec(("snapshots",), lambda out, i: figure_1(out, i.snapshots)),
     "2": FigureSpec((), lambda out, i: figure_2(out)),
     "5": FigureSpec((), lambda out, i: figure_5(out)),
-    "7": FigureSpec(("evals", "runs"), lambda out, i: figure_7(
+    "6": FigureSpec(("evals", "runs"), lambda out, i: figure_6(
         out, read_learning_curves(i.runs), i.sweep(), i.evaluation("velocity_ramp.csv"),
         seed=i.seed)),
-    "8": FigureSpec(("evals",), lambda out, i: figure_8(out, i.sweep())),
-    "9": FigureSpec(("evals",), lambda out, i: figure_9(out, i.evaluation("gait.csv"),
+    "7": FigureSpec(("evals",), lambda out, i: figure_7(out, i.sweep())),
+    "8": FigureSpec(("evals",), lambda out, i: figure_8(out, i.evaluation("gait.csv"),
                                                         seed=i.seed)),
-    "10": FigureSpec(("evals",), lambda out, i: figure_10(
+    "9": FigureSpec(("evals",), lambda out, i: figure_9(
         out, i.evaluation("trajectory.csv"), i.evaluation("trajectory_summary.csv"),
         seed=i.seed)),
-    "11": FigureSpec(("snapshots",), lambda out, i: figure_11(out, i.snapshots)),
+    "10": FigureSpec(("snapshots",), lambda out, i: figure_10(out, i.snapshots)),
 }
 
 

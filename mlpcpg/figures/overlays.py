@@ -1,4 +1,4 @@
-"""Fig. 1 and Fig. 11: overlaid snapshots of the robot's motion, from `mlpcpg snapshots` files.
+"""Fig. 1 and Fig. 10: overlaid snapshots of the robot's motion, from `mlpcpg snapshots` files.
 
 Each frame's robot is cut out of its frame by comparing it with the empty scene (pixels that
 differ by more than `CHANGE_THRESHOLD`) and pasted onto the empty scene, earlier frames more
@@ -81,11 +81,11 @@ def figure_1(out_dir: Path, snapshot_dir: Path) -> list[Path]:
         height = style.SINGLE_COLUMN * h / w + 0.2
         fig = style.new_figure(style.SINGLE_COLUMN, height, "compressed")
         _image_panel(fig.subplots(), snapshots)
-        return style.save_figure(fig, out_dir, "fig1_overlay")
+        return style.save_figure(fig, out_dir, "fig1_side_overlay")
 
 
-def figure_11(out_dir: Path, snapshot_dir: Path) -> list[Path]:
-    """Fig. 11 (single column, 2 x 2): (A) uneven terrain, (B) external disturbance,
+def figure_10(out_dir: Path, snapshot_dir: Path) -> list[Path]:
+    """Fig. 10 (single column, 2 x 2): (A) uneven terrain, (B) external disturbance,
     (C) stairs, (D) external load."""
     panels = [read_snapshots(snapshot_dir, s) for s in FIG11_SCENARIOS]
     h, w = panels[0].background.shape[:2]
@@ -95,4 +95,4 @@ def figure_11(out_dir: Path, snapshot_dir: Path) -> list[Path]:
         for ax, snapshots, letter in zip(fig.subplots(2, 2).flat, panels,
                                          string.ascii_uppercase, strict=False):
             _image_panel(ax, snapshots, letter)
-        return style.save_figure(fig, out_dir, "fig11_robustness")
+        return style.save_figure(fig, out_dir, "fig10_robustness")

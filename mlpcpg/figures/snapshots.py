@@ -1,4 +1,4 @@
-"""Snapshots for Fig. 1 and Fig. 11: run a trained policy in a scenario and photograph it.
+"""Snapshots for Fig. 1 and Fig. 10: run a trained policy in a scenario and photograph it.
 
 This is the only simulation behind the figures, kept apart from the figure functions: it
 writes `<out>/<scenario>.npz` (frames, the empty scene behind them, their times), and
@@ -7,11 +7,14 @@ writes `<out>/<scenario>.npz` (frames, the empty scene behind them, their times)
 The camera is fixed for the whole episode (a side view, +x to the right), so the frames
 overlay into one picture of the motion. It is aimed at the middle of the path, which a first
 deterministic rollout measures; a second identical rollout takes the frames. The robot starts
-at rest with mild joint noise (the `forward` initial state) and is commanded straight ahead.
+at rest with mild joint noise (the `forward` initial state) and is commanded straight ahead, in
+the environment the policy trained in (e.g. without filters) and from its own initial CPG
+distribution; the file records both.
 """
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,6 +26,7 @@ from mlpcpg.checkpoint import load_policy
 from mlpcpg.envs.config import EnvConfig, InitDistribution
 from mlpcpg.envs.jueying import JueyingEnv, render_rgb
 from mlpcpg.evaluation.rollout import rollout
+from mlpcpg.evaluation.settings import initial_cpg, trained_env
 from mlpcpg.io import atomic_write
 
 
@@ -35,7 +39,7 @@ class Scenario:
     duration_s: float = 3.0
 
 
-#: Fig. 1 uses `flat`; Fig. 11 panels A-D use the other four, in this order (section IV-E).
+#: Fig. 1 uses `flat`; Fig. 10 panels A-D use the other four, in this order (section IV-E).
 SCENARIOS: dict[str, Scenario] = {
     "flat": Scenario("Flat ground"),
     "uneven_terrain": Scenario("Uneven terrain", {"terrain": "bumps"}, 4.0),
@@ -113,7 +117,8 @@ def record_snapshots(checkpoint: Path, scenario: str, out_dir: Path, frames: int
     write `out_dir/<scenario>.npz` with `frames` evenly spaced frames; returns its path.
 
     The file holds frames (n, height, width, 3) uint8, background (height, width, 3) uint8,
-    times (n,) [s], and scenario, configuration, checkpoint, seed, speed. An episode ends
+    times (n,) [s], and scenario, configuration, checkpoint, seed, speed, env_overrides (JSON
+    of the trained environment's EnvConfig overrides) and cpg_start. An episode ends
     early if the robot falls: the frames then span what it did.
     """
     if scenario not in SCENARIOS:
@@ -122,8 +127,9 @@ def record_snapshots(checkpoint: Path, scenario: str, out_dir: Path, frames: int
         raise ValueError(f"frames must be >= 1, got {frames}")
     actor, payload = load_policy(Path(checkpoint))
     spec = SCENARIOS[scenario]
+    trained = trained_env(payload["train_config"])
     config = EnvConfig(episode_seconds=duration_s or spec.duration_s,
-                       init=InitDistribution.preset("forward"), **spec.env)
+                       init=InitDistribution.preset("forward"), **{**trained, **spec.env})
     command = np.array([speed, 0.0, 0.0])
 
     env = JueyingEnv(config)
@@ -152,6 +158,7 @@ def record_snapshots(checkpoint: Path, scenario: str, out_dir: Path, frames: int
                 times=np.asarray(recorder.times), scenario=scenario,
                 configuration=payload["train_config"]["configuration"],
                 checkpoint=str(checkpoint), seed=seed, speed=speed,
+                env_overrides=json.dumps(trained), cpg_start=initial_cpg(actor),
             )
 
     return atomic_write(out, write)

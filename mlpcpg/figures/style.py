@@ -59,6 +59,8 @@ COLORS = {
     "baseline-phase-mlp": "#7f7f7f",
 }
 assert set(LABELS) == set(COLORS) == set(CONFIGURATIONS)
+#: The four configurations the paper compares (section IV-A); every comparison panel names them.
+PAPER_CONFIGURATIONS = ("fixed-1.5hz", "fixed-3hz", "adaptive-curve", "adaptive-free")
 
 LEGS = ("FL", "FR", "RL", "RR")
 LEG_COLORS = dict(zip(LEGS, ("#1b9e77", "#d95f02", "#7570b3", "#e7298a"), strict=True))

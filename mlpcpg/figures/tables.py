@@ -14,14 +14,14 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
+from mlpcpg.evaluation import statistics
 from mlpcpg.evaluation.schema import ID_COLUMNS, TABLES, TRAINING_METRICS
 
 LEG_NAMES = ("FL", "FR", "RL", "RR")
-BOOL_COLUMNS = re.compile(r"^(fell|success|contact_\w+)$")
+BOOL_COLUMNS = re.compile(r"^(fell|success|as_trained|contact_\w+)$")
+TEXT_COLUMNS = ("step_frequency_note", "cpg_start")
 RETURN_COLUMN = "train/episode_return"  # sum of rewards of the episodes ending in a log interval
-CONFIDENCE = 0.95
 
 
 def table_columns(name: str) -> list[str]:
@@ -54,6 +54,9 @@ def read_table(path: Path, columns: Sequence[str]) -> pd.DataFrame:
     for column in columns:
         if BOOL_COLUMNS.match(column):
             table[column] = _as_bool(table[column])
+        elif column in TEXT_COLUMNS:  # an empty note reads back as NaN
+            table[column] = table[column].astype(object).where(table[column].notna(), "")\
+                .astype(str)
     return table
 
 
@@ -123,23 +126,18 @@ def one_seed(rows: pd.DataFrame, seed: int | None) -> pd.DataFrame:
 
 
 def seed_statistics(table: pd.DataFrame, by: str, value: str) -> pd.DataFrame:
-    """Across-seed mean and 95 % confidence interval of the mean of `value` at each `by`.
+    """Across-seed IQM of `value` at each `by`, with its 95 % bootstrap interval, as the
+    tables report it (mlpcpg.evaluation.statistics: interquartile mean, percentile bootstrap).
 
-    Student-t interval over the seeds that have a finite value; with a single seed the
-    interval collapses to the mean. Columns: `by`, mean, low, high, n.
+    Over the seeds that have a finite value; with a single seed the interval collapses to the
+    value. Columns: `by`, iqm, low, high, n.
     """
     rows = []
     for key, group in table.groupby(by, sort=True):
-        values = group[value].to_numpy(dtype=float)
-        values = values[np.isfinite(values)]
-        n = len(values)
-        mean = float(values.mean()) if n else np.nan
-        half = 0.0
-        if n > 1:
-            sem = float(values.std(ddof=1)) / np.sqrt(n)
-            half = float(stats.t.ppf(0.5 + CONFIDENCE / 2, n - 1)) * sem
-        rows.append({by: key, "mean": mean, "low": mean - half, "high": mean + half, "n": n})
-    return pd.DataFrame(rows, columns=[by, "mean", "low", "high", "n"])
+        est = statistics.estimate([group[value].to_numpy(dtype=float)], statistics.iqm)
+        low, high = (est.ci_low, est.ci_high) if est.n > 1 else (est.value, est.value)
+        rows.append({by: key, "iqm": est.value, "low": low, "high": high, "n": est.n})
+    return pd.DataFrame(rows, columns=[by, "iqm", "low", "high", "n"])
 
 
 def common_grid_curves(curves: pd.DataFrame, x: str, y: str) -> pd.DataFrame:
@@ -161,7 +159,8 @@ def without_falls(sweep: pd.DataFrame) -> pd.DataFrame:
     """The velocity sweep with every measurement of a run that fell set to NaN: a fall leaves
     no steady state to measure, so such points are left out of the curves."""
     measured = [c for c in table_columns("velocity_sweep.csv")
-                if c not in (*ID_COLUMNS, "command_speed", "fell")]
+                if c not in (*ID_COLUMNS, "command_speed", "fell", "fell_time", "as_trained",
+                             *TEXT_COLUMNS)]
     sweep = sweep.copy()
     sweep.loc[sweep["fell"], measured] = np.nan
     return sweep

@@ -1,4 +1,4 @@
-"""Fig. 10: trajectory following (A1-A4) and velocity tracking along the way (B1-B4).
+"""Fig. 9: trajectory following (A1-A4) and velocity tracking along the way (B1-B4).
 
 Inputs: `trajectory.csv` and `trajectory_summary.csv` of the shown configuration (Adaptive
 Curve in the paper), one run (the lowest seed unless `seed` is given). One column per
@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from mlpcpg.figures import style
@@ -23,9 +24,16 @@ TRACKED = (  # (command column, measured column, axis label)
 )
 
 
-def figure_10(out_dir: Path, trajectory: pd.DataFrame, summary: pd.DataFrame,
+def result_text(result: pd.Series) -> str:
+    """Tracking error while the target moved, share of the path completed, first fall."""
+    fell = float(result["fall_time"])
+    return (f"error {result['tracking_error']:.2f} m, {100 * result['path_completed']:.0f} % "
+            f"of path\n" + (f"fell at {fell:.1f} s" if np.isfinite(fell) else "no fall"))
+
+
+def figure_9(out_dir: Path, trajectory: pd.DataFrame, summary: pd.DataFrame,
               seed: int | None = None, configuration: str = "adaptive-curve") -> list[Path]:
-    """Fig. 10 (double column): path on top, the three tracked velocities below it."""
+    """Fig. 9 (double column): path on top, the three tracked velocities below it."""
     run = one_seed(rows_of(trajectory, configuration, "trajectory.csv"), seed)
     results = one_seed(rows_of(summary, configuration, "trajectory_summary.csv"),
                        int(run["seed"].iloc[0])).set_index("trajectory")
@@ -47,10 +55,8 @@ def figure_10(out_dir: Path, trajectory: pd.DataFrame, summary: pd.DataFrame,
             path_ax.set_aspect("equal", adjustable="datalim")
             path_ax.set_xlabel("x [m]")
             path_ax.set_ylabel("y [m]")
-            result = results.loc[name]
-            fell = " (fell)" if bool(result["fell"]) else ""
-            style.panel_letter(path_ax, f"A{column}", f"{name.replace('_', ' ')}\nmean "
-                               f"distance to path {result['mean_distance_to_path']:.2f} m{fell}")
+            style.panel_letter(path_ax, f"A{column}",
+                               f"{name.replace('_', ' ')}\n{result_text(results.loc[name])}")
             for ax, (command, measured, ylabel) in zip(velocity_axes, TRACKED, strict=True):
                 tracking_panel(ax, rows["time"].to_numpy(), rows[command].to_numpy(),
                                rows[measured].to_numpy(), c, ylabel)
@@ -60,4 +66,4 @@ def figure_10(out_dir: Path, trajectory: pd.DataFrame, summary: pd.DataFrame,
             velocity_axes[-1].set_xlabel("time [s]")
         legend_below(fig, [axes[0, 0]], ncol=2)
         fig.suptitle(style.label(configuration), fontsize=7)
-        return style.save_figure(fig, out_dir, "fig10_trajectory_following")
+        return style.save_figure(fig, out_dir, "fig9_trajectory_following")

@@ -30,7 +30,7 @@ evaluate:  # section IV protocol (mlpcpg.evaluation.settings)
   robustness_seconds: 10.0
   robustness_speed: 1.0  # [m/s]
   trials: 10  # per robustness scenario
-snapshots:  # Fig. 1 and 11
+snapshots:  # Fig. 1 and 10
   configuration: adaptive-curve
   run_seed: 0
   frames: 6

@@ -30,20 +30,20 @@ wildcard_constraints:
 
 
 # Snapshot scenes of `mlpcpg snapshots` (mlpcpg/figures/snapshots.py SCENARIOS): Fig. 1 shows
-# `flat`, Fig. 11 the other four. Listed here so parsing the DAG does not import pybullet.
+# `flat`, Fig. 10 the other four. Listed here so parsing the DAG does not import pybullet.
 SNAPSHOT_SCENARIOS = ("flat", "uneven_terrain", "perturbation", "stairs", "load")
 
 # Figure file stem (PNG and PDF each, names from mlpcpg/figures/) -> its `mlpcpg figures
 # --only` number and the inputs it reads (mlpcpg/figures/make.py FIGURES).
 FIGURES = {
-    "fig1_overlay": ("1", ("snapshots",)),
-    "fig2_cpg_oscillators": ("2", ()),
-    "fig5_frequency_curve": ("5", ()),
-    "fig7_comparison": ("7", ("evals", "runs")),
-    "fig8_step_length": ("8", ("evals",)),
-    "fig9_gait": ("9", ("evals",)),
-    "fig10_trajectory_following": ("10", ("evals",)),
-    "fig11_robustness": ("11", ("snapshots",)),
+    "fig1_side_overlay": ("1", ("snapshots",)),
+    "fig2_cpg": ("2", ()),
+    "fig5_curve": ("5", ()),
+    "fig6_compare": ("6", ("evals", "runs")),
+    "fig7_step_length": ("7", ("evals",)),
+    "fig8_phase": ("8", ("evals",)),
+    "fig9_trajectory_following": ("9", ("evals",)),
+    "fig10_robustness": ("10", ("snapshots",)),
 }
 
 

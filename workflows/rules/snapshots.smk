@@ -1,5 +1,5 @@
 rule snapshots:
-    """Frames of one policy in one scene (Fig. 1: flat; Fig. 11: uneven terrain, perturbation,
+    """Frames of one policy in one scene (Fig. 1: flat; Fig. 10: uneven terrain, perturbation,
     stairs, load), rendered headless on the CPU."""
     input:
         policy=snapshot_policy(),

@@ -392,7 +392,7 @@ properties:
       robustness_speed: {type: number, exclusiveMinimum: 0, default: 1.0, description: "[m/s]"}
       trials: {type: integer, minimum: 1, default: 10, description: trials per scenario}
   snapshots:
-    description: The policy photographed for Fig. 1 and 11, and how (`mlpcpg snapshots`).
+    description: The policy photographed for Fig. 1 and 10, and how (`mlpcpg snapshots`).
     type: object
     additionalProperties: false
     default: {}
@@ -420,4 +420,4 @@ properties:
         type: [integer, "null"]
         minimum: 0
         default: null
-        description: training seed of the one-run panels (Fig. 7D, 9, 10); null = lowest
+        description: training seed of the one-run panels (Fig. 6D, 8, 9); null = lowest
