@@ -79,9 +79,9 @@ def _run_walk_check(args: argparse.Namespace) -> None:
         raise ValueError("--heading-hold sets the yaw rate itself; drop --yaw-rate")
     actor, payload = load_policy(args.checkpoint)
     trained = TrainConfig.from_checkpoint(payload["train_config"])  # the env it trained in
-    table = walking_episodes(actor, make_env("forward", **trained.env_overrides()),
-                             args.episodes, args.seed, args.speed, args.yaw_rate,
-                             heading_hold_on=args.heading_hold)
+    with make_env("forward", **trained.env_overrides()) as env:
+        table = walking_episodes(actor, env, args.episodes, args.seed, args.speed,
+                                 args.yaw_rate, heading_hold_on=args.heading_hold)
     print(table.to_string(index=False))
     summary = {"episodes": args.episodes, "walked": int(table["walked"].sum()),
                "fell": int(table["fell"].sum()),

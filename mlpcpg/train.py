@@ -178,10 +178,18 @@ class Trainer:
             bar.close()
             payload = self._checkpoint(t0)
         finally:
-            self.collector.close()
+            self.close()
         self.folder.finish(payload, self.rows, self.timing, self.step, self.episodes,
                            self.wall_time)
         return self.checkpoint_path
+
+    def close(self) -> None:
+        """End the collector and the simulations (the run is over, or failed)."""
+        if self.collector is not None:
+            self.collector.close()
+        for env in (self.env, self.eval_env):
+            if env is not None:
+                env.close()
 
     def _record(self, transition: Transition, interval: dict[str, list[float]]) -> None:
         """Store one transition and its log values, and count the step."""

@@ -100,6 +100,7 @@ def test_policy_without_filters_is_checked_in_the_env_it_trained_in(tmp_path, ca
     assert trainer.env.obs_filter is None and trainer.env.action_filter is None
     assert trainer.eval_env.action_filter is None
     trainer.run()
+    assert trainer.env.client is None and trainer.eval_env.client is None  # closed at the end
     actor, _ = load_policy(tmp_path / "policy.pt", "fixed-2hz")
     assert actor.cpg_start == "locked" and actor.cpg_parameters() == []
     for mode in (["--heading-hold"], ["--yaw-rate", "0.5"]):

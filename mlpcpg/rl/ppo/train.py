@@ -166,6 +166,7 @@ class PPOTrainer:
             payload = self._checkpoint(t0)
         finally:
             self.env.close()
+            self.eval_env.close()
         self.folder.finish(payload, self.rows, self.timing, self.step, self.episodes,
                            self.wall_time)
         return self.checkpoint_path
