@@ -20,6 +20,7 @@ SNAKEFILE = ROOT / "Snakefile"
 SCHEMA = ROOT / "workflows" / "schemas" / "config.schema.yaml"
 DEFAULT = ROOT / "workflows" / "config" / "default.yaml"
 SMOKE = ROOT / "workflows" / "config" / "smoke.yaml"
+WALKING = ROOT / "workflows" / "config" / "walking.yaml"
 
 pytest.importorskip("snakemake")
 
@@ -57,7 +58,7 @@ def expected_jobs(config: dict) -> dict[str, int]:
             "all": 1}
 
 
-@pytest.mark.parametrize("configfile", [None, SMOKE], ids=["default", "smoke"])
+@pytest.mark.parametrize("configfile", [None, SMOKE, WALKING], ids=["default", "smoke", "walking"])
 def test_dry_run_lists_every_rule(tmp_path, configfile):
     args = ["-n"] + ([] if configfile is None else ["--configfile", str(configfile)])
     result = snakemake(tmp_path, *args)

@@ -11,8 +11,10 @@ rule train:
     params:
         out=lambda wildcards, output: os.path.dirname(output.policy),
         task=config["task"],
-        # every key of the config's train block, as the `mlpcpg train` option of its name
-        options=cli_options(config["train"]),
+        # every key of the config's train block, as the `mlpcpg train` option of its name (the
+        # PPO settings only for a PPO run)
+        options=cli_options({key: value for key, value in config["train"].items()
+                             if key != "ppo" or config["train"]["algo"] == "ppo"}),
         # collector or PPO worker processes take some of the job's cores; torch gets the rest
         learner_threads=lambda wildcards, threads: max(1, threads - helper_processes()),
     log:
