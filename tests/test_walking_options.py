@@ -115,3 +115,24 @@ def test_policy_without_filters_is_checked_in_the_env_it_trained_in(tmp_path, ca
     metrics = (tmp_path / "metrics.csv").read_text()
     assert "saturation/kappa" in metrics and "saturation/frequency" not in metrics
     assert "cpg/amplitude_mean" in metrics
+
+
+def test_the_untrained_actor_of_the_walking_recipe_stands():
+    """The start SAC learns from (issue 12's protocol: deterministic, 1 m/s forward command,
+    8 episodes of 10 s): with the trot prior and the locked start of workflows/config/
+    walking.yaml, the untrained adaptive-curve actor lasts about 7.8 s on average (5 of 8 the
+    full 10 s); from the paper's random phases it lasts about 3.7 s."""
+    from mlpcpg.configurations import get_configuration
+    from mlpcpg.evaluation.rollout import walking_episodes
+    from mlpcpg.train_config import make_env
+
+    survival = {}
+    for start in ("locked", "paper"):
+        config = TrainConfig(cpg_init="trot", cpg_start=start, filters=False)
+        torch.manual_seed(0)
+        actor = get_configuration(config.configuration).make_actor(
+            OBS_DIM, **config.actor_options()).eval()
+        with make_env("forward", **config.env_overrides()) as env:
+            survival[start] = walking_episodes(actor, env, 8, seed=0)["length_s"].mean()
+    assert survival["locked"] > 6.5
+    assert survival["locked"] > survival["paper"] + 2.0
