@@ -20,7 +20,7 @@ def test_the_cpg_steps_with_the_policy_time_step():
 def test_observation_slices_tile_the_observation_of_the_env():
     env = JueyingEnv(EnvConfig(init=InitDistribution.preset("forward")))
     try:
-        obs, info = env.reset(seed=0, options={"command": [1.0, 0.2, -0.3]})
+        obs, _ = env.reset(seed=0, options={"command": [1.0, 0.2, -0.3]})
         assert obs.shape == (contract.OBS_DIM,)
         parts = (contract.BASE_VELOCITY, contract.ANGULAR_VELOCITY, contract.GRAVITY,
                  contract.JOINT_ANGLES, contract.JOINT_VELOCITIES, contract.GOAL)
