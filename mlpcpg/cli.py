@@ -28,6 +28,8 @@ def _add_train(sub: argparse._SubParsersAction) -> None:
     add_arguments(p.add_argument_group("PPO (with --algo ppo; mlpcpg/rl/ppo_settings.py)"),
                   PPOConfig, prefix="ppo_")
     p.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
+    p.add_argument("--overwrite", action="store_true",
+                   help="start afresh in an OUT that already holds a run")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
@@ -38,7 +40,8 @@ def _run_train(args: argparse.Namespace) -> None:
     config = TrainConfig(**from_arguments(args, TrainConfig),
                          sac=SACConfig(**from_arguments(args, SACConfig)),
                          ppo=PPOConfig(**from_arguments(args, PPOConfig, prefix="ppo_")))
-    path = train(config, args.out, resume=args.resume, progress=not args.no_progress)
+    path = train(config, args.out, resume=args.resume, progress=not args.no_progress,
+                 overwrite=args.overwrite)
     print(f"checkpoint: {path}")
 
 
@@ -160,7 +163,7 @@ def main(argv: list[str] | None = None) -> int:
             evaluation_cli.run(args)
         elif hasattr(args, "handler"):  # subcommands that register their own handler
             args.handler(args)
-    except (ValueError, PermissionError, FileNotFoundError) as e:
+    except (ValueError, OSError) as e:  # bad input, or a path that cannot be read or written
         print(f"mlpcpg {args.command}: error: {e}", file=sys.stderr)
         return 2
     return 0

@@ -25,10 +25,10 @@ from mlpcpg.io import atomic_write_json, atomic_write_text
 from mlpcpg.provenance import now_iso, provenance
 from mlpcpg.train_config import RETIRED_KEYS, TrainConfig
 
-#: Settings that may change between a run and its resumption: threads and PPO's worker count
-#: (machine facts) and the budget `steps`, which a resumed run may extend (the first `steps` of
+#: Settings that may change between a run and its resumption: threads, the wall-time checkpoint
+#: period and PPO's worker count (machine facts) and the budget `steps`, which a resumed run may extend (the first `steps` of
 #: a run do not depend on its budget), but not cut below the checkpoint's step.
-RESUMABLE_ACROSS = ("threads", "steps", "ppo.workers")
+RESUMABLE_ACROSS = ("threads", "checkpoint_seconds", "steps", "ppo.workers")
 
 
 class RunFolder:
@@ -48,11 +48,21 @@ class RunFolder:
     def provenance(self) -> dict:
         return provenance(self.config.to_dict(), self.config.seed, self.started, self.commit)
 
-    def resumable(self, expected_configuration: str, extra_changes=None) -> dict | None:
-        """The checkpoint's payload if it continues this run; a checkpoint written with other
+    def start(self, resume: bool, overwrite: bool, expected_configuration: str,
+              extra_changes=None) -> dict | None:
+        """How a run begins in this folder: the checkpoint's payload if `resume` finds one
+        that continues this run, else None (a fresh start). A folder that already holds a run
+        is refused unless `resume` or `overwrite` is given; a checkpoint written with other
         settings (or `extra_changes(payload)`, a list of reasons) is moved aside to
-        checkpoint.stale.pt and None returned, so the run starts afresh."""
+        checkpoint.stale.pt."""
+        held = [name for name in ("checkpoint.pt", "run.json") if (self.out / name).exists()]
+        if held and not (resume or overwrite):
+            raise ValueError(f"{self.out} already holds a run ({', '.join(held)}); pass "
+                             "--resume to continue it or --overwrite to start afresh")
+        if not resume:
+            return None
         if not self.checkpoint.exists():
+            print(f"mlpcpg train: no checkpoint in {self.out}: starting fresh", file=sys.stderr)
             return None
         payload = load_checkpoint(self.checkpoint, expected_configuration)
         changed = changed_settings(payload["train_config"], self.config.to_dict())
@@ -196,12 +206,14 @@ def export_policy(checkpoint: Path, out: Path) -> Path:
     return Path(out)
 
 
-def write_csv(path: Path, rows: list[dict]) -> None:
-    keys: list[str] = []
+def write_csv(path: Path, rows: list[dict], first_columns: tuple[str, ...] = ("step",)) -> None:
+    """Rows as CSV with plain newlines; the header is written even before the first row
+    (then just `first_columns`), so a run shorter than one log interval still reads."""
+    keys: list[str] = [] if rows else list(first_columns)
     for row in rows:
         keys += [k for k in row if k not in keys]
     buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=keys)
+    writer = csv.DictWriter(buffer, fieldnames=keys, lineterminator="\n")
     writer.writeheader()
     writer.writerows(rows)
     atomic_write_text(path, buffer.getvalue())

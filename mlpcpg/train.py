@@ -50,7 +50,7 @@ class Trainer:
     """Owns the env, agent, buffer and RNGs of one run; `run()` trains to the budget."""
 
     def __init__(self, config: TrainConfig, out: Path, resume: bool = False,
-                 progress: bool = True):
+                 progress: bool = True, overwrite: bool = False):
         if config.algo != "sac":
             raise ValueError(f"Trainer trains train.algo = sac, got {config.algo!r} (use train())")
         self.config, self.progress = config, progress
@@ -80,7 +80,7 @@ class Trainer:
         self.best: dict | None = None  # step, walk_success_rate, distance_m of best_policy.pt
         self.collector: Collector | ProcessCollector | None = None  # while run() runs
         self._collector_rng: dict | None = None  # the collector's, when resumed
-        payload = self.folder.resumable(config.configuration) if resume else None
+        payload = self.folder.start(resume, overwrite, config.configuration)
         if payload is not None:
             self._restore(payload)
 
@@ -173,7 +173,8 @@ class Trainer:
                     self.episodes += 1
                     interval["train/episode_return"].append(transition.episode[0])
                     interval["train/episode_length"].append(transition.episode[1])
-                    if self.step >= self.next_checkpoint:
+                    if self.step >= self.next_checkpoint or \
+                            time.perf_counter() - t0 - self.wall_time >= cfg.checkpoint_seconds:
                         self._checkpoint(t0)
             bar.close()
             payload = self._checkpoint(t0)
@@ -246,11 +247,13 @@ class Trainer:
             self.rows, print_line=not self.progress and (evaluated or self.step == cfg.steps))
 
 
-def train(config: TrainConfig, out: Path, resume: bool = False, progress: bool = True) -> Path:
-    """Train one configuration and seed with `config.algo` (SAC, or rsl-rl's PPO); returns
-    the final checkpoint path."""
+def train(config: TrainConfig, out: Path, resume: bool = False, progress: bool = True,
+          overwrite: bool = False) -> Path:
+    """Train one configuration and seed with `config.algo` (SAC, or rsl-rl's PPO) into `out`
+    (continuing its checkpoint with `resume`; replacing a run there only with `overwrite`);
+    returns the final checkpoint path."""
     if config.algo == "ppo":
         from mlpcpg.rl.ppo.train import train_ppo  # imports rsl-rl, and this module
 
-        return train_ppo(config, out, resume=resume, progress=progress)
-    return Trainer(config, out, resume=resume, progress=progress).run()
+        return train_ppo(config, out, resume=resume, progress=progress, overwrite=overwrite)
+    return Trainer(config, out, resume=resume, progress=progress, overwrite=overwrite).run()

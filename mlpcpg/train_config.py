@@ -53,6 +53,9 @@ class TrainConfig:
     eval_interval: int = option(10_000, "steps between deterministic evaluations", ge=1)
     eval_episodes: int = option(5, "episodes per evaluation", ge=1)
     checkpoint_interval: int = option(10_000, "steps between checkpoints", ge=1)
+    checkpoint_seconds: float = option(300.0, "also checkpoint once this much wall time has "
+                                       "passed since the last checkpoint (a machine fact: may "
+                                       "change on resume)", gt=0, unit="s")
     threads: int = option(1, "torch threads (a machine fact: may change on resume)", ge=1)
     cpg_init: str = option("zero", "MLP-CPG initial coupling and phase bias: zero or a trot "
                            "prior (not from the paper)", choices=CPG_INITS)

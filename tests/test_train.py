@@ -331,3 +331,47 @@ def test_a_run_without_progress_bar_prints_a_line_per_evaluation(tmp_path, capsy
     assert len(lines) == 2  # at 60 and 120 steps
     assert re.match(r"adaptive-curve seed 0: step 60 / 120 \(50 %\), [\d.]+ steps/s, ETA "
                     r"\d+:\d\d h; eval at 60: survives [\d.]+ s, [-\d.]+ m, walks \d+%", lines[0])
+
+
+def test_a_finished_run_is_not_overwritten_unless_asked(tiny_run, tmp_path, capsys):
+    out = tmp_path / "copy"
+    out.mkdir()
+    (out / "run.json").write_text((tiny_run / "run.json").read_text())
+    with pytest.raises(ValueError, match=r"already holds a run \(run.json\); pass --resume"):
+        Trainer(TINY, out, progress=False)
+    Trainer(TINY, out, progress=False, overwrite=True)  # asked: starts afresh
+    Trainer(TINY, tmp_path / "empty", resume=True, progress=False)
+    assert "no checkpoint in" in capsys.readouterr().err
+
+
+def test_metrics_have_a_header_from_the_start_and_plain_newlines(tmp_path):
+    train(replace(TINY, steps=30, learning_starts=10, log_interval=40, eval_interval=40,
+                  checkpoint_interval=40), tmp_path, progress=False)  # shorter than one row
+    assert (tmp_path / "metrics.csv").read_bytes() == b"step\n"
+    train(replace(TINY, steps=80, learning_starts=10, log_interval=40, eval_interval=80,
+                  checkpoint_interval=40), tmp_path / "two", progress=False)
+    assert b"\r" not in (tmp_path / "two" / "metrics.csv").read_bytes()
+    assert len(pd.read_csv(tmp_path / "two" / "metrics.csv")) == 2
+
+
+def test_a_run_also_checkpoints_by_wall_time(tmp_path):
+    # checkpoint_interval beyond the budget: only the wall-time rule can checkpoint mid-run
+    config = replace(TINY, steps=120, checkpoint_interval=10_000, checkpoint_seconds=1e-3)
+    trainer = Trainer(config, tmp_path, progress=False)
+    saved = []
+    original = trainer._checkpoint
+    trainer._checkpoint = lambda t0: saved.append(trainer.step) or original(t0)
+    trainer.run()
+    assert len(saved) > 2 and saved[-1] == 120  # at episode ends, and the final one
+
+
+def test_commands_report_an_unwritable_out_without_a_traceback(tiny_run, tmp_path, capsys):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    assert main(["walk-check", "--checkpoint", str(tiny_run / "policy.pt"), "--episodes", "1",
+                 "--out", str(blocker / "check.json")]) == 2
+    assert main(["evaluate", "--checkpoint", str(tiny_run / "policy.pt"), "--suite", "sweep",
+                 "--sweep-seconds", "0.2", "--warmup-seconds", "0.1", "--max-speed", "0.5",
+                 "--out", str(blocker / "eval")]) == 2
+    errors = capsys.readouterr().err
+    assert errors.count("error:") == 2 and "Traceback" not in errors

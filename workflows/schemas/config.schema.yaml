@@ -85,6 +85,13 @@ properties:
         default: 10000
         description: >
           steps between checkpoints (`--checkpoint-interval`)
+      checkpoint_seconds:
+        type: number
+        exclusiveMinimum: 0
+        default: 300.0
+        description: >
+          [s] also checkpoint once this much wall time has passed since the last checkpoint (a
+          machine fact: may change on resume) (`--checkpoint-seconds`)
       cpg_init:
         type: string
         enum: [zero, trot]

@@ -57,7 +57,7 @@ class PPOTrainer:
     """Owns the vectorised env, the runner and the logs of one run; `run()` trains."""
 
     def __init__(self, config: TrainConfig, out: Path, resume: bool = False,
-                 progress: bool = True):
+                 progress: bool = True, overwrite: bool = False):
         if config.algo != "ppo":
             raise ValueError(f"PPOTrainer trains train.algo = ppo, got {config.algo!r}")
         ppo = config.ppo
@@ -75,12 +75,12 @@ class PPOTrainer:
         self.env = CPGStateEnv(physics, config.configuration, config.actor_options(),
                                self.generator)
         try:
-            self._build(resume)
+            self._build(resume, overwrite)
         except BaseException:
             self.env.close()  # the worker processes
             raise
 
-    def _build(self, resume: bool) -> None:
+    def _build(self, resume: bool, overwrite: bool) -> None:
         """The runner, the evaluation env and the logging state, restored when resuming."""
         config, ppo, overrides = self.config, self.ppo, self.config.env_overrides()
         self.runner = make_runner(self.env, runner_config(
@@ -95,9 +95,10 @@ class PPOTrainer:
         self.wall_time = 0.0
         self.best: dict | None = None  # step, walk_success_rate, distance_m of best_policy.pt
         self._session_start_step = self._session_start_time = 0
-        payload = self.folder.resumable(config.configuration, extra_changes=lambda p: (
-            [] if p.get("algo") == "ppo" else ["algo (not a PPO checkpoint)"])) if resume \
-            else None
+        payload = self.folder.start(resume, overwrite, config.configuration,
+                                    extra_changes=lambda p: (
+                                        [] if p.get("algo") == "ppo"
+                                        else ["algo (not a PPO checkpoint)"]))
         if payload is not None:
             self._restore(payload)
 
@@ -211,8 +212,8 @@ class PPOTrainer:
 
 
 def train_ppo(config: TrainConfig, out: Path, resume: bool = False,
-              progress: bool = True) -> Path:
+              progress: bool = True, overwrite: bool = False) -> Path:
     """Train one configuration and seed with rsl-rl's PPO (`config.algo` = "ppo", settings
     in `config.ppo`); returns the checkpoint path."""
-    return PPOTrainer(config, out, resume=resume, progress=progress).run()
+    return PPOTrainer(config, out, resume=resume, progress=progress, overwrite=overwrite).run()
 
