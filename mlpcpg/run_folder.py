@@ -26,8 +26,9 @@ from mlpcpg.provenance import now_iso, provenance
 from mlpcpg.train_config import RETIRED_KEYS, TrainConfig
 
 #: Settings that may change between a run and its resumption: threads, the wall-time checkpoint
-#: period and PPO's worker count (machine facts) and the budget `steps`, which a resumed run may extend (the first `steps` of
-#: a run do not depend on its budget), but not cut below the checkpoint's step.
+#: period and PPO's worker count (machine facts), and the budget `steps`, which a resumed run
+#: may extend (the first `steps` of a run do not depend on its budget), but not cut below the
+#: checkpoint's step.
 RESUMABLE_ACROSS = ("threads", "checkpoint_seconds", "steps", "ppo.workers")
 
 
