@@ -40,3 +40,12 @@ def test_policies_and_learners_do_not_import_the_simulator():
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                             check=True)
     assert result.stdout.strip() == "False"
+
+
+def test_commands_print_no_simulator_banner(tmp_path):
+    result = subprocess.run([sys.executable, "-m", "mlpcpg.cli", "walk-check", "--checkpoint",
+                             str(tmp_path / "missing.pt")], capture_output=True, text=True,
+                            check=False)
+    assert result.returncode == 2
+    assert "checkpoint not found" in result.stderr
+    assert "pybullet build time" not in result.stdout + result.stderr

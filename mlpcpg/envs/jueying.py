@@ -25,7 +25,6 @@ from typing import Any, ClassVar, NamedTuple
 
 import gymnasium as gym
 import numpy as np
-import pybullet as p
 
 from mlpcpg import robot
 from mlpcpg.contract import N_JOINTS, OBS_DIM, OBS_ROBOT_DIM
@@ -33,6 +32,7 @@ from mlpcpg.envs.config import EnvConfig
 from mlpcpg.envs.filters import ButterworthFilter
 from mlpcpg.envs.rewards import RewardInputs, compute_reward
 from mlpcpg.envs.scenarios import CubeThrower, Payload
+from mlpcpg.envs.simulator import pybullet as p
 from mlpcpg.envs.terrain import make_terrain
 
 CONTACT_LINKS = ("foot",)

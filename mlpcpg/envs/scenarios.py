@@ -5,7 +5,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pybullet as p
+
+from mlpcpg.envs.simulator import pybullet as p
 
 CUBE_MASS = 5.0  # [kg]
 CUBE_EDGE = 0.15  # [m]

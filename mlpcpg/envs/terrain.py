@@ -7,7 +7,8 @@ under a world point, so foot and base heights are measured above the local groun
 from __future__ import annotations
 
 import numpy as np
-import pybullet as p
+
+from mlpcpg.envs.simulator import pybullet as p
 
 BUMP_MAX_HEIGHT = 0.10  # [m]
 BUMP_CELL = 0.4  # [m] side of one flat-topped bump

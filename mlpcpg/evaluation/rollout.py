@@ -7,11 +7,11 @@ from collections.abc import Callable
 
 import numpy as np
 import pandas as pd
-import pybullet as p
 import torch
 from torch import nn
 
 from mlpcpg.envs.jueying import JueyingEnv
+from mlpcpg.envs.simulator import pybullet as p
 
 LEGS = ("FL", "FR", "RL", "RR")
 CommandFn = Callable[[float, dict], np.ndarray]  # (time [s], last info) -> command

@@ -20,11 +20,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import pybullet as p
 
 from mlpcpg.checkpoint import load_policy
 from mlpcpg.envs.config import EnvConfig, InitDistribution
 from mlpcpg.envs.jueying import JueyingEnv, render_rgb
+from mlpcpg.envs.simulator import pybullet as p
 from mlpcpg.evaluation.rollout import rollout
 from mlpcpg.evaluation.settings import initial_cpg, trained_env
 from mlpcpg.io import atomic_write
