@@ -1,6 +1,6 @@
 """The MLP-CPG actor (section III-D): a feedback MLP modulating 12 coupled Hopf oscillators.
 
-Feedback bounds the paper leaves open (SPEC-NOTES.md), chosen here:
+Feedback bounds the paper leaves open (the README lists every such choice), chosen here:
 * f in [0, 3] Hz (paper), one frequency for all oscillators;
 * kappa in [-0.8, 0.6], so the target amplitude eta + kappa of hip pitch and knee (eta = 0.8)
   spans [0, 1.4]: the policy can stop a joint's oscillation, and with gamma dt = 0.48 the
@@ -9,9 +9,8 @@ Feedback bounds the paper leaves open (SPEC-NOTES.md), chosen here:
   `initial_amplitude` (default 0.2) instead of eta = 0.8 (not from the paper). Through the tanh
   and the joint-range rescaling, 0.8 swings the hip pitch by about +-1 rad, which topples the
   untrained robot within about a second;
-* xi in [-xi_bound, xi_bound] rad/s, by default 2 pi (at most one extra cycle per second).
-  Trained policies drive |xi| to about 5 rad/s with rapidly alternating sign, steering the
-  phases step by step instead of letting them cycle; a smaller `xi_bound` limits that;
+* xi in [-xi_bound, xi_bound] rad/s, by default 2 pi (at most one extra cycle per second);
+  what trained policies do with it is in results/reference/README.md;
 * chi in [-1, 1] (pre-tanh units, the same as psi);
 * sigma in [0.05, 0.5] (see policies/base.py).
 
