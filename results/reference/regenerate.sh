@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerate what results/reference/ holds beside the training itself, and paper_figures/:
+# Regenerate what results/reference/ holds beside the training itself, figures/ included:
 #   results/reference/regenerate.sh                      # from the committed policy.pt files
 #   results/reference/regenerate.sh --export RUNS_DIR    # first export RUNS_DIR/<config>/
 #                                                        # checkpoint.pt (and best_policy.pt)
@@ -39,4 +39,4 @@ done
 $mlpcpg aggregate --evals "$ref"/eval/*/seed0 --out "$ref/tables"
 $mlpcpg snapshots --checkpoint "$ref/adaptive-curve/policy.pt" --out "$ref/snapshots"
 $mlpcpg figures --evals "$ref"/eval/*/seed0 --runs "${configs[@]/#/$ref/}" \
-  --snapshots "$ref/snapshots" --out paper_figures
+  --snapshots "$ref/snapshots" --out "$ref/figures"
