@@ -19,6 +19,8 @@ cores stepped 277 and 262 steps/s against 545 for one alone: the cores gave two 
 ours together no more than one, so the target could not be checked there. What that run does
 bound is the cost of the vectorised env itself: at most about 10 % of one env's stepping rate
 (0.90x against the 1.0x those cores allowed two processes).
+On the idle machine (2026-12-16, load average 0.4): one env 519 env steps/s, 16 envs on 2
+workers 829 env steps/s, 1.60x: short of the 1.7x target.
 """
 
 import os
