@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from mlpcpg.checkpoint import load_checkpoint, policy_payload, save_checkpoint
+from mlpcpg.evaluation.rollout import SELECTION_SEED, evaluate_walking
 from mlpcpg.io import atomic_write_json, atomic_write_text
 from mlpcpg.provenance import now_iso, provenance
 from mlpcpg.train_config import RETIRED_KEYS, TrainConfig
@@ -116,6 +117,39 @@ class RunFolder:
         self.write_metrics(rows, timing)
         atomic_write_json(self.out / "run.json",
                           run_record(self.provenance(), step, episodes, wall_time))
+
+
+class IntervalLog:
+    """The log both trainers keep, one row per log interval: the means of the values gathered
+    since the last row, the deterministic walking evaluation where due (keeping the best
+    policy), the metrics files and the progress report.
+
+    A trainer provides `config`, `folder` (RunFolder), `policy` (its PolicyConfiguration),
+    `actor`, `eval_env`, `progress` (whether a progress bar shows), `step`, `episodes`, `rows`,
+    `timing`, `interval`, `best`, and `_session_start_step` / `_session_start_time` (where this
+    process began: its speed is measured from there).
+    """
+
+    def _log(self, elapsed: float, bar, evaluate: bool) -> None:
+        cfg = self.config
+        self.timing.append({"step": self.step, "wall_time_s": round(elapsed, 2),
+                            "steps_per_s": round(self.step / max(elapsed, 1e-9), 2)})
+        row = log_row(self.step, self.episodes, self.interval)
+        if evaluate:
+            report = evaluate_walking(self.actor, self.eval_env, cfg.eval_episodes,
+                                      seed=SELECTION_SEED + cfg.seed)
+            row.update({f"eval/{k}": v for k, v in report.items()})
+            self.best = self.folder.keep_best(self.best, report, self.step, elapsed,
+                                              self.policy.actor_type, self.actor.state_dict())
+        self.interval.clear()
+        self.rows.append(row)
+        self.folder.write_metrics(self.rows, self.timing)
+        bar.set_postfix({k.split("/")[-1]: f"{row[k]:.2f}" for k in
+                         ("train/episode_return", "eval/distance_m") if k in row})
+        self.folder.report_progress(
+            self.step, speed(self.step - self._session_start_step,
+                             elapsed - self._session_start_time),
+            self.rows, print_line=not self.progress and evaluate)
 
 
 def log_row(step: int, episodes: int, interval: dict[str, list[float]]) -> dict:

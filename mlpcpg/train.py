@@ -24,12 +24,11 @@ from tqdm import tqdm
 from mlpcpg.checkpoint import save_checkpoint
 from mlpcpg.configurations import get_configuration
 from mlpcpg.contract import N_JOINTS, OBS_DIM
-from mlpcpg.evaluation.rollout import SELECTION_SEED, evaluate_walking
 from mlpcpg.provenance import git_commit, now_iso
 from mlpcpg.rl.collector import Collector, ProcessCollector, Transition
 from mlpcpg.rl.replay import ReplayBuffer
 from mlpcpg.rl.sac import SAC
-from mlpcpg.run_folder import RunFolder, log_row, speed
+from mlpcpg.run_folder import IntervalLog, RunFolder
 from mlpcpg.train_config import TrainConfig, make_env
 
 
@@ -46,7 +45,7 @@ def check_finite(step: int, **values: float) -> None:
             )
 
 
-class Trainer:
+class Trainer(IntervalLog):
     """Owns the env, agent, buffer and RNGs of one run; `run()` trains to the budget."""
 
     def __init__(self, config: TrainConfig, out: Path, resume: bool = False,
@@ -168,7 +167,8 @@ class Trainer:
                 if not self.collector.concurrent:
                     self._learn_due(interval)
                 if self.step % cfg.log_interval == 0:
-                    self._log(interval, time.perf_counter() - t0, bar)
+                    self._log(time.perf_counter() - t0, bar, evaluate=(
+                        self.step % cfg.eval_interval == 0 or self.step == cfg.steps))
                 if transition.episode is not None:
                     self.episodes += 1
                     interval["train/episode_return"].append(transition.episode[0])
@@ -223,28 +223,6 @@ class Trainer:
             interval[k].append(v)
         check_finite(self.step, **{k: v for k, v in zip(metrics, values, strict=True)
                                     if k.startswith("loss/")})
-
-    def _log(self, interval: dict[str, list[float]], elapsed: float, bar: tqdm) -> None:
-        cfg = self.config
-        self.timing.append({"step": self.step, "wall_time_s": round(elapsed, 2),
-                            "steps_per_s": round(self.step / max(elapsed, 1e-9), 2)})
-        row = log_row(self.step, self.episodes, interval)
-        evaluated = self.step % cfg.eval_interval == 0 or self.step == cfg.steps
-        if evaluated:
-            report = evaluate_walking(self.actor, self.eval_env, cfg.eval_episodes,
-                                      seed=SELECTION_SEED + cfg.seed)
-            row.update({f"eval/{k}": v for k, v in report.items()})
-            self.best = self.folder.keep_best(self.best, report, self.step, elapsed,
-                                              self.policy.actor_type, self.actor.state_dict())
-        interval.clear()
-        self.rows.append(row)
-        self.folder.write_metrics(self.rows, self.timing)
-        bar.set_postfix({k.split("/")[-1]: f"{row[k]:.2f}" for k in
-                         ("train/episode_return", "eval/distance_m") if k in row})
-        self.folder.report_progress(
-            self.step, speed(self.step - self._session_start_step,
-                             elapsed - self._session_start_time),
-            self.rows, print_line=not self.progress and (evaluated or self.step == cfg.steps))
 
 
 def train(config: TrainConfig, out: Path, resume: bool = False, progress: bool = True,

@@ -28,7 +28,6 @@ own generator, so the results do not depend on how the environments are split ov
 
 from __future__ import annotations
 
-import contextlib
 import multiprocessing
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -38,6 +37,7 @@ import torch
 from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
+from mlpcpg.child_process import stop_child
 from mlpcpg.envs.jueying import N_JOINTS, JueyingEnv
 from mlpcpg.envs.rewards import REWARD_TERMS
 
@@ -148,13 +148,7 @@ class _WorkerBlock:
                                f"{self._process.exitcode}); see its error above") from e
 
     def close(self) -> None:
-        if self._process.is_alive():
-            with contextlib.suppress(BrokenPipeError, OSError):
-                self._connection.send(("close", None))
-            self._process.join(timeout=10)
-            if self._process.is_alive():
-                self._process.terminate()
-        self._connection.close()
+        stop_child(self._process, self._connection)
 
 
 class JueyingVecEnv(VecEnv):

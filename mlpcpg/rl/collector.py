@@ -16,7 +16,6 @@ its own random streams, seeded from the run's seed and saved in checkpoints).
 
 from __future__ import annotations
 
-import contextlib
 import multiprocessing
 from dataclasses import dataclass, field
 from typing import Any
@@ -25,6 +24,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from mlpcpg.child_process import stop_child
 from mlpcpg.policies.base import sample_squashed
 
 COLLECTORS = ("inline", "process")
@@ -201,10 +201,4 @@ class ProcessCollector:
                                f"{self._process.exitcode}); see its error above") from e
 
     def close(self) -> None:
-        if self._process.is_alive():
-            with contextlib.suppress(BrokenPipeError, OSError):
-                self._connection.send(("close", None))
-            self._process.join(timeout=10)
-            if self._process.is_alive():
-                self._process.terminate()
-        self._connection.close()
+        stop_child(self._process, self._connection)

@@ -36,11 +36,10 @@ from tqdm import tqdm
 from mlpcpg.checkpoint import save_checkpoint
 from mlpcpg.configurations import get_configuration
 from mlpcpg.envs.vec_env import JueyingVecEnv
-from mlpcpg.evaluation.rollout import SELECTION_SEED, evaluate_walking
 from mlpcpg.provenance import git_commit, now_iso
 from mlpcpg.rl.ppo.config import runner_config
 from mlpcpg.rl.ppo.cpg_env import CPGStateEnv
-from mlpcpg.run_folder import RunFolder, log_row, speed
+from mlpcpg.run_folder import IntervalLog, RunFolder
 from mlpcpg.train import DivergenceError, check_finite
 from mlpcpg.train_config import TrainConfig, make_env
 
@@ -53,7 +52,7 @@ def make_runner(env: CPGStateEnv, cfg: dict) -> OnPolicyRunner:
     return runner
 
 
-class PPOTrainer:
+class PPOTrainer(IntervalLog):
     """Owns the vectorised env, the runner and the logs of one run; `run()` trains."""
 
     def __init__(self, config: TrainConfig, out: Path, resume: bool = False,
@@ -159,8 +158,9 @@ class PPOTrainer:
                 self._record()
                 last = self.step >= cfg.steps
                 if self._crossed(cfg.log_interval) or last:
-                    self._log(time.perf_counter() - t0, evaluate=(
-                        self._crossed(cfg.eval_interval) or last), bar=bar)
+                    self.episodes += len(self.interval.get("train/episode_return", []))
+                    self._log(time.perf_counter() - t0, bar, evaluate=(
+                        self._crossed(cfg.eval_interval) or last))
                 if self._crossed(cfg.checkpoint_interval) and not last:
                     self._checkpoint(t0)
             bar.close()
@@ -187,28 +187,6 @@ class PPOTrainer:
             interval[key].append(value)
         interval["learning_rate"].append(self.alg.learning_rate)
         interval["action_std"].append(self.alg.get_policy().output_std.mean().item())
-
-    def _log(self, elapsed: float, evaluate: bool, bar: tqdm) -> None:
-        cfg, interval = self.config, self.interval
-        self.episodes += len(interval.get("train/episode_return", []))
-        self.timing.append({"step": self.step, "wall_time_s": round(elapsed, 2),
-                            "steps_per_s": round(self.step / max(elapsed, 1e-9), 2)})
-        row = log_row(self.step, self.episodes, interval)
-        if evaluate:
-            report = evaluate_walking(self.actor, self.eval_env, cfg.eval_episodes,
-                                      seed=SELECTION_SEED + cfg.seed)
-            row.update({f"eval/{k}": v for k, v in report.items()})
-            self.best = self.folder.keep_best(self.best, report, self.step, elapsed,
-                                              self.policy.actor_type, self.actor.state_dict())
-        interval.clear()
-        self.rows.append(row)
-        self.folder.write_metrics(self.rows, self.timing)
-        bar.set_postfix({k.split("/")[-1]: f"{row[k]:.2f}" for k in
-                         ("train/episode_return", "eval/distance_m") if k in row})
-        self.folder.report_progress(
-            self.step, speed(self.step - self._session_start_step,
-                             elapsed - self._session_start_time),
-            self.rows, print_line=not self.progress and evaluate)
 
 
 def train_ppo(config: TrainConfig, out: Path, resume: bool = False,
