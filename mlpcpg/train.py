@@ -59,9 +59,9 @@ class Trainer(IntervalLog):
         torch.set_flush_denormal(True)
         torch.manual_seed(config.seed)
         self.policy = get_configuration(config.configuration)
-        overrides = config.env_overrides()
-        self.env = make_env(config.task, **overrides) if config.collector == "inline" else None
-        self.eval_env = make_env("forward", **overrides)
+        self.env = (make_env(config.task, **config.training_env_overrides())
+                    if config.collector == "inline" else None)
+        self.eval_env = make_env("forward", **config.env_overrides())
         self.make_actor = partial(self.policy.make_actor, OBS_DIM, **config.actor_options())
         self.actor = self.make_actor()
         self.agent = SAC(self.actor, OBS_DIM, N_JOINTS, config.sac,
@@ -140,7 +140,7 @@ class Trainer(IntervalLog):
                 self.env, self.actor, self.generator, cfg.seed)
         else:
             collector = ProcessCollector(
-                partial(make_env, cfg.task, **cfg.env_overrides()),
+                partial(make_env, cfg.task, **cfg.training_env_overrides()),
                 self.make_actor, self.actor, cfg.seed)
         if self._collector_rng is not None:
             collector.set_rng_state(self._collector_rng)

@@ -46,6 +46,9 @@ class TrainConfig:
     task: str = option("forward", "initial-state and goal distribution: paper (section "
                        "III-H), forward (1 m/s straight ahead) or steer (commands drawn per "
                        "episode; not from the paper)", choices=TASKS)
+    command_resample_s: float = option(0.0, "draw a new command from the task's ranges every "
+                                       "this many seconds within a training episode; 0: one "
+                                       "per episode (not from the paper)", ge=0, unit="s")
     learning_starts: int = option(5_000, "steps collected with the initial policy before the "
                                   "first update", ge=0)
     replay_capacity: int = option(1_000_000, "replay buffer size [transitions]", ge=1)
@@ -93,8 +96,14 @@ class TrainConfig:
         return {name: getattr(self, name) for name in ACTOR_OPTIONS}
 
     def env_overrides(self) -> dict:
-        """EnvConfig fields this run changes from the defaults (the filters)."""
+        """EnvConfig fields this run changes from the defaults in every env it trains or is
+        evaluated in (the filters)."""
         return {} if self.filters else {"observation_filter_hz": None, "action_filter_hz": None}
+
+    def training_env_overrides(self) -> dict:
+        """`env_overrides` and what only the training episodes change (command resampling)."""
+        resample = self.command_resample_s
+        return {**self.env_overrides(), **({"command_resample_s": resample} if resample else {})}
 
     @classmethod
     def from_dict(cls, data: dict) -> TrainConfig:

@@ -82,6 +82,7 @@ class EnvConfig:
     cube_interval_s: float | None = None  # throw a 5 kg cube at the body every N s
     payload_kg: float = 0.0  # extra mass fixed on top of the trunk
     foot_friction: float = 1.0
+    command_resample_s: float | None = None  # [s] draw a new command every N s (not from the paper)
     init: InitDistribution = field(default_factory=InitDistribution)
 
     @property
@@ -102,7 +103,8 @@ class EnvConfig:
                 raise ValueError(f"env.{name} must be a finite number > 0, got {value!r}")
         if not (isinstance(self.action_repeat, int) and self.action_repeat >= 1):
             raise ValueError(f"env.action_repeat must be an int >= 1, got {self.action_repeat!r}")
-        for name in ("observation_filter_hz", "action_filter_hz", "cube_interval_s"):
+        for name in ("observation_filter_hz", "action_filter_hz", "cube_interval_s",
+                     "command_resample_s"):
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value > 0):
                 raise ValueError(f"env.{name} must be > 0 or None, got {value!r}")

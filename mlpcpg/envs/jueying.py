@@ -76,6 +76,9 @@ class JueyingEnv(gym.Env):
         self.action_space = gym.spaces.Box(-1.0, 1.0, (N_JOINTS,), np.float32)
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, (OBS_DIM,), np.float32)
         self.command = np.zeros(3)
+        self.command_drawn = False  # this episode's commands come from config.init
+        resample = config.command_resample_s
+        self._resample_steps = 0 if resample is None else max(1, round(resample / config.policy_dt))
         self._build_world()
 
     # ------------------------------------------------------------------ world
@@ -160,9 +163,9 @@ class JueyingEnv(gym.Env):
             self.payload.place()
         command = options.get("command")
         if command is None:
-            command = [rng.uniform(*init.command_vx), rng.uniform(*init.command_vy),
-                       rng.uniform(*init.command_yaw_rate)]
-        self.set_command(command)
+            self._draw_command()
+        else:
+            self.set_command(command)
         self.cubes.reset(rng)
         self.steps = 0
         self.sim_time = 0.0
@@ -176,11 +179,19 @@ class JueyingEnv(gym.Env):
         return obs, self._base_info(body)
 
     def set_command(self, command) -> None:
-        """Set the goal (v_x [m/s], v_y [m/s], yaw rate [rad/s]) seen from the next step on."""
+        """Set the goal (v_x [m/s], v_y [m/s], yaw rate [rad/s]) seen from the next step on;
+        a command set from outside is never replaced by `command_resample_s`."""
         command = np.asarray(command, dtype=float)
         if command.shape != (3,) or not np.all(np.isfinite(command)):
             raise ValueError(f"command must be 3 finite numbers (vx, vy, yaw rate), got {command}")
-        self.command = command
+        self.command, self.command_drawn = command, False
+
+    def _draw_command(self) -> None:
+        """A goal from the init distribution, in the heading frame (m/s, m/s, rad/s)."""
+        init, rng = self.config.init, self.np_random
+        self.command = np.array([rng.uniform(*init.command_vx), rng.uniform(*init.command_vy),
+                                 rng.uniform(*init.command_yaw_rate)])
+        self.command_drawn = True
 
     # ------------------------------------------------------------------ step
     def step(self, action):
@@ -208,6 +219,9 @@ class JueyingEnv(gym.Env):
             "foot_contact": contacts, "joint_torque": torque, "energy": energy,
             "target_joint_angles": target, "tilt": tilt,
         }
+        if (self.command_drawn and self._resample_steps
+                and self.steps % self._resample_steps == 0):
+            self._draw_command()  # reward and info scored the old one; the observation shows it
         return self._observation(obs_robot), reward, terminated, truncated, info
 
     def _run_pd(self, targets: np.ndarray) -> tuple[float, np.ndarray]:

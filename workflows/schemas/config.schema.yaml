@@ -49,6 +49,13 @@ properties:
         default: 200000
         description: >
           environment steps (25 Hz) (`--steps`)
+      command_resample_s:
+        type: number
+        minimum: 0
+        default: 0.0
+        description: >
+          [s] draw a new command from the task's ranges every this many seconds within a
+          training episode; 0: one per episode (not from the paper) (`--command-resample-s`)
       learning_starts:
         type: integer
         minimum: 0

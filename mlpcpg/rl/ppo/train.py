@@ -67,10 +67,10 @@ class PPOTrainer(IntervalLog):
         torch.set_flush_denormal(True)
         torch.manual_seed(config.seed)
         self.policy = get_configuration(config.configuration)
-        overrides = config.env_overrides()
         self.generator = torch.Generator().manual_seed(config.seed)  # initial CPG states
-        physics = JueyingVecEnv(partial(make_env, config.task, **overrides), ppo.num_envs,
-                                ppo.workers, seed=config.seed * ppo.num_envs)
+        make_physics = partial(make_env, config.task, **config.training_env_overrides())
+        physics = JueyingVecEnv(make_physics, ppo.num_envs, ppo.workers,
+                                seed=config.seed * ppo.num_envs)
         self.env = CPGStateEnv(physics, config.configuration, config.actor_options(),
                                self.generator)
         try:
