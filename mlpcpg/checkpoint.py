@@ -1,4 +1,4 @@
-"""Checkpoints: written atomically, validated on load (format version, policy type)."""
+"""Checkpoints: written atomically, validated on load (format version, configuration, actor)."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ from typing import Any
 
 import torch
 
+from mlpcpg.actor_spec import ActorSpec, build_actor
 from mlpcpg.io import atomic_write
 
 FORMAT_VERSION = 1
@@ -55,13 +56,38 @@ def actor_state(payload: dict[str, Any]) -> dict[str, Any]:
     return {k[len("actor."):]: v for k, v in payload["agent"].items() if k.startswith("actor.")}
 
 
+def stored_actor_spec(payload: dict[str, Any], path: Path | str = "checkpoint") -> ActorSpec:
+    """The actor a checkpoint payload was trained with. Checkpoints written before the spec
+    was stored (they hold `actor_type`) get their configuration's actor with the MLP-CPG
+    options their train_config recorded (the actor's defaults for options it predates)."""
+    if "actor_spec" in payload:
+        try:
+            return ActorSpec.from_dict(payload["actor_spec"])
+        except (TypeError, ValueError) as e:
+            raise CheckpointError(f"checkpoint {path} holds an invalid actor spec: {e}") from e
+    from mlpcpg.configurations import CONFIGURATIONS
+    from mlpcpg.train_config import ACTOR_OPTIONS
+
+    train_config = payload.get("train_config", {})
+    name = train_config.get("configuration")
+    if name not in CONFIGURATIONS:
+        raise CheckpointError(f"checkpoint {path} names an unknown configuration {name!r}")
+    policy = CONFIGURATIONS[name]
+    if payload.get("actor_type") != policy.actor_type:
+        raise CheckpointError(
+            f"checkpoint {path} holds a {payload.get('actor_type')!r} actor, but configuration "
+            f"{name!r} uses {policy.actor_type!r}"
+        )
+    return policy.spec(**{k: train_config[k] for k in ACTOR_OPTIONS if k in train_config})
+
+
 def policy_payload(training: dict[str, Any]) -> dict[str, Any]:
-    """The small `policy.pt` payload of a training checkpoint payload: actor, config,
-    provenance, step and wall time (no critics, optimisers or replay buffer)."""
+    """The small `policy.pt` payload of a training checkpoint payload: actor spec and
+    weights, config, provenance, step and wall time (no critics, optimisers or replay)."""
     progress = training["progress"]
     return {
         "kind": "policy", "train_config": training["train_config"],
-        "actor_type": training["actor_type"], "actor": actor_state(training),
+        "actor_spec": stored_actor_spec(training).to_dict(), "actor": actor_state(training),
         "provenance": training["provenance"],
         "progress": {"step": progress["step"], "wall_time": progress["wall_time"]},
     }
@@ -72,27 +98,12 @@ def load_policy(path: Path, expected_configuration: str | None = None):
 
     Returns (actor, payload). Raises `CheckpointError` for a missing, corrupt or foreign file.
     """
-    from mlpcpg.configurations import CONFIGURATIONS
-    from mlpcpg.contract import OBS_DIM
-
     payload = load_checkpoint(path, expected_configuration)
-    name = payload.get("train_config", {}).get("configuration")
-    if name not in CONFIGURATIONS:
-        raise CheckpointError(f"checkpoint {path} names an unknown configuration {name!r}")
-    policy = CONFIGURATIONS[name]
-    if payload.get("actor_type") != policy.actor_type:
-        raise CheckpointError(
-            f"checkpoint {path} holds a {payload.get('actor_type')!r} actor, but configuration "
-            f"{name!r} uses {policy.actor_type!r}"
-        )
-    from mlpcpg.train_config import ACTOR_OPTIONS
-
-    # actor options (newer checkpoints; an older one lacks some and gets their defaults)
-    options = {k: payload["train_config"][k] for k in ACTOR_OPTIONS
-               if k in payload["train_config"]}
-    actor = policy.make_actor(OBS_DIM, **options)
+    spec = stored_actor_spec(payload, path)
+    actor = build_actor(spec)
     try:
         actor.load_state_dict(actor_state(payload))
     except RuntimeError as e:
-        raise CheckpointError(f"checkpoint {path} does not fit the {name!r} actor: {e}") from e
+        raise CheckpointError(f"checkpoint {path} does not fit its {spec.actor_type!r} actor "
+                              f"spec: {e}") from e
     return actor.eval(), payload

@@ -1,6 +1,7 @@
 """The policy configurations compared in the paper, by name (section IV-A).
 
-Each name maps to an actor and whether the frequency loss of eq. 5 toward f_ref (eq. 6) is on.
+Each name maps to an actor type, its fixed frequency and whether the frequency loss of eq. 5
+toward f_ref (eq. 6) is on; with a run's MLP-CPG options it gives the run's `ActorSpec`.
 """
 
 from __future__ import annotations
@@ -8,27 +9,22 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from torch import nn
-
-from mlpcpg.policies.mlp_cpg import MLPCPGActor
-from mlpcpg.policies.phase_mlp import PhaseMLPActor
+from mlpcpg.actor_spec import ActorSpec
 
 
 @dataclass(frozen=True)
 class PolicyConfiguration:
     name: str
     description: str
-    actor_type: str  # "mlp-cpg" or "phase-mlp"
-    fixed_frequency: float | None = None  # [Hz]
+    actor_type: str  # mlpcpg.actor_spec.ACTOR_TYPES
+    fixed_frequency: float | None = None  # [Hz] CPG frequency (None: learned) or clock
     frequency_loss: bool = False
 
-    def make_actor(self, obs_dim: int, **cpg_options: Any) -> nn.Module:
-        """A freshly initialised actor. `cpg_options` are MLPCPGActor's keyword options
-        (cpg_init, phase_features, xi_bound, cpg_start, initial_amplitude, learn_coupling; see
-        mlpcpg.policies.mlp_cpg); the external-phase baseline has none and ignores them."""
-        if self.actor_type == "mlp-cpg":
-            return MLPCPGActor(obs_dim, fixed_frequency=self.fixed_frequency, **cpg_options)
-        return PhaseMLPActor(obs_dim)
+    def spec(self, **cpg_options: Any) -> ActorSpec:
+        """The actor of this configuration. `cpg_options` are MLPCPGActor's keyword options
+        (TrainConfig.actor_options()); the external-phase baseline has none and drops them."""
+        return ActorSpec(self.actor_type, self.fixed_frequency, self.frequency_loss,
+                         cpg_options if self.actor_type == "mlp-cpg" else {})
 
 
 CONFIGURATIONS: dict[str, PolicyConfiguration] = {
@@ -45,7 +41,7 @@ CONFIGURATIONS: dict[str, PolicyConfiguration] = {
                             "mlp-cpg", frequency_loss=True),
         PolicyConfiguration("adaptive-free", "Adaptive Free: f learned, no prior", "mlp-cpg"),
         PolicyConfiguration("baseline-phase-mlp", "MLP with an external 2 Hz phase clock",
-                            "phase-mlp"),
+                            "phase-mlp", fixed_frequency=2.0),
     )
 }
 

@@ -86,7 +86,7 @@ class RunFolder:
         write_csv(self.out / "timing.csv", timing)
 
     def keep_best(self, best: dict | None, report: dict[str, float], step: int, elapsed: float,
-                  actor_type: str, actor_state: dict) -> dict | None:
+                  actor_spec: dict, actor_state: dict) -> dict | None:
         """Write the actor as `best_policy.pt` if this evaluation beats `best`, every earlier
         one of the run (walk success rate first, then mean distance along the initial
         heading); returns the best so far (step, walk_success_rate, distance_m)."""
@@ -94,7 +94,7 @@ class RunFolder:
         if best is not None and score <= (best["walk_success_rate"], best["distance_m"]):
             return best
         save_checkpoint(self.best_policy, policy_payload({
-            "train_config": self.config.to_dict(), "actor_type": actor_type,
+            "train_config": self.config.to_dict(), "actor_spec": actor_spec,
             "actor": actor_state, "provenance": self.provenance(),
             "progress": {"step": step, "wall_time": elapsed},
         }))
@@ -124,7 +124,7 @@ class IntervalLog:
     since the last row, the deterministic walking evaluation where due (keeping the best
     policy), the metrics files and the progress report.
 
-    A trainer provides `config`, `folder` (RunFolder), `policy` (its PolicyConfiguration),
+    A trainer provides `config`, `folder` (RunFolder), `actor_spec` (its ActorSpec),
     `actor`, `eval_env`, `progress` (whether a progress bar shows), `step`, `episodes`, `rows`,
     `timing`, `interval`, `best`, and `_session_start_step` / `_session_start_time` (where this
     process began: its speed is measured from there).
@@ -140,7 +140,8 @@ class IntervalLog:
                                       seed=SELECTION_SEED + cfg.seed)
             row.update({f"eval/{k}": v for k, v in report.items()})
             self.best = self.folder.keep_best(self.best, report, self.step, elapsed,
-                                              self.policy.actor_type, self.actor.state_dict())
+                                              self.actor_spec.to_dict(),
+                                              self.actor.state_dict())
         self.interval.clear()
         self.rows.append(row)
         self.folder.write_metrics(self.rows, self.timing)

@@ -21,8 +21,8 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from mlpcpg.actor_spec import build_actor
 from mlpcpg.checkpoint import save_checkpoint
-from mlpcpg.configurations import get_configuration
 from mlpcpg.contract import N_JOINTS, OBS_DIM
 from mlpcpg.provenance import git_commit, now_iso
 from mlpcpg.rl.collector import Collector, ProcessCollector, Transition
@@ -58,14 +58,14 @@ class Trainer(IntervalLog):
         torch.set_num_threads(config.threads)
         torch.set_flush_denormal(True)
         torch.manual_seed(config.seed)
-        self.policy = get_configuration(config.configuration)
+        self.actor_spec = config.actor_spec()
         self.env = (make_env(config.task, **config.training_env_overrides())
                     if config.collector == "inline" else None)
         self.eval_env = make_env("forward", **config.env_overrides())
-        self.make_actor = partial(self.policy.make_actor, OBS_DIM, **config.actor_options())
+        self.make_actor = partial(build_actor, self.actor_spec)
         self.actor = self.make_actor()
         self.agent = SAC(self.actor, OBS_DIM, N_JOINTS, config.sac,
-                         frequency_loss=self.policy.frequency_loss)
+                         frequency_loss=self.actor_spec.frequency_loss)
         self.buffer = ReplayBuffer(config.replay_capacity, OBS_DIM, self.actor.state_dim,
                                    N_JOINTS)
         self.generator = torch.Generator().manual_seed(config.seed)
@@ -87,7 +87,7 @@ class Trainer(IntervalLog):
     def _payload(self) -> dict:
         return {
             "train_config": self.config.to_dict(),
-            "actor_type": self.policy.actor_type,
+            "actor_spec": self.actor_spec.to_dict(),
             "agent": self.agent.state_dict(),
             "optimizers": {name: getattr(self.agent, name).state_dict()
                            for name in ("actor_opt", "critic_opt", "alpha_opt")},

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field, fields
 
+from mlpcpg.actor_spec import ActorSpec
 from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.envs.config import TASKS, EnvConfig, InitDistribution
 from mlpcpg.envs.jueying import JueyingEnv
@@ -94,6 +95,10 @@ class TrainConfig:
     def actor_options(self) -> dict:
         """The MLP-CPG actor's keyword options (see MLPCPGActor)."""
         return {name: getattr(self, name) for name in ACTOR_OPTIONS}
+
+    def actor_spec(self) -> ActorSpec:
+        """The actor this run trains: its configuration with the MLP-CPG options."""
+        return CONFIGURATIONS[self.configuration].spec(**self.actor_options())
 
     def env_overrides(self) -> dict:
         """EnvConfig fields this run changes from the defaults in every env it trains or is

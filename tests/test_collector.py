@@ -9,13 +9,13 @@ from functools import partial
 import numpy as np
 import torch
 
+from mlpcpg.actor_spec import build_actor
 from mlpcpg.configurations import get_configuration
-from mlpcpg.envs.jueying import OBS_DIM
 from mlpcpg.rl.collector import CHILD_SEED_OFFSET, Collector, ProcessCollector
 from mlpcpg.train import make_env
 
 SEED = 3
-make_actor = partial(get_configuration("adaptive-curve").make_actor, OBS_DIM)
+make_actor = partial(build_actor, get_configuration("adaptive-curve").spec())
 
 
 def _inline_twin(actor):

@@ -6,10 +6,10 @@ import pandas as pd
 import pytest
 import torch
 
+from mlpcpg.actor_spec import build_actor
 from mlpcpg.checkpoint import save_checkpoint
 from mlpcpg.cli import main
 from mlpcpg.configurations import CONFIGURATIONS
-from mlpcpg.envs.jueying import OBS_DIM
 from mlpcpg.evaluation.schema import AGGREGATE_TABLES, ID_COLUMNS, TABLES
 from mlpcpg.train import TrainConfig
 
@@ -19,15 +19,15 @@ TINY = ["--sweep-seconds", "2", "--warmup-seconds", "0.5", "--speed-step", "2",
         "--robustness-seconds", "1", "--trials", "2"]
 
 
-def policy_file(folder, configuration, seed=0, actor_type=None):
-    """A policy.pt as the trainer writes it, with an untrained actor."""
+def policy_file(folder, configuration, seed=0, spec=None):
+    """A policy.pt as the trainer writes it, with an untrained actor (of `spec` if given)."""
     policy = CONFIGURATIONS[configuration]
     torch.manual_seed(seed)
     return save_checkpoint(folder / f"{configuration}-{seed}.pt", {
         "kind": "policy",
         "train_config": TrainConfig(configuration=configuration, seed=seed).to_dict(),
-        "actor_type": actor_type or policy.actor_type,
-        "actor": policy.make_actor(OBS_DIM).state_dict(),
+        "actor_spec": (spec or policy.spec()).to_dict(),
+        "actor": build_actor(policy.spec()).state_dict(),
     })
 
 
@@ -108,8 +108,8 @@ def foreign_file(folder):
     (lambda d: d / "missing.pt", [], "checkpoint not found"),
     (corrupt_file, [], "corrupt or truncated"),
     (foreign_file, [], "not an mlpcpg checkpoint"),
-    (lambda d: policy_file(d, "adaptive-curve", actor_type="phase-mlp"), [],
-     "holds a 'phase-mlp' actor"),
+    (lambda d: policy_file(d, "adaptive-curve", spec=CONFIGURATIONS["baseline-phase-mlp"].spec()),
+     [], "does not fit its 'phase-mlp' actor spec"),
     (lambda d: policy_file(d, "adaptive-curve"), ["--config", "fixed-3hz"],
      "expected 'fixed-3hz'"),
     (lambda d: policy_file(d, "adaptive-curve"), ["--trajectory", "spiral"],
@@ -153,11 +153,11 @@ def test_every_suite_runs_in_the_env_the_policy_trained_in(tmp_path, monkeypatch
             super().__init__(config)
 
     monkeypatch.setattr(settings, "JueyingEnv", Recording)
-    policy = CONFIGURATIONS["fixed-2hz"]
     config = TrainConfig(configuration="fixed-2hz", filters=False, cpg_start="locked")
+    spec = config.actor_spec()
     checkpoint = save_checkpoint(tmp_path / "p.pt", {
-        "kind": "policy", "train_config": config.to_dict(), "actor_type": policy.actor_type,
-        "actor": policy.make_actor(OBS_DIM, **config.actor_options()).state_dict(),
+        "kind": "policy", "train_config": config.to_dict(), "actor_spec": spec.to_dict(),
+        "actor": build_actor(spec).state_dict(),
     })
     out = tmp_path / "out"
     assert main(["evaluate", "--checkpoint", str(checkpoint), "--out", str(out), "--suite",

@@ -6,8 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from mlpcpg.actor_spec import build_actor
 from mlpcpg.configurations import CONFIGURATIONS
-from mlpcpg.envs.jueying import OBS_DIM
 from mlpcpg.evaluation import interpret, locomotion
 from mlpcpg.evaluation.rollout import LEGS
 from mlpcpg.evaluation.settings import GAIT_SPEEDS, EvalSettings
@@ -35,12 +35,12 @@ def walker(speed=1.5, frequency=2.0, seconds=8.0, power=600.0, hip=0.5, knee=0.3
 
 @pytest.fixture(scope="module")
 def cpg_actor():
-    return CONFIGURATIONS["adaptive-curve"].make_actor(OBS_DIM)
+    return build_actor(CONFIGURATIONS["adaptive-curve"].spec())
 
 
 @pytest.fixture(scope="module")
 def phase_actor():
-    return CONFIGURATIONS["baseline-phase-mlp"].make_actor(OBS_DIM)
+    return build_actor(CONFIGURATIONS["baseline-phase-mlp"].spec())
 
 
 SETTINGS = EvalSettings(sweep_seconds=8.0, warmup_seconds=2.0)

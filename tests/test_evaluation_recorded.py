@@ -6,8 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from mlpcpg.actor_spec import build_actor
 from mlpcpg.configurations import CONFIGURATIONS
-from mlpcpg.envs.jueying import OBS_DIM
 from mlpcpg.evaluation import locomotion, signals
 from mlpcpg.evaluation.rollout import LEGS
 from mlpcpg.evaluation.settings import EvalSettings
@@ -23,7 +23,7 @@ def recorded(name: str) -> pd.DataFrame:
 
 
 def actor(configuration: str):
-    return CONFIGURATIONS[configuration].make_actor(OBS_DIM)
+    return build_actor(CONFIGURATIONS[configuration].spec())
 
 
 @pytest.mark.parametrize("speed", ["0.5", "1.5"])

@@ -9,10 +9,10 @@ import pandas as pd
 import pytest
 from matplotlib import image
 
+from mlpcpg.actor_spec import build_actor
 from mlpcpg.checkpoint import save_checkpoint
 from mlpcpg.cli import main
 from mlpcpg.configurations import CONFIGURATIONS, get_configuration
-from mlpcpg.envs.jueying import OBS_DIM
 from mlpcpg.evaluation.schema import TABLES
 from mlpcpg.evaluation.statistics import estimate, iqm
 from mlpcpg.figures import cpg_demo, overlays
@@ -257,9 +257,10 @@ def test_overlay_blends_only_changed_pixels():
 
 
 def test_snapshots_render_and_overlay(tmp_path):
-    actor = get_configuration("adaptive-curve").make_actor(OBS_DIM)
+    actor = build_actor(get_configuration("adaptive-curve").spec())
     checkpoint = save_checkpoint(tmp_path / "policy.pt", {
-        "kind": "policy", "actor_type": "mlp-cpg", "actor": actor.state_dict(),
+        "kind": "policy", "actor_spec": get_configuration("adaptive-curve").spec().to_dict(),
+        "actor": actor.state_dict(),
         "train_config": TrainConfig(configuration="adaptive-curve").to_dict(),
     })
     path = record_snapshots(checkpoint, "flat", tmp_path / "snap", frames=2, width=64,

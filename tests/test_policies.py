@@ -5,12 +5,15 @@ import math
 import pytest
 import torch
 
+from mlpcpg.actor_spec import ActorSpec, build_actor
 from mlpcpg.configurations import CONFIGURATIONS, get_configuration
+from mlpcpg.contract import POLICY_DT
 from mlpcpg.cpg import hopf_step
 from mlpcpg.envs.jueying import OBS_DIM
 from mlpcpg.policies.base import LOG_STD_MAX, LOG_STD_MIN, sample_squashed
 from mlpcpg.policies.mlp_cpg import KAPPA_RANGE, MAX_FREQUENCY, MLPCPGActor
 from mlpcpg.rl.sac import SAC, SACConfig
+from mlpcpg.train_config import TrainConfig
 
 
 def _batch(actor, n=8):
@@ -20,7 +23,7 @@ def _batch(actor, n=8):
 
 @pytest.mark.parametrize("name", list(CONFIGURATIONS))
 def test_output_shapes_and_bounds(name):
-    actor = get_configuration(name).make_actor(OBS_DIM)
+    actor = build_actor(get_configuration(name).spec())
     obs, state = _batch(actor)
     out = actor(obs, state)
     assert out.mean.shape == (8, 12) and out.log_std.shape == (8, 12)
@@ -29,8 +32,45 @@ def test_output_shapes_and_bounds(name):
     assert torch.all(out.frequency >= 0) and torch.all(out.frequency <= MAX_FREQUENCY)
 
 
+def test_actor_spec_round_trips_and_rebuilds_the_same_actor():
+    """One value fixes an actor: its dict (what checkpoints store) rebuilds it exactly, the
+    CPG steps at the env's policy step, and the frequency loss is a property of the spec."""
+    config = TrainConfig(configuration="adaptive-curve", cpg_init="trot", cpg_start="locked",
+                         xi_bound=3.0, learn_coupling=False)
+    spec = config.actor_spec()
+    assert ActorSpec.from_dict(spec.to_dict()) == spec
+    assert spec.frequency_loss and spec.fixed_frequency is None and spec.dt == POLICY_DT
+    assert spec.cpg_options == config.actor_options()
+    torch.manual_seed(0)
+    first = build_actor(spec)
+    torch.manual_seed(0)
+    again = build_actor(ActorSpec.from_dict(spec.to_dict()))
+    assert all(torch.equal(a, b) for a, b in zip(first.state_dict().values(),
+                                                 again.state_dict().values(), strict=True))
+    assert first.constants.dt == POLICY_DT and first.xi_bound == 3.0
+    assert first.cpg_start == "locked" and not first.coupling.requires_grad
+    baseline = TrainConfig(configuration="baseline-phase-mlp", cpg_init="trot").actor_spec()
+    assert baseline.cpg_options == {} and baseline.fixed_frequency == 2.0  # its clock [Hz]
+    assert build_actor(baseline).clock_frequency == 2.0
+
+
+@pytest.mark.parametrize(("fields", "message"), [
+    ({"actor_type": "lstm"}, "unknown actor_type 'lstm'; allowed: mlp-cpg, phase-mlp"),
+    ({"actor_type": "phase-mlp", "fixed_frequency": 2.0, "cpg_options": {"cpg_init": "trot"}},
+     "no CPG options"),
+    ({"actor_type": "phase-mlp"}, "needs its clock frequency"),
+    ({"actor_type": "mlp-cpg", "fixed_frequency": 1.5, "frequency_loss": True},
+     "cannot train with the frequency loss"),
+    ({"actor_type": "mlp-cpg", "fixed_frequency": -1.0}, "fixed_frequency must be > 0"),
+    ({"actor_type": "mlp-cpg", "dt": 0.0}, "dt must be > 0"),
+])
+def test_impossible_actor_specs_fail_naming_the_field(fields, message):
+    with pytest.raises(ValueError, match=message):
+        ActorSpec(**fields)
+
+
 def test_fixed_frequency_is_constant():
-    actor = get_configuration("fixed-3hz").make_actor(OBS_DIM)
+    actor = build_actor(get_configuration("fixed-3hz").spec())
     assert torch.all(actor(*_batch(actor)).frequency == 3.0)
 
 

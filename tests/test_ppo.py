@@ -11,6 +11,7 @@ import torch
 from tensordict import TensorDict
 
 from mlpcpg.checkpoint import load_checkpoint, load_policy
+from mlpcpg.configurations import get_configuration
 from mlpcpg.envs.jueying import OBS_DIM
 from mlpcpg.envs.vec_env import OBS_GROUP, JueyingVecEnv
 from mlpcpg.rl.ppo import PPOConfig, make_runner, runner_config, train_ppo
@@ -34,20 +35,25 @@ def one_thread():
     torch.set_num_threads(threads)
 
 
+def _spec(configuration="adaptive-curve", **options):
+    return get_configuration(configuration).spec(**options)
+
+
 def _env(configuration="adaptive-curve", n=3, **options):
     physics = JueyingVecEnv(partial(make_env, "forward"), n, workers=0)
-    return CPGStateEnv(physics, configuration, options, torch.Generator().manual_seed(0))
+    return CPGStateEnv(physics, _spec(configuration, **options),
+                       torch.Generator().manual_seed(0))
 
 
 def _runner(configuration="adaptive-curve", ppo=TINY_PPO, **options):
     env = _env(configuration, ppo.num_envs, **options)
-    return env, make_runner(env, runner_config(configuration, options, ppo))
+    return env, make_runner(env, runner_config(_spec(configuration, **options), ppo))
 
 
 def test_cpg_state_is_carried_by_the_actor_and_renewed_at_reset():
     env = _env()
     actor = CPGActorModel(env.get_observations(), {"actor": [OBS_GROUP, STATE_GROUP]}, "actor",
-                          12, "adaptive-curve").actor
+                          12, _spec("adaptive-curve").to_dict()).actor
     with pytest.raises(RuntimeError, match="bind"):
         env.step(torch.zeros(3, 12))
     env.bind(actor)
@@ -69,7 +75,7 @@ def test_actions_reach_the_physics_through_tanh():
     step = env.env.step
     env.env.step = lambda actions: seen.append(actions) or step(actions)
     env.bind(CPGActorModel(env.get_observations(), {"actor": [OBS_GROUP, STATE_GROUP]},
-                           "actor", 12, "adaptive-curve").actor)
+                           "actor", 12, _spec("adaptive-curve").to_dict()).actor)
     env.step(torch.full((1, 12), 3.0))
     assert torch.allclose(seen[0], torch.tanh(torch.tensor(3.0)).expand(1, 12))
     env.close()
@@ -131,7 +137,7 @@ def test_auxiliary_losses_join_through_the_optimiser_hook():
     steps = TINY_PPO.num_learning_epochs * TINY_PPO.num_mini_batches
     assert len(runner.alg._auxiliary["temporal"]) == steps  # once per PPO gradient step
     env.close()
-    cfg = runner_config("adaptive-free", {}, replace(TINY_PPO, temporal_weight=0.0,
+    cfg = runner_config(_spec("adaptive-free"), replace(TINY_PPO, temporal_weight=0.0,
                                                      spatial_weight=0.0))
     assert cfg["algorithm"]["frequency_weight"] == 0.0  # only adaptive-curve tracks eq. 6
     env = _env("adaptive-free", TINY_PPO.num_envs)
@@ -158,7 +164,7 @@ def test_run_folder_is_that_of_the_sac_trainer(tiny_run):
         assert column in metrics.columns, column
     actor, payload = load_policy(tiny_run / "policy.pt", "adaptive-curve")
     assert type(actor).__name__ == "MLPCPGActor"
-    assert set(payload) == {"format_version", "kind", "train_config", "actor_type", "actor",
+    assert set(payload) == {"format_version", "kind", "train_config", "actor_spec", "actor",
                             "provenance", "progress"}
     assert TrainConfig.from_dict(payload["train_config"]) == TINY  # walk-check reads it
     run = json.loads((tiny_run / "run.json").read_text())

@@ -260,11 +260,25 @@ def test_corrupt_truncated_and_foreign_checkpoints(tiny_run, tmp_path):
     with pytest.raises(CheckpointError, match="holds configuration 'adaptive-curve'"):
         load_policy(tiny_run / "policy.pt", "fixed-3hz")
     payload = torch.load(tiny_run / "policy.pt", weights_only=False)
-    payload["actor_type"] = "phase-mlp"
-    save_checkpoint(tmp_path / "foreign.pt", {k: v for k, v in payload.items()
-                                              if k != "format_version"})
-    with pytest.raises(CheckpointError, match="holds a 'phase-mlp' actor"):
+
+    def resave(name, data):
+        save_checkpoint(tmp_path / name, {k: v for k, v in data.items() if k != "format_version"})
+
+    resave("foreign.pt", {**payload, "actor_spec": {"actor_type": "phase-mlp",
+                                                    "fixed_frequency": 2.0}})
+    with pytest.raises(CheckpointError, match="does not fit its 'phase-mlp' actor spec"):
         load_policy(tmp_path / "foreign.pt")
+    resave("bad-spec.pt", {**payload, "actor_spec": {"actor_type": "mlp-lstm"}})
+    with pytest.raises(CheckpointError, match=r"invalid actor spec.*unknown actor_type"):
+        load_policy(tmp_path / "bad-spec.pt")
+    # written before the spec was stored: actor_type, and the options in train_config
+    older = {k: v for k, v in payload.items() if k != "actor_spec"}
+    resave("older.pt", {**older, "actor_type": "mlp-cpg"})
+    actor, _ = load_policy(tmp_path / "older.pt")
+    assert actor.cpg_start == payload["train_config"]["cpg_start"]
+    resave("older-foreign.pt", {**older, "actor_type": "phase-mlp"})
+    with pytest.raises(CheckpointError, match="holds a 'phase-mlp' actor"):
+        load_policy(tmp_path / "older-foreign.pt")
     payload["format_version"] = 99
     torch.save(payload, tmp_path / "future.pt")
     with pytest.raises(CheckpointError, match="format version 99"):

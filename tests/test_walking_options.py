@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 import torch
 
+from mlpcpg.actor_spec import build_actor
 from mlpcpg.checkpoint import load_policy
 from mlpcpg.cli import main
 from mlpcpg.cpg import wrap_phase
@@ -122,7 +123,6 @@ def test_the_untrained_actor_of_the_walking_recipe_stands():
     8 episodes of 10 s): with the trot prior and the locked start of workflows/config/
     walking.yaml, the untrained adaptive-curve actor lasts about 7.8 s on average (5 of 8 the
     full 10 s); from the paper's random phases it lasts about 3.7 s."""
-    from mlpcpg.configurations import get_configuration
     from mlpcpg.evaluation.rollout import walking_episodes
     from mlpcpg.train_config import make_env
 
@@ -130,8 +130,7 @@ def test_the_untrained_actor_of_the_walking_recipe_stands():
     for start in ("locked", "paper"):
         config = TrainConfig(cpg_init="trot", cpg_start=start, filters=False)
         torch.manual_seed(0)
-        actor = get_configuration(config.configuration).make_actor(
-            OBS_DIM, **config.actor_options()).eval()
+        actor = build_actor(config.actor_spec()).eval()
         with make_env("forward", **config.env_overrides()) as env:
             survival[start] = walking_episodes(actor, env, 8, seed=0)["length_s"].mean()
     assert survival["locked"] > 6.5

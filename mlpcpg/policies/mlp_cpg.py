@@ -43,7 +43,7 @@ import math
 import torch
 from torch import nn
 
-from mlpcpg.contract import N_JOINTS
+from mlpcpg.contract import N_JOINTS, POLICY_DT
 from mlpcpg.cpg import CPGConstants, hopf_step, wrap_phase
 from mlpcpg.policies.base import (
     LOG_STD_MAX,
@@ -116,6 +116,7 @@ class MLPCPGActor(nn.Module):
         initial_amplitude: hip pitch and knee target amplitude eta + kappa of the untrained
             actor, in [0, 1.4] (the kappa range).
         learn_coupling: whether eps and phi are trained (the paper) or held at `cpg_init`.
+        dt: [s] the Euler step of the oscillators, one policy step of the env.
     """
 
     state_dim = 2 * N_OSC
@@ -124,7 +125,8 @@ class MLPCPGActor(nn.Module):
     def __init__(self, obs_dim: int, fixed_frequency: float | None = None, hidden: int = 256,
                  cpg_init: str = "zero", phase_features: str = "wrapped",
                  xi_bound: float = XI_BOUND, cpg_start: str = "paper",
-                 initial_amplitude: float = INITIAL_AMPLITUDE, learn_coupling: bool = True):
+                 initial_amplitude: float = INITIAL_AMPLITUDE, learn_coupling: bool = True,
+                 dt: float = POLICY_DT):
         super().__init__()
         if cpg_init not in CPG_INITS:
             raise ValueError(f"unknown cpg_init {cpg_init!r}; allowed: {', '.join(CPG_INITS)}")
@@ -141,7 +143,7 @@ class MLPCPGActor(nn.Module):
         self.fixed_frequency = fixed_frequency
         self.phase_features, self.xi_bound = phase_features, xi_bound
         self.cpg_start = cpg_start
-        self.constants = CPGConstants()
+        self.constants = CPGConstants(dt=dt)
         feature_dim = N_OSC * (2 if phase_features == "wrapped" else 3)
         self.feedback = mlp(obs_dim + feature_dim, 1 + 4 * N_OSC, hidden)
         last = self.feedback[-1]

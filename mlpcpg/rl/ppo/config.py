@@ -3,21 +3,20 @@
 rsl-rl names its model and algorithm classes inside the runner configuration; here they are
 the classes themselves (rsl-rl's `resolve_callable` accepts a callable), not strings, so a
 typo fails at import time. Everything else a run needs (configuration, seed, budget, task,
-intervals, actor options, filters) is the shared `mlpcpg.train.TrainConfig`.
+intervals, actor spec, filters) is the shared `mlpcpg.train_config.TrainConfig`.
 """
 
 from __future__ import annotations
 
-from mlpcpg.configurations import get_configuration
+from mlpcpg.actor_spec import ActorSpec
 from mlpcpg.rl.ppo.algorithm import CPGPPO
 from mlpcpg.rl.ppo.models import INPUT_GROUPS, CPGActorModel, CPGCriticModel
 from mlpcpg.rl.ppo_settings import PPOConfig
 
 
-def runner_config(configuration: str, actor_options: dict, ppo: PPOConfig) -> dict:
+def runner_config(actor_spec: ActorSpec, ppo: PPOConfig) -> dict:
     """The configuration dict of rsl_rl.runners.OnPolicyRunner for this run."""
-    uses_frequency_loss = get_configuration(configuration).frequency_loss
-    model = {"configuration": configuration, "actor_options": dict(actor_options)}
+    model = {"actor_spec": actor_spec.to_dict()}
     return {
         "num_steps_per_env": ppo.num_steps_per_env,
         "save_interval": 1,  # rsl-rl saves only with a log_dir; this package checkpoints itself
@@ -36,7 +35,7 @@ def runner_config(configuration: str, actor_options: dict, ppo: PPOConfig) -> di
             "desired_kl": ppo.desired_kl, "max_grad_norm": ppo.max_grad_norm,
             "temporal_weight": ppo.temporal_weight, "spatial_weight": ppo.spatial_weight,
             "spatial_noise_std": ppo.spatial_noise_std,
-            "frequency_weight": ppo.frequency_weight if uses_frequency_loss else 0.0,
+            "frequency_weight": ppo.frequency_weight if actor_spec.frequency_loss else 0.0,
             "rnd_cfg": None, "symmetry_cfg": None,
         },
     }

@@ -28,8 +28,7 @@ from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 from torch import nn
 
-from mlpcpg.configurations import get_configuration
-from mlpcpg.contract import OBS_DIM
+from mlpcpg.actor_spec import ActorSpec, build_actor
 from mlpcpg.envs.vec_env import OBS_GROUP
 
 STATE_GROUP = "cpg_state"
@@ -40,20 +39,18 @@ class CPGStateEnv(VecEnv):
 
     Args:
         env: the physics VecEnv (mlpcpg.envs.vec_env.JueyingVecEnv).
-        configuration: policy configuration name (mlpcpg.configurations).
-        actor_options: the actor's keyword options (TrainConfig.actor_options()).
+        actor_spec: the actor whose CPG state this env carries.
         generator: random stream of the initial CPG states.
     """
 
-    def __init__(self, env: VecEnv, configuration: str, actor_options: dict | None = None,
+    def __init__(self, env: VecEnv, actor_spec: ActorSpec,
                  generator: torch.Generator | None = None):
         self.env = env
         self.num_envs, self.num_actions = env.num_envs, env.num_actions
         self.max_episode_length, self.device, self.cfg = \
             env.max_episode_length, env.device, env.cfg
         # A template of the actor for its initial states (they use no trained parameter).
-        self._template = get_configuration(configuration).make_actor(
-            OBS_DIM, **(actor_options or {}))
+        self._template = build_actor(actor_spec)
         self.generator = generator or torch.Generator().manual_seed(0)
         self.state = self._template.initial_state(self.num_envs, self.generator)
         self.actor: nn.Module | None = None

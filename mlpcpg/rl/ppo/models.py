@@ -29,7 +29,7 @@ from rsl_rl.modules.distribution import HeteroscedasticGaussianDistribution
 from tensordict import TensorDict
 from torch import nn
 
-from mlpcpg.configurations import get_configuration
+from mlpcpg.actor_spec import ActorSpec, build_actor
 from mlpcpg.envs.vec_env import OBS_GROUP
 from mlpcpg.policies.base import LOG_STD_MAX, LOG_STD_MIN, OBS_SCALE, ActorOutput
 from mlpcpg.rl.ppo.cpg_env import STATE_GROUP
@@ -45,6 +45,15 @@ def _check_groups(obs: TensorDict, obs_groups: dict[str, list[str]], obs_set: st
         if obs[group].dim() != 2:
             raise ValueError(f"observation group {group!r} must be (N, dim), got "
                              f"{tuple(obs[group].shape)}")
+
+
+def _build_for(obs: TensorDict, actor_spec: dict) -> nn.Module:
+    """The actor of `actor_spec`, checked against the env's observation size."""
+    spec = ActorSpec.from_dict(actor_spec)
+    if obs[OBS_GROUP].shape[-1] != spec.obs_dim:
+        raise ValueError(f"the env observes {obs[OBS_GROUP].shape[-1]} values, the actor "
+                         f"expects obs_dim {spec.obs_dim}")
+    return build_actor(spec)
 
 
 class _NonRecurrent:
@@ -66,23 +75,23 @@ class _NonRecurrent:
 
 
 class CPGActorModel(_NonRecurrent, nn.Module):
-    """rsl-rl actor model around the actor of `configuration` (module docstring).
+    """rsl-rl actor model around the actor of `actor_spec` (module docstring).
 
     Args (after rsl-rl's obs, obs_groups, obs_set, output_dim):
-        configuration: policy configuration name (mlpcpg.configurations).
-        actor_options: the actor's keyword options (TrainConfig.actor_options()).
+        actor_spec: the actor, as `mlpcpg.actor_spec.ActorSpec.to_dict()` (plain data, as
+            rsl-rl's runner configuration holds it).
     """
 
     def __init__(self, obs: TensorDict, obs_groups: dict[str, list[str]], obs_set: str,
-                 output_dim: int, configuration: str, actor_options: dict | None = None):
+                 output_dim: int, actor_spec: dict):
         super().__init__()
         _check_groups(obs, obs_groups, obs_set)
         self.obs_groups = obs_groups[obs_set]
-        self.actor = get_configuration(configuration).make_actor(
-            obs[OBS_GROUP].shape[-1], **(actor_options or {}))
+        self.actor = _build_for(obs, actor_spec)
         if obs[STATE_GROUP].shape[-1] != self.actor.state_dim:
             raise ValueError(f"cpg_state has {obs[STATE_GROUP].shape[-1]} values, the "
-                             f"{configuration!r} actor's state has {self.actor.state_dim}")
+                             f"{actor_spec['actor_type']!r} actor's state has "
+                             f"{self.actor.state_dim}")
         self.distribution = HeteroscedasticGaussianDistribution(
             output_dim, std_type="log", std_range=(math.exp(LOG_STD_MIN), math.exp(LOG_STD_MAX)))
         self.last_output: ActorOutput | None = None  # of the last forward pass
@@ -130,19 +139,18 @@ class CPGCriticModel(_NonRecurrent, nn.Module):
     """rsl-rl critic model V(s, c) (module docstring).
 
     Args (after rsl-rl's obs, obs_groups, obs_set, output_dim):
-        configuration, actor_options: as for CPGActorModel (they fix how c is seen).
+        actor_spec: as for CPGActorModel (it fixes how c is seen).
         hidden_dims, activation: of rsl-rl's MLP.
     """
 
     def __init__(self, obs: TensorDict, obs_groups: dict[str, list[str]], obs_set: str,
-                 output_dim: int, configuration: str, actor_options: dict | None = None,
+                 output_dim: int, actor_spec: dict,
                  hidden_dims: tuple[int, ...] | list[int] = (256, 256),
                  activation: str = "elu"):
         super().__init__()
         _check_groups(obs, obs_groups, obs_set)
         self.obs_groups = obs_groups[obs_set]
-        template = get_configuration(configuration).make_actor(
-            obs[OBS_GROUP].shape[-1], **(actor_options or {}))
+        template = _build_for(obs, actor_spec)
         # The actor's view of its state uses no parameter: keep the bound method only, so the
         # template's networks do not become part of the critic.
         self.state_features = template.state_features

@@ -34,7 +34,6 @@ from rsl_rl.runners import OnPolicyRunner
 from tqdm import tqdm
 
 from mlpcpg.checkpoint import save_checkpoint
-from mlpcpg.configurations import get_configuration
 from mlpcpg.envs.vec_env import JueyingVecEnv
 from mlpcpg.provenance import git_commit, now_iso
 from mlpcpg.rl.ppo.config import runner_config
@@ -66,13 +65,12 @@ class PPOTrainer(IntervalLog):
         torch.set_num_threads(config.threads)
         torch.set_flush_denormal(True)
         torch.manual_seed(config.seed)
-        self.policy = get_configuration(config.configuration)
+        self.actor_spec = config.actor_spec()
         self.generator = torch.Generator().manual_seed(config.seed)  # initial CPG states
         make_physics = partial(make_env, config.task, **config.training_env_overrides())
         physics = JueyingVecEnv(make_physics, ppo.num_envs, ppo.workers,
                                 seed=config.seed * ppo.num_envs)
-        self.env = CPGStateEnv(physics, config.configuration, config.actor_options(),
-                               self.generator)
+        self.env = CPGStateEnv(physics, self.actor_spec, self.generator)
         try:
             self._build(resume, overwrite)
         except BaseException:
@@ -82,8 +80,7 @@ class PPOTrainer(IntervalLog):
     def _build(self, resume: bool, overwrite: bool) -> None:
         """The runner, the evaluation env and the logging state, restored when resuming."""
         config, ppo, overrides = self.config, self.ppo, self.config.env_overrides()
-        self.runner = make_runner(self.env, runner_config(
-            config.configuration, config.actor_options(), ppo))
+        self.runner = make_runner(self.env, runner_config(self.actor_spec, ppo))
         self.alg = self.runner.alg
         self.actor = self.alg.get_policy().actor
         self.eval_env = make_env("forward", **overrides)
@@ -105,7 +102,7 @@ class PPOTrainer(IntervalLog):
     def _payload(self) -> dict:
         return {
             "algo": "ppo", "train_config": self.config.to_dict(),
-            "actor_type": self.policy.actor_type,
+            "actor_spec": self.actor_spec.to_dict(),
             "actor": self.actor.state_dict(), "algorithm": self.alg.save(),
             "rng": {"torch": torch.get_rng_state(), "generator": self.generator.get_state(),
                     "envs": self.env.env.rng_states()},
