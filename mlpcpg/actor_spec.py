@@ -11,13 +11,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field
-from typing import Any
-
-from torch import nn
+from typing import TYPE_CHECKING, Any
 
 from mlpcpg.contract import OBS_DIM, POLICY_DT
-from mlpcpg.policies.mlp_cpg import MLPCPGActor
-from mlpcpg.policies.phase_mlp import PhaseMLPActor
+
+if TYPE_CHECKING:
+    from torch import nn
 
 ACTOR_TYPES = ("mlp-cpg", "phase-mlp")
 
@@ -73,6 +72,9 @@ class ActorSpec:
 
 def build_actor(spec: ActorSpec) -> nn.Module:
     """A freshly initialised actor of `spec` (torch's global RNG draws its weights)."""
+    from mlpcpg.policies.mlp_cpg import MLPCPGActor  # torch loads here, not with the spec
+    from mlpcpg.policies.phase_mlp import PhaseMLPActor
+
     if spec.actor_type == "mlp-cpg":
         return MLPCPGActor(spec.obs_dim, fixed_frequency=spec.fixed_frequency, dt=spec.dt,
                            **spec.cpg_options)

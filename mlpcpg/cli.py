@@ -7,11 +7,11 @@ import sys
 from pathlib import Path
 
 from mlpcpg.evaluation import cli as evaluation_cli
-from mlpcpg.evaluation.rollout import ACCEPTANCE_SEED
 from mlpcpg.figures.cli import add_subcommands as add_figure_subcommands
 from mlpcpg.options import add_arguments, from_arguments
 from mlpcpg.rl.ppo_settings import PPOConfig
-from mlpcpg.rl.sac import SACConfig
+from mlpcpg.rl.sac_settings import SACConfig
+from mlpcpg.seeds import ACCEPTANCE_SEED
 
 
 def _add_train(sub: argparse._SubParsersAction) -> None:

@@ -21,9 +21,10 @@ from pathlib import Path
 import numpy as np
 
 from mlpcpg.checkpoint import load_checkpoint, policy_payload, save_checkpoint
-from mlpcpg.evaluation.rollout import SELECTION_SEED, evaluate_walking
+from mlpcpg.evaluation.rollout import evaluate_walking
 from mlpcpg.io import atomic_write_json, atomic_write_text
 from mlpcpg.provenance import now_iso, provenance
+from mlpcpg.seeds import selection_seed
 from mlpcpg.train_config import RETIRED_KEYS, TrainConfig
 
 #: Settings that may change between a run and its resumption: threads, the wall-time checkpoint
@@ -137,7 +138,7 @@ class IntervalLog:
         row = log_row(self.step, self.episodes, self.interval)
         if evaluate:
             report = evaluate_walking(self.actor, self.eval_env, cfg.eval_episodes,
-                                      seed=SELECTION_SEED + cfg.seed)
+                                      seed=selection_seed(cfg.seed))
             row.update({f"eval/{k}": v for k, v in report.items()})
             self.best = self.folder.keep_best(self.best, report, self.step, elapsed,
                                               self.actor_spec.to_dict(),

@@ -9,13 +9,13 @@ from the paper" are choices of the walking campaign (results/reference/README.md
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field, fields
+from typing import TYPE_CHECKING
 
 from mlpcpg.actor_spec import ActorSpec
 from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.envs.config import TASKS, EnvConfig, InitDistribution
-from mlpcpg.envs.jueying import JueyingEnv
 from mlpcpg.options import option, validate
-from mlpcpg.policies.mlp_cpg import (
+from mlpcpg.policies.mlp_cpg_settings import (
     CPG_INITS,
     CPG_STARTS,
     INITIAL_AMPLITUDE,
@@ -23,11 +23,15 @@ from mlpcpg.policies.mlp_cpg import (
     PHASE_FEATURES,
     XI_BOUND,
 )
-from mlpcpg.rl.collector import COLLECTORS
 from mlpcpg.rl.ppo_settings import PPOConfig
-from mlpcpg.rl.sac import SACConfig
+from mlpcpg.rl.sac_settings import SACConfig
+
+if TYPE_CHECKING:
+    from mlpcpg.envs.jueying import JueyingEnv
 
 ALGOS = ("sac", "ppo")
+#: How SAC collects experience (mlpcpg.rl.collector): in the learner's process or beside it.
+COLLECTORS = ("inline", "process")
 #: TrainConfig fields that are MLPCPGActor keyword options.
 ACTOR_OPTIONS = ("cpg_init", "phase_features", "xi_bound", "cpg_start", "initial_amplitude",
                  "learn_coupling")
@@ -141,4 +145,6 @@ class TrainConfig:
 
 def make_env(task: str, **overrides) -> JueyingEnv:
     """The environment of `task`, with EnvConfig fields overridden (TrainConfig.env_overrides)."""
+    from mlpcpg.envs.jueying import JueyingEnv  # the physics loads here, not with the settings
+
     return JueyingEnv(EnvConfig(init=InitDistribution.preset(task), **overrides))

@@ -11,7 +11,8 @@ import torch
 
 from mlpcpg.actor_spec import build_actor
 from mlpcpg.configurations import get_configuration
-from mlpcpg.rl.collector import CHILD_SEED_OFFSET, Collector, ProcessCollector
+from mlpcpg.rl.collector import Collector, ProcessCollector
+from mlpcpg.seeds import collector_seed
 from mlpcpg.train import make_env
 
 SEED = 3
@@ -20,9 +21,9 @@ make_actor = partial(build_actor, get_configuration("adaptive-curve").spec())
 
 def _inline_twin(actor):
     """An in-process collector with the child's seeds and a copy of `actor`'s weights."""
-    torch.manual_seed(SEED + CHILD_SEED_OFFSET)
+    torch.manual_seed(collector_seed(SEED))
     twin = copy.deepcopy(actor)
-    generator = torch.Generator().manual_seed(SEED + CHILD_SEED_OFFSET)
+    generator = torch.Generator().manual_seed(collector_seed(SEED))
     return Collector(make_env("forward"), twin, generator, SEED), twin
 
 

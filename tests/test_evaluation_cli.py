@@ -143,16 +143,16 @@ def test_library_rejects_unknown_suite():
 def test_every_suite_runs_in_the_env_the_policy_trained_in(tmp_path, monkeypatch):
     """A policy trained without filters and from the locked CPG start: every evaluation env is
     built without filters, the sweep also runs from the paper's start, provenance says so."""
-    from mlpcpg.evaluation import settings
+    from mlpcpg.envs import jueying
 
     built = []
 
-    class Recording(settings.JueyingEnv):
+    class Recording(jueying.JueyingEnv):
         def __init__(self, config):
             built.append(config)
             super().__init__(config)
 
-    monkeypatch.setattr(settings, "JueyingEnv", Recording)
+    monkeypatch.setattr(jueying, "JueyingEnv", Recording)
     config = TrainConfig(configuration="fixed-2hz", filters=False, cpg_start="locked")
     spec = config.actor_spec()
     checkpoint = save_checkpoint(tmp_path / "p.pt", {

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from mlpcpg.evaluation import trajectory
+from mlpcpg.evaluation import curves, trajectory
 
 
 @pytest.mark.parametrize("name", list(trajectory.CURVES))
@@ -38,7 +38,7 @@ def test_any_callable_curve_works():
 
 
 def test_square_wave_target_moves_at_constant_speed_along_corners():
-    target = trajectory.MovingTarget(trajectory.square_wave, speed=1.0)
+    target = trajectory.MovingTarget(curves.square_wave, speed=1.0)
     assert target.arc[-1] == pytest.approx(12.0, abs=0.01)
     np.testing.assert_allclose(target.position(2.5), [2.0, 0.5], atol=0.01)
 

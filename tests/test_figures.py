@@ -16,8 +16,9 @@ from mlpcpg.configurations import CONFIGURATIONS, get_configuration
 from mlpcpg.evaluation.schema import TABLES
 from mlpcpg.evaluation.statistics import estimate, iqm
 from mlpcpg.figures import cpg_demo, overlays
+from mlpcpg.figures.catalog import FIGURE_CATALOG, SCENARIOS
 from mlpcpg.figures.make import FIGURES, FigureInputs, make_all_figures
-from mlpcpg.figures.snapshots import SCENARIOS, record_snapshots
+from mlpcpg.figures.snapshots import record_snapshots
 from mlpcpg.figures.tables import seed_statistics, table_columns
 from mlpcpg.train import TrainConfig
 
@@ -184,6 +185,8 @@ def test_table_figures_are_written(pipeline, tmp_path):
     report = make_all_figures(tmp_path, inputs, ["2", "5", "6", "7", "8", "9"])
     _check_outputs(report.written, 6)
     assert not report.skipped
+    assert {p.name for p in report.written} == {  # the names the catalog (and the DAG) gives
+        f"{FIGURE_CATALOG[n].stem}.{ext}" for n in "256789" for ext in ("png", "pdf")}
     # double-column figures are 7.16 in wide at 300 dpi (bbox tight trims a little)
     width = image.imread(tmp_path / "fig6_compare.png").shape[1]
     assert 1900 < width <= 2200
@@ -191,6 +194,7 @@ def test_table_figures_are_written(pipeline, tmp_path):
 
 def test_figures_without_an_input_kind_are_skipped(tmp_path):
     report = make_all_figures(tmp_path, FigureInputs())
+    assert FIGURES.keys() == FIGURE_CATALOG.keys()  # every catalogued figure is drawn
     assert set(report.skipped) == set(FIGURES) - {"2", "5"}
     assert "--evals" in report.skipped["7"] and "--runs" in report.skipped["6"]
     _check_outputs(report.written, 2)

@@ -15,9 +15,8 @@ import argparse
 from pathlib import Path
 
 from mlpcpg.configurations import CONFIGURATIONS
-from mlpcpg.evaluation.evaluate import SUITES, evaluate
-from mlpcpg.evaluation.settings import EvalSettings
-from mlpcpg.evaluation.trajectory import CURVES
+from mlpcpg.evaluation.curves import CURVES
+from mlpcpg.evaluation.settings import SUITES, EvalSettings
 from mlpcpg.options import add_arguments, from_arguments
 
 COMMANDS = ("evaluate", "aggregate")
@@ -48,6 +47,8 @@ def run(args: argparse.Namespace) -> None:
 
     torch.set_num_threads(1)  # one small network per step: threads only add overhead
     if args.command == "evaluate":
+        from mlpcpg.evaluation.evaluate import evaluate
+
         settings = EvalSettings(**from_arguments(args, EvalSettings))
         written = evaluate(args.checkpoint, args.out, args.suite, settings, args.trajectory,
                            expected_configuration=args.config)

@@ -24,12 +24,12 @@ import torch
 
 from mlpcpg.checkpoint import load_policy
 from mlpcpg.evaluation import interpret, locomotion, robustness, trajectory
-from mlpcpg.evaluation.settings import EvalSettings, initial_cpg, trained_env
+from mlpcpg.evaluation.curves import CURVES, Curve
+from mlpcpg.evaluation.settings import SUITES, EvalSettings, initial_cpg, trained_env
 from mlpcpg.evaluation.tables import write_table
 from mlpcpg.io import atomic_write_json
 from mlpcpg.provenance import now_iso, provenance
 
-SUITES = ("sweep", "ramp", "gait", "trajectory", "robustness", "interpret")
 PROVENANCE = "provenance.json"
 
 
@@ -45,7 +45,7 @@ def resolve_suites(names: Sequence[str]) -> tuple[str, ...]:
 
 def evaluate(checkpoint: Path, out: Path, suites: Sequence[str] = ("all",),
              settings: EvalSettings | None = None,
-             trajectories: Sequence[str] = tuple(trajectory.CURVES),
+             trajectories: Sequence[str] = tuple(CURVES),
              expected_configuration: str | None = None) -> list[Path]:
     """Evaluate one checkpoint; returns the written files. Bad input (missing, corrupt or
     foreign checkpoint, a checkpoint of another configuration than `expected_configuration`,
@@ -77,7 +77,7 @@ def evaluate(checkpoint: Path, out: Path, suites: Sequence[str] = ("all",),
 
 
 def _run_suites(actor: torch.nn.Module, suites: set[str], settings: EvalSettings,
-                curves: list[tuple[str, trajectory.Curve]],
+                curves: list[tuple[str, Curve]],
                 trained: dict) -> dict[str, pd.DataFrame]:
     tables: dict[str, pd.DataFrame] = {}
     speeds = locomotion.required_speeds(settings, suites)

@@ -24,6 +24,7 @@ from torch import nn
 from mlpcpg.evaluation import signals
 from mlpcpg.evaluation.rollout import distance_along_initial_heading, rollout
 from mlpcpg.evaluation.settings import EvalSettings, make_env
+from mlpcpg.seeds import robustness_trial_seed
 
 CUBE_INTERVAL_S = 4.0  # [s]
 PAYLOAD_KG = 20.0  # [kg]
@@ -37,10 +38,6 @@ SCENARIOS: dict[str, Callable[[int], dict]] = {
 }
 
 
-def trial_seed(settings: EvalSettings, trial: int) -> int:
-    return 1000 * settings.seed + trial
-
-
 def robustness(actor: nn.Module, settings: EvalSettings,
                trained: dict | None = None) -> pd.DataFrame:
     """robustness.csv: one row per scenario and trial, in the trained environment (`trained`:
@@ -51,7 +48,7 @@ def robustness(actor: nn.Module, settings: EvalSettings,
         env, env_overrides = None, None
         try:
             for trial in range(settings.trials):
-                seed = trial_seed(settings, trial)
+                seed = robustness_trial_seed(settings.seed, trial)
                 overrides = overrides_for(seed)
                 if overrides != env_overrides:  # build a new world only when it differs
                     if env is not None:

@@ -100,12 +100,6 @@ def heading_hold(speed: float, heading: float = 0.0) -> CommandFn:
         rate = float(np.clip(HEADING_GAIN * error, -HEADING_MAX_YAW_RATE, HEADING_MAX_YAW_RATE))
         return np.array([speed, 0.0, rate])
     return command
-# Episode seeds: a training run evaluates (and picks best_policy.pt) on SELECTION_SEED + run seed
-# + i, i < eval_episodes; `mlpcpg walk-check` tests on ACCEPTANCE_SEED + i, disjoint from those.
-SELECTION_SEED = 10_000
-ACCEPTANCE_SEED = 100_000
-
-
 def walking_episodes(actor: nn.Module, env: JueyingEnv, episodes: int, seed: int,
                      speed: float = 1.0, yaw_rate: float = 0.0,
                      heading_hold_on: bool = False) -> pd.DataFrame:

@@ -1,7 +1,9 @@
 """Settings of the section IV evaluations: every duration, speed and trial count, validated.
 
 Defaults are the documented evaluation protocol; small values (2 s episodes, 2 trials) make a
-CI smoke run. Each field is an `mlpcpg evaluate --<field-name>` option (mlpcpg.options).
+CI smoke run. Each field is an `mlpcpg evaluate --<field-name>` option (mlpcpg.options). Like
+every settings module, this one loads neither torch nor the physics at import, so the command
+line parses (and `--help` answers) at once.
 """
 
 from __future__ import annotations
@@ -10,13 +12,19 @@ import math
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-from torch import nn
 
-from mlpcpg.envs.config import EnvConfig, InitDistribution
-from mlpcpg.envs.jueying import JueyingEnv
+from mlpcpg.envs.config import EnvConfig
 from mlpcpg.options import option, validate
+
+if TYPE_CHECKING:
+    from torch import nn
+
+    from mlpcpg.envs.jueying import JueyingEnv
+
+SUITES = ("sweep", "ramp", "gait", "trajectory", "robustness", "interpret")
 
 GAIT_SPEEDS = (1.0, 2.0, 3.0, 4.0)  # [m/s] Fig. 8
 POLICY_DT = EnvConfig().policy_dt  # [s] 25 Hz: the evaluation envs keep the default rates
@@ -89,5 +97,6 @@ def make_env(seconds: float, trained: dict | None = None, **overrides) -> Jueyin
     in the environment the policy trained in (`trained`: EnvConfig overrides, `trained_env`);
     `overrides` are the scenario's EnvConfig fields (terrain, terrain_seed, cube_interval_s,
     payload_kg)."""
-    return JueyingEnv(EnvConfig(episode_seconds=seconds, init=InitDistribution.preset("forward"),
-                                **{**(trained or {}), **overrides}))
+    from mlpcpg.train_config import make_env as make_task_env  # the one env factory
+
+    return make_task_env("forward", episode_seconds=seconds, **{**(trained or {}), **overrides})

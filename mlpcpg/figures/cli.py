@@ -9,8 +9,8 @@ from pathlib import Path
 
 def add_subcommands(sub: argparse._SubParsersAction) -> None:
     """Register `figures` and `snapshots`; each sets `handler` to the function that runs it."""
-    from mlpcpg.figures.make import FIGURES
-    from mlpcpg.figures.snapshots import SCENARIOS
+    from mlpcpg.figures.catalog import FIGURE_CATALOG as FIGURES
+    from mlpcpg.figures.catalog import SCENARIOS
 
     p = sub.add_parser(
         "figures", help="draw the paper's figures (PNG and PDF) from the pipeline's tables",

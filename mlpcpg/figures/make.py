@@ -18,6 +18,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from mlpcpg.figures.catalog import FIGURE_CATALOG
 from mlpcpg.figures.comparison import figure_6
 from mlpcpg.figures.cpg_demo import figure_2
 from mlpcpg.figures.frequency_curve import figure_5
@@ -51,26 +52,18 @@ class FigureInputs:
         return without_falls(sweep[sweep["as_trained"]])
 
 
-@dataclass(frozen=True)
-class FigureSpec:
-    needs: tuple[str, ...]  # FigureInputs fields that must be given: evals, runs, snapshots
-    make: Callable[[Path, FigureInputs], list[Path]]
-
-
-FIGURES: dict[str, FigureSpec] = {
-    "1": FigureSpec(("snapshots",), lambda out, i: figure_1(out, i.snapshots)),
-    "2": FigureSpec((), lambda out, i: figure_2(out)),
-    "5": FigureSpec((), lambda out, i: figure_5(out)),
-    "6": FigureSpec(("evals", "runs"), lambda out, i: figure_6(
-        out, read_learning_curves(i.runs), i.sweep(), i.evaluation("velocity_ramp.csv"),
-        seed=i.seed)),
-    "7": FigureSpec(("evals",), lambda out, i: figure_7(out, i.sweep())),
-    "8": FigureSpec(("evals",), lambda out, i: figure_8(out, i.evaluation("gait.csv"),
-                                                        seed=i.seed)),
-    "9": FigureSpec(("evals",), lambda out, i: figure_9(
-        out, i.evaluation("trajectory.csv"), i.evaluation("trajectory_summary.csv"),
-        seed=i.seed)),
-    "10": FigureSpec(("snapshots",), lambda out, i: figure_10(out, i.snapshots)),
+#: How each figure of the catalog (mlpcpg.figures.catalog: name, inputs) is drawn.
+FIGURES: dict[str, Callable[[Path, FigureInputs], list[Path]]] = {
+    "1": lambda out, i: figure_1(out, i.snapshots),
+    "2": lambda out, i: figure_2(out),
+    "5": lambda out, i: figure_5(out),
+    "6": lambda out, i: figure_6(out, read_learning_curves(i.runs), i.sweep(),
+                                 i.evaluation("velocity_ramp.csv"), seed=i.seed),
+    "7": lambda out, i: figure_7(out, i.sweep()),
+    "8": lambda out, i: figure_8(out, i.evaluation("gait.csv"), seed=i.seed),
+    "9": lambda out, i: figure_9(out, i.evaluation("trajectory.csv"),
+                                 i.evaluation("trajectory_summary.csv"), seed=i.seed),
+    "10": lambda out, i: figure_10(out, i.snapshots),
 }
 
 
@@ -89,13 +82,12 @@ def make_all_figures(out_dir: Path, inputs: FigureInputs,
         raise ValueError(f"unknown figure(s) {', '.join(unknown)}; allowed: {', '.join(FIGURES)}")
     report = FigureReport()
     for name in figures or FIGURES:
-        spec = FIGURES[name]
-        lacking = [need for need in spec.needs if not getattr(inputs, need)]
+        lacking = [need for need in FIGURE_CATALOG[name].needs if not getattr(inputs, need)]
         if lacking:
             why = "needs " + " and ".join(f"--{need}" for need in lacking)
             if figures is not None:
                 raise ValueError(f"Fig. {name} {why}")
             report.skipped[name] = why
             continue
-        report.written += spec.make(Path(out_dir), inputs)
+        report.written += FIGURES[name](Path(out_dir), inputs)
     return report

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from mlpcpg.figures import style
-from mlpcpg.figures.snapshots import SCENARIOS
+from mlpcpg.figures.catalog import SCENARIOS
 
 CHANGE_THRESHOLD = 12  # [0-255 intensity] a pixel this much off the empty scene shows the robot
 FIRST_ALPHA = 0.35  # opacity of the earliest frame; the last is opaque

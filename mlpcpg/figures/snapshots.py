@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -27,27 +27,8 @@ from mlpcpg.envs.jueying import JueyingEnv, render_rgb
 from mlpcpg.envs.simulator import pybullet as p
 from mlpcpg.evaluation.rollout import rollout
 from mlpcpg.evaluation.settings import initial_cpg, trained_env
+from mlpcpg.figures.catalog import SCENARIOS
 from mlpcpg.io import atomic_write
-
-
-@dataclass(frozen=True)
-class Scenario:
-    """A snapshot scene: its figure title, environment settings and episode length [s]."""
-
-    title: str
-    env: dict = field(default_factory=dict)
-    duration_s: float = 3.0
-
-
-#: Fig. 1 uses `flat`; Fig. 10 panels A-D use the other four, in this order (section IV-E).
-SCENARIOS: dict[str, Scenario] = {
-    "flat": Scenario("Flat ground"),
-    "uneven_terrain": Scenario("Uneven terrain", {"terrain": "bumps"}, 4.0),
-    # The first cube flies at 4 s: run past it.
-    "perturbation": Scenario("External disturbance", {"cube_interval_s": 4.0}, 5.0),
-    "stairs": Scenario("Stairs", {"terrain": "stairs"}, 4.0),
-    "load": Scenario("External load", {"payload_kg": 20.0}),
-}
 
 RENDER_FOV_DEG = 60.0  # vertical field of view of `render_rgb`
 CAMERA_YAW_DEG, CAMERA_PITCH_DEG = 0.0, -15.0  # side view, looking slightly down

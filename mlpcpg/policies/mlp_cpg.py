@@ -52,36 +52,28 @@ from mlpcpg.policies.base import (
     ActorOutput,
     mlp,
 )
+from mlpcpg.policies.mlp_cpg_settings import (
+    AMPLITUDE_PER_LEG,
+    CPG_INITS,
+    CPG_STARTS,
+    INITIAL_AMPLITUDE,
+    KAPPA_RANGE,
+    PHASE_FEATURES,
+    XI_BOUND,
+    check_initial_amplitude,
+)
 from mlpcpg.robot import CPG_OFFSET_PER_LEG
 
 N_OSC = N_JOINTS  # one oscillator per joint
-AMPLITUDE_PER_LEG = (0.0, 0.8, 0.8)  # eta of Table II
-KAPPA_RANGE = (-0.8, 0.6)
-XI_BOUND, CHI_BOUND = 2 * math.pi, 1.0  # default xi bound [rad/s]; chi bound
-INITIAL_AMPLITUDE = 0.2  # hip pitch and knee target amplitude eta + kappa at initialisation
-#: Open interval of initial amplitudes: eta (0.8) plus the kappa range.
-INITIAL_AMPLITUDE_RANGE = (AMPLITUDE_PER_LEG[1] + KAPPA_RANGE[0],
-                           AMPLITUDE_PER_LEG[1] + KAPPA_RANGE[1])
 MAX_FREQUENCY = 3.0  # [Hz]
-CPG_INITS = ("zero", "trot")
-CPG_STARTS = ("paper", "locked")
+CHI_BOUND = 1.0
 LOCKED_START_NOISE = 0.1  # [rad] std of the per-oscillator phase noise of the locked start
-PHASE_FEATURES = ("wrapped", "sincos")
 TROT_LEG_PHASE = (0.0, math.pi, math.pi, 0.0)  # FL, FR, RL, RR [rad]
 TROT_JOINT_PHASE = (0.0, 0.0, math.pi / 2)  # hip roll, hip pitch, knee [rad] within a leg
 TROT_COUPLING = 0.3  # [rad/s] eps_ij for i != j
 #: Output groups of the feedback MLP, in order, with their sizes.
 OUTPUT_GROUPS = (("frequency", 1), ("kappa", N_OSC), ("xi", N_OSC), ("chi", N_OSC),
                  ("log_std", N_OSC))
-
-
-def check_initial_amplitude(value: float, name: str = "initial_amplitude") -> None:
-    """Refuse an initial amplitude outside the open INITIAL_AMPLITUDE_RANGE."""
-    low, high = INITIAL_AMPLITUDE_RANGE
-    if isinstance(value, bool) or not isinstance(value, int | float) or \
-            not (math.isfinite(value) and low < value < high):
-        raise ValueError(f"{name} must be a number in ({low:g}, {high:g}) (eta + the kappa "
-                         f"range), got {value!r}")
 
 
 def trot_phases() -> torch.Tensor:

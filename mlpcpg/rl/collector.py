@@ -26,11 +26,7 @@ from torch import nn
 
 from mlpcpg.child_process import stop_child
 from mlpcpg.policies.base import sample_squashed
-
-COLLECTORS = ("inline", "process")
-#: Added to the run's seed for the child's own torch random streams (action noise, initial
-#: CPG states), so they differ from the learner's.
-CHILD_SEED_OFFSET = 7_919
+from mlpcpg.seeds import collector_seed
 
 
 @dataclass
@@ -125,8 +121,8 @@ def _child_main(connection, make_env, make_actor, weights: torch.Tensor, seed: i
     torch.set_flush_denormal(True)
     actor = make_actor()
     torch.nn.utils.vector_to_parameters(weights, actor.parameters())  # views into `weights`
-    torch.manual_seed(seed + CHILD_SEED_OFFSET)
-    generator = torch.Generator().manual_seed(seed + CHILD_SEED_OFFSET)
+    torch.manual_seed(collector_seed(seed))
+    generator = torch.Generator().manual_seed(collector_seed(seed))
     collector = Collector(make_env(), actor, generator, seed)
     try:
         while True:

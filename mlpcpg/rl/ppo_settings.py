@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, fields
 
 from mlpcpg.options import option, validate
-from mlpcpg.rl.sac import SACConfig
+from mlpcpg.rl.sac_settings import SACConfig
 
 _SAC = SACConfig()
 CRITIC_ACTIVATIONS = ("elu", "relu", "tanh")

@@ -12,61 +12,19 @@ from __future__ import annotations
 
 import copy
 import math
-from dataclasses import dataclass
 
 import torch
 from torch import nn
 
 from mlpcpg.contract import OBS_ROBOT_DIM, PLANAR_COMMAND
-from mlpcpg.options import option, validate
 from mlpcpg.policies.base import ActorOutput, sample_squashed
 from mlpcpg.rl.critic import TwinQ
 from mlpcpg.rl.frequency import reference_frequency
 from mlpcpg.rl.optim import FusedAdamW
+from mlpcpg.rl.sac_settings import SACConfig
 
-NEXT_CPG_STATES = ("stored", "recomputed", "action")
 #: A bounded output within this fraction of its range from a bound counts as saturated.
 SATURATION_MARGIN = 0.05
-
-
-@dataclass(frozen=True)
-class SACConfig:
-    """Table III, plus the choices the paper leaves open (marked "open")."""
-
-    discount: float = option(0.95, "discount gamma", gt=0, lt=1)
-    target_smoothing: float = option(0.999, "Polyak coefficient of the target critics: "
-                                     "target <- 0.999 target + 0.001 online", gt=0, lt=1)
-    learning_rate: float = option(3e-4, "Adam(W) learning rate of actor, critics and "
-                                  "temperature", gt=0)
-    cpg_learning_rate: float = option(3e-4, "learning rate of the coupling and phase bias "
-                                      "(open)", gt=0, flag="--cpg-lr")
-    weight_decay: float = option(1e-6, "decoupled (AdamW) weight decay; the paper says only "
-                                 "'weight decay' (mlpcpg/rl/optim.py)", ge=0)
-    batch_size: int = option(128, "minibatch size", ge=1)
-    updates_per_step: int = option(4, "gradient updates per environment step (the paper's "
-                                   "'gradient update steps 4')", ge=1)
-    temporal_weight: float = option(1e-3, "lambda_T of eq. 4", ge=0)
-    spatial_weight: float = option(1e-3, "lambda_S of eq. 4", ge=0)
-    spatial_noise_std: float = option(0.05, "delta of eq. 4, std of the perturbation of the "
-                                      "robot observation (open)", ge=0)
-    frequency_weight: float = option(1e-2, "lambda_f of eq. 5 (configurations with the "
-                                     "frequency loss only)", ge=0)
-    initial_temperature: float = option(0.1, "initial entropy temperature alpha (open)", gt=0)
-    target_entropy: float | None = option(None, "target entropy (open; none: -action_dim)")
-    critic_hidden: int = option(256, "width of the critics' two hidden layers", ge=1)
-    # open (not from the paper): how the critics treat the next CPG state c'. "stored": the
-    # target uses the c' the acting (older) policy made, as stored in the replay buffer;
-    # "recomputed": the target uses the c' the current actor makes from the stored (s, c) (c'
-    # is a deterministic function of (s, c) and the actor, eq. 1-2, so recomputing it removes
-    # the staleness of stored recurrent states); "action": c' is part of the action the
-    # critics score, Q(s, c, a, c'), so f, kappa and xi get credit for where they move the
-    # oscillators, and the stored c' is then simply the next state that action reached.
-    next_cpg_state: str = option("stored", "next CPG state for the critics: stored (made by the "
-                                 "acting policy, the paper), recomputed (by the current actor) "
-                                 "or action (scored with the action)", choices=NEXT_CPG_STATES)
-
-    def __post_init__(self) -> None:
-        validate(self, "sac")
 
 
 class SAC(nn.Module):

@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 
 from mlpcpg.evaluation.schema import AGGREGATE_TABLES, TABLES
+from mlpcpg.figures.catalog import FIGURE_CATALOG, SCENARIOS
 
 # Jobs call the `mlpcpg` console script next to the interpreter that runs Snakemake (the
 # project venv), so `.venv/bin/snakemake ...` works without activating the venv.
@@ -29,22 +30,11 @@ wildcard_constraints:
     seed=r"\d+",
 
 
-# Snapshot scenes of `mlpcpg snapshots` (mlpcpg/figures/snapshots.py SCENARIOS): Fig. 1 shows
-# `flat`, Fig. 10 the other four. Listed here so parsing the DAG does not import pybullet.
-SNAPSHOT_SCENARIOS = ("flat", "uneven_terrain", "perturbation", "stairs", "load")
-
-# Figure file stem (PNG and PDF each, names from mlpcpg/figures/) -> its `mlpcpg figures
-# --only` number and the inputs it reads (mlpcpg/figures/make.py FIGURES).
-FIGURES = {
-    "fig1_side_overlay": ("1", ("snapshots",)),
-    "fig2_cpg": ("2", ()),
-    "fig5_curve": ("5", ()),
-    "fig6_compare": ("6", ("evals", "runs")),
-    "fig7_step_length": ("7", ("evals",)),
-    "fig8_phase": ("8", ("evals",)),
-    "fig9_trajectory_following": ("9", ("evals",)),
-    "fig10_robustness": ("10", ("snapshots",)),
-}
+# Snapshot scenes of `mlpcpg snapshots` (Fig. 1 shows `flat`, Fig. 10 the other four) and
+# figures: file stem (PNG and PDF) -> its `mlpcpg figures --only` number and the inputs it
+# reads. From the package's catalog, which loads no plotting or physics.
+SNAPSHOT_SCENARIOS = tuple(SCENARIOS)
+FIGURES = {entry.stem: (number, entry.needs) for number, entry in FIGURE_CATALOG.items()}
 
 
 def check_config():

@@ -39,6 +39,7 @@ from mlpcpg.provenance import git_commit, now_iso
 from mlpcpg.rl.ppo.config import runner_config
 from mlpcpg.rl.ppo.cpg_env import CPGStateEnv
 from mlpcpg.run_folder import IntervalLog, RunFolder
+from mlpcpg.seeds import ppo_env_seed
 from mlpcpg.train import DivergenceError, check_finite
 from mlpcpg.train_config import TrainConfig, make_env
 
@@ -69,7 +70,7 @@ class PPOTrainer(IntervalLog):
         self.generator = torch.Generator().manual_seed(config.seed)  # initial CPG states
         make_physics = partial(make_env, config.task, **config.training_env_overrides())
         physics = JueyingVecEnv(make_physics, ppo.num_envs, ppo.workers,
-                                seed=config.seed * ppo.num_envs)
+                                seed=ppo_env_seed(config.seed, ppo.num_envs))
         self.env = CPGStateEnv(physics, self.actor_spec, self.generator)
         try:
             self._build(resume, overwrite)
