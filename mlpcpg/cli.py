@@ -80,6 +80,8 @@ def _run_walk_check(args: argparse.Namespace) -> None:
         raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
     if args.heading_hold and args.yaw_rate != 0.0:
         raise ValueError("--heading-hold sets the yaw rate itself; drop --yaw-rate")
+    if args.out:
+        args.out.parent.mkdir(parents=True, exist_ok=True)  # an unwritable --out fails first
     actor, payload = load_policy(args.checkpoint)
     trained = TrainConfig.from_checkpoint(payload["train_config"])  # the env it trained in
     with make_env("forward", **trained.env_overrides()) as env:

@@ -17,6 +17,7 @@ from mlpcpg.evaluation.schema import TABLES
 from mlpcpg.evaluation.statistics import estimate, iqm
 from mlpcpg.figures import cpg_demo, overlays
 from mlpcpg.figures.catalog import FIGURE_CATALOG, SCENARIOS
+from mlpcpg.figures.gait import figure_8
 from mlpcpg.figures.make import FIGURES, FigureInputs, make_all_figures
 from mlpcpg.figures.snapshots import record_snapshots
 from mlpcpg.figures.tables import seed_statistics, table_columns
@@ -212,10 +213,15 @@ def test_a_missing_table_is_named(pipeline, tmp_path):
         make_all_figures(tmp_path, FigureInputs(evals=[folder]), ["8"])
 
 
-def test_a_missing_configuration_is_named(pipeline, tmp_path):
+def test_one_configuration_figures_draw_what_was_evaluated(pipeline, tmp_path):
+    """Fig. 8 and 9 show Adaptive Curve as the paper does, or else the configuration that was
+    evaluated; a configuration asked for by name and absent is named."""
     baseline_only = [e for e in pipeline["evals"] if BASELINE in str(e)]
+    report = make_all_figures(tmp_path, FigureInputs(evals=baseline_only), ["7", "8", "9"])
+    _check_outputs(report.written, 3)
+    gait = FigureInputs(evals=baseline_only).evaluation("gait.csv")
     with pytest.raises(ValueError, match=r"gait\.csv holds no rows of configuration 'adaptive"):
-        make_all_figures(tmp_path, FigureInputs(evals=baseline_only), ["8"])
+        figure_8(tmp_path, gait, configuration="adaptive-curve")
 
 
 def test_seed_statistics_band_is_the_tables_iqm_and_bootstrap():

@@ -49,11 +49,13 @@ def evaluate(checkpoint: Path, out: Path, suites: Sequence[str] = ("all",),
              expected_configuration: str | None = None) -> list[Path]:
     """Evaluate one checkpoint; returns the written files. Bad input (missing, corrupt or
     foreign checkpoint, a checkpoint of another configuration than `expected_configuration`,
-    an unknown suite or trajectory) raises before any simulation."""
+    an unknown suite or trajectory, an `out` that cannot be created) raises before any
+    simulation."""
     settings = settings or EvalSettings()
     chosen = resolve_suites(suites)
     curves = [trajectory.resolve_curve(name) for name in trajectories]
     actor, payload = load_policy(checkpoint, expected_configuration)
+    Path(out).mkdir(parents=True, exist_ok=True)
     started = now_iso()
     configuration = payload["train_config"]["configuration"]
     seed = int(payload["train_config"]["seed"])

@@ -17,7 +17,7 @@ from matplotlib.axes import Axes
 
 from mlpcpg.figures import style
 from mlpcpg.figures.panels import legend_below, say_why_empty
-from mlpcpg.figures.tables import one_seed, rows_of
+from mlpcpg.figures.tables import one_seed, rows_of, shown_configuration
 
 DT = 0.04  # [s] one row of gait.csv is one policy step
 NOTE_WIDTH = 34  # characters per line of a panel's note
@@ -75,8 +75,9 @@ def gait_notes(rows: pd.DataFrame, steady: pd.DataFrame, window_s: float) -> str
 
 
 def figure_8(out_dir: Path, gait: pd.DataFrame, seed: int | None = None,
-             configuration: str = "adaptive-curve", window_s: float = 2.0) -> list[Path]:
-    """Fig. 8 (double column)."""
+             configuration: str | None = None, window_s: float = 2.0) -> list[Path]:
+    """Fig. 8 (double column), of `configuration` (default: `shown_configuration`)."""
+    configuration = configuration or shown_configuration(gait, "gait.csv")
     run = one_seed(rows_of(gait, configuration, "gait.csv"), seed)
     speeds = sorted(run["command_speed"].unique())
     with style.paper_style():

@@ -17,6 +17,7 @@ import pandas as pd
 
 from mlpcpg.evaluation import statistics
 from mlpcpg.evaluation.schema import ID_COLUMNS, TABLES, TRAINING_METRICS
+from mlpcpg.figures import style
 
 LEG_NAMES = ("FL", "FR", "RL", "RR")
 BOOL_COLUMNS = re.compile(r"^(fell|success|as_trained|contact_\w+)$")
@@ -100,6 +101,17 @@ def read_learning_curves(run_dirs: Sequence[Path]) -> pd.DataFrame:
         table = table.dropna().rename(columns={RETURN_COLUMN: "episode_return"})
         curves.append(table.assign(configuration=configuration, seed=seed))
     return pd.concat(curves, ignore_index=True)[[*ID_COLUMNS, "step", "episode_return"]]
+
+
+def shown_configuration(table: pd.DataFrame, source: str,
+                        preferred: str = "adaptive-curve") -> str:
+    """The configuration a one-configuration figure shows: `preferred` (the paper's choice)
+    when `table` has it, else the first present in the paper's order, so that a figure draws
+    what was evaluated (its title names the configuration)."""
+    present = style.ordered(table["configuration"].unique())
+    if not present:
+        raise ValueError(f"{source} holds no rows")
+    return preferred if preferred in present else present[0]
 
 
 def rows_of(table: pd.DataFrame, configuration: str, source: str) -> pd.DataFrame:

@@ -15,7 +15,7 @@ import pandas as pd
 
 from mlpcpg.figures import style
 from mlpcpg.figures.panels import legend_below, tracking_panel
-from mlpcpg.figures.tables import one_seed, rows_of
+from mlpcpg.figures.tables import one_seed, rows_of, shown_configuration
 
 TRACKED = (  # (command column, measured column, axis label)
     ("command_vx", "vx", "$v_x$ [m/s]"),
@@ -32,8 +32,10 @@ def result_text(result: pd.Series) -> str:
 
 
 def figure_9(out_dir: Path, trajectory: pd.DataFrame, summary: pd.DataFrame,
-              seed: int | None = None, configuration: str = "adaptive-curve") -> list[Path]:
-    """Fig. 9 (double column): path on top, the three tracked velocities below it."""
+              seed: int | None = None, configuration: str | None = None) -> list[Path]:
+    """Fig. 9 (double column): path on top, the three tracked velocities below it, of
+    `configuration` (default: `shown_configuration`)."""
+    configuration = configuration or shown_configuration(trajectory, "trajectory.csv")
     run = one_seed(rows_of(trajectory, configuration, "trajectory.csv"), seed)
     results = one_seed(rows_of(summary, configuration, "trajectory_summary.csv"),
                        int(run["seed"].iloc[0])).set_index("trajectory")

@@ -1,10 +1,15 @@
 """The command line answers at once: parsing (and `--help`) loads neither torch nor the physics,
-nor the plotting and statistics stacks; each subcommand loads what it needs after parsing."""
+nor the plotting and statistics stacks; each subcommand loads what it needs after parsing. An
+output it cannot write is one line of error, before any work."""
 
 import subprocess
 import sys
 
 import pytest
+
+from mlpcpg.cli import main
+
+POLICY = "results/reference/walking/fixed-2hz-steer-seed0/policy.pt"
 
 HEAVY = ("torch", "pybullet", "scipy", "pandas", "matplotlib")
 PROBE = """
@@ -38,3 +43,19 @@ def test_settings_modules_load_no_heavy_module():
     result = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
                             check=True)
     assert result.stdout.strip() == "[]"
+
+
+@pytest.mark.parametrize("argv", [
+    ["walk-check", "--checkpoint", POLICY, "--episodes", "1", "--out", "{blocked}/check.json"],
+    ["evaluate", "--checkpoint", POLICY, "--out", "{blocked}/eval"],
+    ["snapshots", "--checkpoint", POLICY, "--out", "{blocked}/snapshots"],
+    ["figures", "--only", "2", "--out", "{blocked}/figures"],
+    ["train", "--config", "adaptive-curve", "--steps", "10", "--out", "{blocked}/run"],
+])
+def test_an_output_under_a_file_is_one_line_of_error(argv, tmp_path, capsys):
+    blocked = tmp_path / "a-file"
+    blocked.write_text("")
+    assert main([a.format(blocked=blocked) for a in argv]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"mlpcpg {argv[0]}: error:") and "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1, err
