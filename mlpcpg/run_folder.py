@@ -73,6 +73,8 @@ class RunFolder:
         if payload["progress"]["step"] > self.config.steps:
             changed.append("steps (below the checkpoint's step)")
         if not changed:
+            print(f"mlpcpg train: resuming {self.checkpoint} at step "
+                  f"{payload['progress']['step']}", file=sys.stderr)
             return payload
         stale = self.checkpoint.with_name("checkpoint.stale.pt")
         self.checkpoint.replace(stale)

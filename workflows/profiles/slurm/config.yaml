@@ -18,9 +18,9 @@ default-resources:
   # slurm_partition: cpu         # default: the cluster's default partition
   runtime: 30  # [min] snapshots, tables and figures take seconds to minutes
   # mem_mb: the rules declare their own (1-2 GB); raise one with set-resources below
-set-threads:
-  train: 2
-  evaluate: 1
+# No set-threads: the rules' own threads are right (one core per job; a train job takes one
+# more per collector process or PPO worker, `1 + helper_processes()` in train.smk), and a
+# fixed `train: 2` here would override that and undercount PPO's workers.
 set-resources:
   train:
     mem_mb: 4000  # replay buffer (1M transitions, allocated lazily) plus the checkpoint copy
