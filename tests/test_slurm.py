@@ -28,9 +28,10 @@ DEFAULT = ROOT / "workflows" / "config" / "default.yaml"
 LOCAL_CLUSTER = ("--workflow-profile", str(PROFILE), "--slurm-status-command", "squeue",
                  "--slurm-init-seconds-before-status-checks", "5",
                  "--slurm-keep-successful-logs")
-# per-run files that differ between two runs of one config: wall-clock speed, provenance
-# (host, start time), pickled or compressed binaries with timestamps
-UNCOMPARED = ("timing.csv", "run.json", ".pt", ".npz", ".png", ".pdf")
+# per-run files that differ between two runs of one config: wall-clock speed and progress,
+# provenance (start and end times, paths), pickled or compressed binaries with timestamps
+UNCOMPARED = ("timing.csv", "progress.json", "run.json", "provenance.json",
+              ".pt", ".npz", ".png", ".pdf")
 
 pytestmark = pytest.mark.slow
 

@@ -13,9 +13,8 @@ rerun-incomplete: true
 # Global limits the scheduler packs jobs into.
 resources:
   mem_mb: 8000
-set-threads:
-  train: 1  # two single-thread runs side by side use both cores
-  evaluate: 1
+# No set-threads: the rules' own threads (one each; a train job one more per collector
+# process or PPO worker) already fit; a fixed `train: 1` would undercount those helpers.
 set-resources:
   train:
     mem_mb: 2000  # peak ~0.5 GB at the smoke budget, ~1 GB with a 200k-step replay buffer

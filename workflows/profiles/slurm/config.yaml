@@ -1,8 +1,10 @@
 # Machine facts for a SLURM cluster, read by snakemake-executor-plugin-slurm:
-#   pip install snakemake-executor-plugin-slurm
+#   pip install -c constraints.txt -e ".[slurm]"    # the pinned plugin (setup.sh: dev extra)
 #   snakemake --workflow-profile workflows/profiles/slurm figures
 # Run it on the login node, with the project venv on a file system the nodes share. Each job
-# is one sbatch submission; the head process only schedules.
+# is one sbatch submission; the head process only schedules. On a cluster without accounting
+# (no slurmdbd) add --slurm-status-command squeue. Tested end to end on a one-node cluster
+# (.ci/slurm-cluster, tests/test_slurm.py): see workflows/README.md.
 executor: slurm
 jobs: 30  # jobs queued or running at once (15 training runs at the default config)
 latency-wait: 60  # [s] shared file systems may show outputs late
@@ -11,7 +13,8 @@ show-failed-logs: true
 keep-going: true
 rerun-incomplete: true
 # A training job hit by its time limit or preempted is resubmitted and resumes from its
-# checkpoint.pt (the rule passes --resume), so retries lose at most one checkpoint interval.
+# checkpoint.pt (the rule passes --resume), so a retry loses at most one checkpoint interval
+# (checkpoint_interval steps or checkpoint_seconds, 300 s by default).
 retries: 2
 default-resources:
   # slurm_account: my_account    # the plugin guesses the account when not set
