@@ -63,9 +63,14 @@ def bounded(raw: torch.Tensor, low: float, high: float) -> torch.Tensor:
     return low + 0.5 * (torch.tanh(raw) + 1.0) * (high - low)
 
 
-def sample_squashed(mean: torch.Tensor, log_std: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-    """Reparameterised tanh-Gaussian sample in (-1, 1) and its log-probability, shape (B,)."""
-    noise = torch.randn_like(mean)
+def sample_squashed(mean: torch.Tensor, log_std: torch.Tensor, noise: torch.Tensor | None = None
+                    ) -> tuple[torch.Tensor, torch.Tensor]:
+    """Reparameterised tanh-Gaussian sample in (-1, 1) and its log-probability, shape (...,).
+
+    `noise`: the standard normal draw, shaped like `mean` (default: from torch's global
+    generator)."""
+    if noise is None:
+        noise = torch.randn_like(mean)
     pre = torch.addcmul(mean, log_std.exp(), noise)
     # log N(pre; mean, std) = -noise^2 / 2 - log std - log(2 pi) / 2, and
     # log |d tanh(u)/du| = 2 (log 2 - u - softplus(-2u)) (numerically stable)

@@ -6,6 +6,11 @@ One update (`SAC.update`) reads top to bottom:
 2. critic regression to r + gamma (1 - done) (min_k Q'_k(s', a') - alpha log pi(a'|s'));
 3. actor loss alpha log pi - min_k Q_k plus lambda_T L_T + lambda_S L_S + lambda_f L_f;
 4. temperature step toward the target entropy; 5. Polyak averaging of the target critics.
+
+The same update serves K runs whose networks are stacked on a leading run axis
+(mlpcpg.rl.ensemble): every batch field, noise draw and output then carries that axis first,
+losses are reduced over the batch axis only and summed over the runs before the backward pass,
+so each run's parameters get the gradient of their own loss alone.
 """
 
 from __future__ import annotations
@@ -81,6 +86,7 @@ class SAC(nn.Module):
         sit in the observation, for f_ref of eq. 6 (default: right after the robot part)."""
         super().__init__()
         self.config, self.actor, self.frequency_loss = config, actor, frequency_loss
+        self.obs_dim, self.action_dim = obs_dim, action_dim
         self.perturbed_dims = min(perturbed_dims, obs_dim)
         self.command_slice = command_slice or PLANAR_COMMAND
         self.scores_next_state = config.next_cpg_state == "action"
@@ -92,6 +98,12 @@ class SAC(nn.Module):
         self.target_entropy = (
             -float(action_dim) if config.target_entropy is None else config.target_entropy
         )
+        self._make_optimisers()
+
+    def _make_optimisers(self) -> None:
+        """AdamW for actor (the coupling and phase bias in a group of their own) and critics,
+        Adam for the temperature, and the parameter lists of the Polyak step."""
+        config, actor = self.config, self.actor
         cpg_ids = {id(p) for p in actor.cpg_parameters()}
         groups = [{"params": [p for p in actor.parameters() if id(p) not in cpg_ids]}]
         if cpg_ids:
@@ -107,69 +119,82 @@ class SAC(nn.Module):
         """The critics' view of (s, CPG state); the action is appended to it."""
         return torch.cat([obs * self.actor.obs_scale, self.actor.state_features(state)], dim=-1)
 
-    def update(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
-        """One gradient step on every loss; returns detached scalar metrics."""
+    def draw_noise(self, batch_size: int, generator: torch.Generator | None = None
+                   ) -> dict[str, torch.Tensor]:
+        """The standard normal draws of one update: `action` for the policy sample at s and
+        `next_action` at s', (B, action_dim) each, and `perturbation`, delta times a draw on the
+        perturbed entries of the observation and zero elsewhere, (B, obs_dim). Drawn in the order
+        the update used them when it drew them itself (from torch's global generator unless
+        `generator` is given)."""
+        action = torch.randn(batch_size, self.action_dim, generator=generator)
+        perturbation = torch.zeros(batch_size, self.obs_dim)
+        perturbation[:, : self.perturbed_dims] = self.config.spatial_noise_std * torch.randn(
+            batch_size, self.perturbed_dims, generator=generator)
+        next_action = torch.randn(batch_size, self.action_dim, generator=generator)
+        return {"action": action, "perturbation": perturbation, "next_action": next_action}
+
+    def update(self, batch: dict[str, torch.Tensor],
+               noise: dict[str, torch.Tensor] | None = None) -> dict[str, torch.Tensor]:
+        """One gradient step on every loss; returns detached metrics, scalars for one run and
+        (K,) for K stacked runs. Batch fields are (B, ...) or (K, B, ...); `noise` is
+        `draw_noise`'s (stacked likewise), drawn from torch's global generator if not given."""
         cfg = self.config
         obs, state, action, next_obs = batch["obs"], batch["state"], batch["action"], \
             batch["next_obs"]
-        n = obs.shape[0]
+        n = obs.shape[-2]
+        if noise is None:
+            noise = self.draw_noise(n)
         alpha = self.log_alpha.exp().detach()
+        alpha_ = alpha.unsqueeze(-1)  # broadcasts over the batch axis
 
         # 1. Policy at s (with gradient); without gradient, in one batched pass, the policy at
         #    s' (next action for the target, chi for L_T) and at the perturbed s_hat (chi for
         #    L_S): eq. 4 is applied with a stop-gradient on the neighbour, which halves the
         #    actor's backward cost.
         out = self.actor(obs, state)
-        action_pi, log_prob_pi = sample_squashed(out.mean, out.log_std)
+        action_pi, log_prob_pi = sample_squashed(out.mean, out.log_std, noise["action"])
         next_state = (out.next_state.detach() if cfg.next_cpg_state == "recomputed"
                       else batch["next_state"])
         with torch.no_grad():
-            noise = torch.zeros_like(obs)
-            k = self.perturbed_dims
-            noise[:, :k] = cfg.spatial_noise_std * torch.randn(n, k)
-            neighbours = self.actor(torch.cat([next_obs, obs + noise]),
-                                    torch.cat([next_state, state]))
-            action_next, log_prob_next = sample_squashed(neighbours.mean[:n],
-                                                         neighbours.log_std[:n])
-            setpoint_next, setpoint_perturbed = neighbours.setpoint.split(n)
+            neighbours = self.actor(torch.cat([next_obs, obs + noise["perturbation"]], -2),
+                                    torch.cat([next_state, state], -2))
+            action_next, log_prob_next = sample_squashed(
+                neighbours.mean[..., :n, :], neighbours.log_std[..., :n, :], noise["next_action"])
+            setpoint_next, setpoint_perturbed = neighbours.setpoint.split(n, dim=-2)
 
-        # 2. Critics.
+        # 2. Critics (Q-values (..., 2, B): the critic axis before the batch axis).
         features = self.critic_features(obs, state)
         with torch.no_grad():
             next_input = [self.critic_features(next_obs, next_state), action_next]
             if self.scores_next_state:  # where the current actor moves the CPG from s'
-                next_input.append(self.actor.state_features(neighbours.next_state[:n]))
-            soft_next = self.target_critic(torch.cat(next_input, -1)).min(0).values \
-                - alpha * log_prob_next
+                next_input.append(self.actor.state_features(neighbours.next_state[..., :n, :]))
+            soft_next = self.target_critic(torch.cat(next_input, -1)).min(-2).values \
+                - alpha_ * log_prob_next
             target = batch["reward"] + cfg.discount * (1.0 - batch["done"]) * soft_next
         scored, scored_pi = [features, action], [features, action_pi]
         if self.scores_next_state:
             scored.append(self.actor.state_features(next_state))
             scored_pi.append(self.actor.state_features(out.next_state))  # with gradient
         q = self.critic(torch.cat(scored, dim=-1))
-        critic_loss = ((q - target) ** 2).mean(-1).sum()
-        self.critic_opt.zero_grad(set_to_none=True)
-        critic_loss.backward()
-        self.critic_opt.step()
+        critic_loss = ((q - target.unsqueeze(-2)) ** 2).mean(-1).sum(-1)
+        _descend(self.critic_opt, critic_loss)
 
         # 3. Actor with the smoothness regularisers (eq. 4) and the frequency loss (eq. 5).
         q_pi = self.critic(torch.cat(scored_pi, dim=-1), detach_params=True)
-        sac_loss = (alpha * log_prob_pi - q_pi.min(0).values).mean()
-        temporal = (out.setpoint - setpoint_next).pow(2).sum(-1).mean()
-        spatial = (out.setpoint - setpoint_perturbed).pow(2).sum(-1).mean()
-        frequency = out.frequency[:, 0]
-        f_ref = reference_frequency(obs[:, self.command_slice].norm(dim=-1))
-        frequency_loss = (frequency - f_ref).pow(2).mean()
+        sac_loss = (alpha_ * log_prob_pi - q_pi.min(-2).values).mean(-1)
+        temporal = (out.setpoint - setpoint_next).pow(2).sum(-1).mean(-1)
+        spatial = (out.setpoint - setpoint_perturbed).pow(2).sum(-1).mean(-1)
+        frequency = out.frequency[..., 0]
+        f_ref = reference_frequency(obs[..., self.command_slice].norm(dim=-1))
+        frequency_loss = (frequency - f_ref).pow(2).mean(-1)
         actor_loss = sac_loss + cfg.temporal_weight * temporal + cfg.spatial_weight * spatial
         if self.frequency_loss:
             actor_loss = actor_loss + cfg.frequency_weight * frequency_loss
-        self.actor_opt.zero_grad(set_to_none=True)
-        actor_loss.backward()
-        self.actor_opt.step()
+        _descend(self.actor_opt, actor_loss)
 
         # 4. Temperature: the loss -log alpha (log pi + H_target), averaged, has the gradient
         #    -(log pi + H_target) averaged; it is set directly (no graph for one scalar).
-        entropy_gap = (log_prob_pi.detach() + self.target_entropy).mean()
+        entropy_gap = (log_prob_pi.detach() + self.target_entropy).mean(-1)
         alpha_loss = -self.log_alpha.detach() * entropy_gap
         self.log_alpha.grad = -entropy_gap
         self.alpha_opt.step()
@@ -183,8 +208,9 @@ class SAC(nn.Module):
             "loss/critic": critic_loss.detach(), "loss/actor": sac_loss.detach(),
             "loss/temporal": temporal.detach(), "loss/spatial": spatial.detach(),
             "loss/frequency": frequency_loss.detach(), "loss/temperature": alpha_loss.detach(),
-            "temperature": alpha, "q_mean": q.detach().mean(),
-            "entropy": -log_prob_pi.detach().mean(), "frequency_mean": frequency.detach().mean(),
+            "temperature": alpha, "q_mean": q.detach().mean((-2, -1)),
+            "entropy": -log_prob_pi.detach().mean(-1),
+            "frequency_mean": frequency.detach().mean(-1),
         }
 
     def _saturation(self, out: ActorOutput) -> dict[str, torch.Tensor]:
@@ -198,8 +224,18 @@ class SAC(nn.Module):
             saturated = (out.squashed.abs() > 1.0 - 2.0 * SATURATION_MARGIN).float()
             groups = self.actor.OUTPUT_GROUPS
             parts = saturated.split([size for _, size in groups], dim=-1)
-            r = out.next_state[:, : self.actor.state_dim // 2]
+            r = out.next_state[..., : self.actor.state_dim // 2]
             learned = [(name, part) for (name, _), part in zip(groups, parts, strict=True)
                        if name != "frequency" or self.actor.fixed_frequency is None]
-            return {**{f"saturation/{name}": part.mean() for name, part in learned},
-                    "cpg/amplitude_mean": r.mean(), "cpg/amplitude_max": r.max()}
+            over_batch = (-2, -1)  # each run's mean over its batch and outputs
+            return {**{f"saturation/{name}": part.mean(over_batch) for name, part in learned},
+                    "cpg/amplitude_mean": r.mean(over_batch),
+                    "cpg/amplitude_max": r.amax(over_batch)}
+
+
+def _descend(optimizer: torch.optim.Optimizer, loss: torch.Tensor) -> None:
+    """One optimiser step on `loss`, a scalar or one loss per stacked run (summed: runs share
+    no parameters, so each gets the gradient of its own loss)."""
+    optimizer.zero_grad(set_to_none=True)
+    loss.sum().backward()
+    optimizer.step()

@@ -1,0 +1,107 @@
+"""Stacked SAC (mlpcpg/rl/ensemble.py): one update of K stacked runs is K single updates."""
+
+from functools import partial
+
+import pytest
+import torch
+
+from mlpcpg.envs.jueying import OBS_DIM
+from mlpcpg.policies.mlp_cpg import MLPCPGActor
+from mlpcpg.policies.phase_mlp import PhaseMLPActor
+from mlpcpg.rl.ensemble import Ensemble, StackedSAC
+from mlpcpg.rl.sac import SAC, SACConfig
+
+SEEDS = (4, 11, 7)
+ACTORS = {
+    "mlp-cpg": partial(MLPCPGActor, OBS_DIM),
+    "fixed-frequency-fixed-coupling": partial(MLPCPGActor, OBS_DIM, fixed_frequency=1.5,
+                                              learn_coupling=False, cpg_init="trot"),
+    "phase-mlp": partial(PhaseMLPActor, OBS_DIM),
+}
+
+
+def _agent(make_actor, seed: int, config: SACConfig) -> SAC:
+    torch.manual_seed(seed)
+    return SAC(make_actor(), OBS_DIM, 12, config, frequency_loss=True)
+
+
+def _batch(actor, seed: int, n: int = 64) -> dict[str, torch.Tensor]:
+    g = torch.Generator().manual_seed(seed)
+    obs = torch.randn(n, OBS_DIM, generator=g)
+    state = actor.initial_state(n, g)
+    return {"obs": obs, "state": state, "action": torch.rand(n, 12, generator=g) * 2 - 1,
+            "reward": torch.rand(n, generator=g), "next_obs": obs + 0.1 * torch.randn_like(obs),
+            "next_state": actor.initial_state(n, g),
+            "done": (torch.rand(n, generator=g) < 0.1).float()}
+
+
+def _close(a: torch.Tensor, b: torch.Tensor) -> bool:
+    return torch.allclose(a, b, rtol=1e-5, atol=1e-6)
+
+
+@pytest.mark.parametrize("next_cpg_state", ["stored", "recomputed", "action"])
+@pytest.mark.parametrize("actor", list(ACTORS))
+def test_one_stacked_update_is_k_single_updates(actor, next_cpg_state):
+    config = SACConfig(next_cpg_state=next_cpg_state)
+    singles = [_agent(ACTORS[actor], seed, config) for seed in SEEDS]
+    stacked = StackedSAC([_agent(ACTORS[actor], seed, config) for seed in SEEDS])
+    for update in range(3):
+        batches = [_batch(agent.actor, 100 * update + k) for k, agent in enumerate(singles)]
+        noise = stacked.draw_noise(64, [torch.Generator().manual_seed(seed + update)
+                                        for seed in SEEDS])
+        metrics = stacked.update({key: torch.stack([b[key] for b in batches])
+                                  for key in batches[0]}, noise)
+        for k, (agent, batch) in enumerate(zip(singles, batches, strict=True)):
+            # the same draws from the global generator, as a single run's update makes them
+            torch.manual_seed(SEEDS[k] + update)
+            alone = agent.update(batch)
+            assert metrics.keys() == alone.keys()
+            for name, value in alone.items():
+                assert _close(metrics[name][k], value), (name, k)
+    for k, agent in enumerate(singles):
+        run = stacked.run_state(k)
+        assert run["agent"].keys() == agent.state_dict().keys()
+        for name, value in agent.state_dict().items():
+            assert _close(run["agent"][name], value), name
+        for name in ("actor_opt", "critic_opt", "alpha_opt"):
+            single_state = getattr(agent, name).state_dict()
+            assert run["optimizers"][name]["param_groups"] == single_state["param_groups"]
+            for index, moments in single_state["state"].items():
+                for key, value in moments.items():
+                    assert _close(run["optimizers"][name]["state"][index][key], value), key
+
+
+def test_run_states_load_into_single_agents_and_back():
+    config = SACConfig()
+    stacked = StackedSAC([_agent(ACTORS["mlp-cpg"], seed, config) for seed in SEEDS])
+    batches = [_batch(agent.actor, k) for k, agent in enumerate(stacked.agents)]
+    batch = {key: torch.stack([b[key] for b in batches]) for key in batches[0]}
+    stacked.update(batch, stacked.draw_noise(64, [torch.Generator().manual_seed(s)
+                                                   for s in SEEDS]))
+    states = [stacked.run_state(k) for k in range(len(SEEDS))]
+    # a run's state is a single run's: it loads into a plain SAC
+    single = _agent(ACTORS["mlp-cpg"], 0, config)
+    single.load_state_dict(states[1]["agent"])
+    for name in ("actor_opt", "critic_opt", "alpha_opt"):
+        getattr(single, name).load_state_dict(states[1]["optimizers"][name])
+    obs, state = batches[1]["obs"], batches[1]["state"]
+    assert torch.equal(single.actor(obs, state).mean, stacked.agents[1].actor(obs, state).mean)
+    # and a fresh stack of other initial weights continues exactly where this one is
+    restored = StackedSAC([_agent(ACTORS["mlp-cpg"], seed + 50, config) for seed in SEEDS])
+    restored.load_run_states(states)
+    noise = stacked.draw_noise(64, [torch.Generator().manual_seed(s + 1) for s in SEEDS])
+    ahead, again = stacked.update(batch, noise), restored.update(batch, noise)
+    for name, value in ahead.items():
+        assert torch.equal(value, again[name]), name
+    for k in range(len(SEEDS)):
+        for name, value in stacked.run_state(k)["agent"].items():
+            assert torch.equal(restored.run_state(k)["agent"][name], value), name
+
+
+def test_an_ensemble_refuses_modules_with_different_buffers():
+    with pytest.raises(ValueError, match="differ in buffer 'coupling'"):
+        Ensemble([MLPCPGActor(OBS_DIM, learn_coupling=False),
+                  MLPCPGActor(OBS_DIM, learn_coupling=False, cpg_init="trot")])
+    with pytest.raises(ValueError, match="differ in config"):
+        StackedSAC([_agent(ACTORS["mlp-cpg"], 0, SACConfig()),
+                    _agent(ACTORS["mlp-cpg"], 1, SACConfig(discount=0.9))])
