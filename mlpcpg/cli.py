@@ -27,6 +27,10 @@ def _add_train(sub: argparse._SubParsersAction) -> None:
                   SACConfig)
     add_arguments(p.add_argument_group("PPO (with --algo ppo; mlpcpg/rl/ppo_settings.py)"),
                   PPOConfig, prefix="ppo_")
+    p.add_argument("--seeds", type=int, nargs="+", metavar="SEED",
+                   help="train the configuration once per seed, as one group in one learner "
+                        "(mlpcpg/group_train.py), instead of --seed; OUT names the runs' "
+                        "folders with {seed}, e.g. results/runs/adaptive-curve/seed{seed}")
     p.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
     p.add_argument("--overwrite", action="store_true",
                    help="start afresh in an OUT that already holds a run")
@@ -37,12 +41,21 @@ def _run_train(args: argparse.Namespace) -> None:
     from mlpcpg.train import train
     from mlpcpg.train_config import TrainConfig
 
+    if args.seeds is not None and args.seed != TrainConfig.seed:
+        raise ValueError("pass --seed or --seeds, not both")
     config = TrainConfig(**from_arguments(args, TrainConfig),
                          sac=SACConfig(**from_arguments(args, SACConfig)),
                          ppo=PPOConfig(**from_arguments(args, PPOConfig, prefix="ppo_")))
-    path = train(config, args.out, resume=args.resume, progress=not args.no_progress,
-                 overwrite=args.overwrite)
-    print(f"checkpoint: {path}")
+    options = {"resume": args.resume, "progress": not args.no_progress,
+               "overwrite": args.overwrite}
+    if args.seeds is None:
+        paths = [train(config, args.out, **options)]
+    else:
+        from mlpcpg.group_train import run_folders, train_group
+
+        paths = train_group(config, args.seeds, run_folders(args.out, args.seeds), **options)
+    for path in paths:
+        print(f"checkpoint: {path}")
 
 
 def _add_export(sub: argparse._SubParsersAction) -> None:

@@ -27,10 +27,10 @@ from mlpcpg.provenance import now_iso, provenance
 from mlpcpg.train_config import RETIRED_KEYS, TrainConfig
 
 #: Settings that may change between a run and its resumption: threads, the wall-time checkpoint
-#: period and PPO's worker count (machine facts), and the budget `steps`, which a resumed run
-#: may extend (the first `steps` of a run do not depend on its budget), but not cut below the
-#: checkpoint's step.
-RESUMABLE_ACROSS = ("threads", "checkpoint_seconds", "steps", "ppo.workers")
+#: period and PPO's and a group's worker counts (machine facts), and the budget `steps`, which a
+#: resumed run may extend (the first `steps` of a run do not depend on its budget), but not cut
+#: below the checkpoint's step.
+RESUMABLE_ACROSS = ("threads", "checkpoint_seconds", "steps", "ppo.workers", "env_workers")
 
 
 class RunFolder:
@@ -95,7 +95,10 @@ class RunFolder:
             return best
         save_checkpoint(self.best_policy, policy_payload({
             "train_config": self.config.to_dict(), "actor_type": actor_type,
-            "actor": actor_state, "provenance": self.provenance(),
+            # copies: the actor of a run in a group holds views of the group's stacked
+            # weights, which torch.save would write whole
+            "actor": {name: value.clone() for name, value in actor_state.items()},
+            "provenance": self.provenance(),
             "progress": {"step": step, "wall_time": elapsed},
         }))
         return {"step": step, "walk_success_rate": score[0], "distance_m": score[1]}

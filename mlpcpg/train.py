@@ -45,7 +45,78 @@ def check_finite(step: int, **values: float) -> None:
             )
 
 
-class Trainer(IntervalLog):
+def check_finite_parameters(state: dict[str, torch.Tensor], step: int) -> None:
+    """Refuse to checkpoint an agent state dict with a NaN or inf in it."""
+    for name, value in state.items():
+        if value.is_floating_point() and not torch.isfinite(value).all():
+            raise DivergenceError(
+                f"parameter {name} is not finite at step {step}; the run stopped, "
+                "the last good checkpoint is kept"
+            )
+
+
+class SACRun(IntervalLog):
+    """What a SAC run keeps besides its networks, alone (`Trainer`) or in a group
+    (mlpcpg.group_train): `buffer`, `step`, `episodes`, the interval log, `wall_time`,
+    `next_checkpoint`; how a transition and an update's metrics enter them, and how they are
+    checkpointed."""
+
+    def _record(self, transition: Transition, interval: dict[str, list[float]]) -> None:
+        """Store one transition and its log values, and count the step."""
+        check_finite(self.step, observation=float(np.sum(transition.next_obs)))
+        self.buffer.add(obs=transition.obs, state=transition.state, action=transition.action,
+                        reward=transition.reward, next_obs=transition.next_obs,
+                        next_state=transition.next_state, done=float(transition.terminated))
+        self.step += 1
+        interval["train/frequency"].append(transition.frequency)
+        for k, v in transition.reward_terms.items():
+            interval[k].append(v)
+
+    def _count_episode(self, episode: tuple[float, int]) -> None:
+        """Count an episode that ended, with its (return, length in steps); after the log row
+        of its last step (its values go into the next row)."""
+        self.episodes += 1
+        self.interval["train/episode_return"].append(episode[0])
+        self.interval["train/episode_length"].append(episode[1])
+
+    def _log_update(self, metrics: dict[str, float]) -> None:
+        """Log the metrics of the last update of a step; stop if a loss is not finite."""
+        for k, v in metrics.items():
+            self.interval[k].append(v)
+        check_finite(self.step, **{k: v for k, v in metrics.items() if k.startswith("loss/")})
+
+    def _evaluation_due(self) -> bool:
+        """Whether the log row of this step includes an evaluation."""
+        return self.step % self.config.eval_interval == 0 or self.step == self.config.steps
+
+    def _checkpoint_due(self, t0: float) -> bool:
+        """Whether a checkpoint is due: `checkpoint_interval` steps or `checkpoint_seconds`
+        since the last (the run's clock started at `t0`, less its earlier sessions)."""
+        return self.step >= self.next_checkpoint or \
+            time.perf_counter() - t0 - self.wall_time >= self.config.checkpoint_seconds
+
+    def _finish(self, payload: dict) -> None:
+        """The run folder's final files, from the final checkpoint's payload."""
+        self.folder.finish(payload, self.rows, self.timing, self.step, self.episodes,
+                           self.wall_time)
+
+    def _progress(self) -> dict:
+        return {"step": self.step, "episodes": self.episodes, "rows": self.rows,
+                "timing": self.timing, "interval": dict(self.interval),
+                "wall_time": self.wall_time, "next_checkpoint": self.next_checkpoint,
+                "started": self.folder.started, "best": self.best}
+
+    def _restore_progress(self, progress: dict) -> None:
+        self.step, self.episodes = progress["step"], progress["episodes"]
+        # `timing` and `interval` were added to format version 1 during its development
+        self.rows, self.timing = progress["rows"], progress.get("timing", [])
+        self.interval = defaultdict(list, progress.get("interval", {}))
+        self.wall_time, self.next_checkpoint = progress["wall_time"], progress["next_checkpoint"]
+        self.folder.started = progress["started"]
+        self.best = progress.get("best")
+
+
+class Trainer(SACRun):
     """Owns the env, agent, buffer and RNGs of one run; `run()` trains to the budget."""
 
     def __init__(self, config: TrainConfig, out: Path, resume: bool = False,
@@ -79,7 +150,9 @@ class Trainer(IntervalLog):
         self.best: dict | None = None  # step, walk_success_rate, distance_m of best_policy.pt
         self.collector: Collector | ProcessCollector | None = None  # while run() runs
         self._collector_rng: dict | None = None  # the collector's, when resumed
-        payload = self.folder.start(resume, overwrite, config.configuration)
+        payload = self.folder.start(resume, overwrite, config.configuration,
+                                    extra_changes=lambda saved: ["group size"]
+                                    if "group_size" in saved else [])
         if payload is not None:
             self._restore(payload)
 
@@ -95,22 +168,14 @@ class Trainer(IntervalLog):
             "rng": {"torch": torch.get_rng_state(), "generator": self.generator.get_state(),
                     **(self.collector.rng_state() if self.collector is not None
                        else self._collector_rng or {})},
-            "progress": {"step": self.step, "episodes": self.episodes, "rows": self.rows,
-                         "timing": self.timing, "interval": dict(self.interval),
-                         "wall_time": self.wall_time, "next_checkpoint": self.next_checkpoint,
-                         "started": self.folder.started, "best": self.best},
+            "progress": self._progress(),
             "provenance": self.folder.provenance(),
         }
 
     def save(self) -> dict:
         """Write the rolling checkpoint, never over the last good one with broken weights;
         returns what was written."""
-        for name, value in self.agent.state_dict().items():
-            if value.is_floating_point() and not torch.isfinite(value).all():
-                raise DivergenceError(
-                    f"parameter {name} is not finite at step {self.step}; the run stopped, "
-                    "the last good checkpoint is kept"
-                )
+        check_finite_parameters(self.agent.state_dict(), self.step)
         payload = self._payload()
         save_checkpoint(self.checkpoint_path, payload)
         return payload
@@ -123,14 +188,7 @@ class Trainer(IntervalLog):
         torch.set_rng_state(payload["rng"]["torch"])
         self.generator.set_state(payload["rng"]["generator"])
         self._collector_rng = payload["rng"]  # handed to the collector when the run starts
-        progress = payload["progress"]
-        self.step, self.episodes = progress["step"], progress["episodes"]
-        # `timing` and `interval` were added to format version 1 during its development
-        self.rows, self.timing = progress["rows"], progress.get("timing", [])
-        self.interval = defaultdict(list, progress.get("interval", {}))
-        self.wall_time, self.next_checkpoint = progress["wall_time"], progress["next_checkpoint"]
-        self.folder.started = progress["started"]
-        self.best = progress.get("best")
+        self._restore_progress(payload["progress"])
 
     # ------------------------------------------------------------------ loop
     def _make_collector(self) -> Collector | ProcessCollector:
@@ -160,28 +218,23 @@ class Trainer(IntervalLog):
             while self.step < cfg.steps:
                 self.collector.begin_step()
                 if self.collector.concurrent:
-                    self._learn_due(interval)
+                    self._learn_due()
                 transition = self.collector.end_step()
                 self._record(transition, interval)
                 bar.update(1)
                 if not self.collector.concurrent:
-                    self._learn_due(interval)
+                    self._learn_due()
                 if self.step % cfg.log_interval == 0:
-                    self._log(time.perf_counter() - t0, bar, evaluate=(
-                        self.step % cfg.eval_interval == 0 or self.step == cfg.steps))
+                    self._log(time.perf_counter() - t0, bar, evaluate=self._evaluation_due())
                 if transition.episode is not None:
-                    self.episodes += 1
-                    interval["train/episode_return"].append(transition.episode[0])
-                    interval["train/episode_length"].append(transition.episode[1])
-                    if self.step >= self.next_checkpoint or \
-                            time.perf_counter() - t0 - self.wall_time >= cfg.checkpoint_seconds:
+                    self._count_episode(transition.episode)
+                    if self._checkpoint_due(t0):
                         self._checkpoint(t0)
             bar.close()
             payload = self._checkpoint(t0)
         finally:
             self.close()
-        self.folder.finish(payload, self.rows, self.timing, self.step, self.episodes,
-                           self.wall_time)
+        self._finish(payload)
         return self.checkpoint_path
 
     def close(self) -> None:
@@ -192,17 +245,6 @@ class Trainer(IntervalLog):
             if env is not None:
                 env.close()
 
-    def _record(self, transition: Transition, interval: dict[str, list[float]]) -> None:
-        """Store one transition and its log values, and count the step."""
-        check_finite(self.step, observation=float(np.sum(transition.next_obs)))
-        self.buffer.add(obs=transition.obs, state=transition.state, action=transition.action,
-                        reward=transition.reward, next_obs=transition.next_obs,
-                        next_state=transition.next_state, done=float(transition.terminated))
-        self.step += 1
-        interval["train/frequency"].append(transition.frequency)
-        for k, v in transition.reward_terms.items():
-            interval[k].append(v)
-
     def _checkpoint(self, t0: float) -> dict:
         self.wall_time = time.perf_counter() - t0
         payload = self.save()
@@ -210,19 +252,16 @@ class Trainer(IntervalLog):
             self.config.checkpoint_interval
         return payload
 
-    def _learn_due(self, interval: dict[str, list[float]]) -> None:
+    def _learn_due(self) -> None:
         if self.step > self.config.learning_starts:
-            self._learn(interval)
+            self._learn()
 
-    def _learn(self, interval: dict[str, list[float]]) -> None:
+    def _learn(self) -> None:
         cfg = self.config
         for _ in range(cfg.sac.updates_per_step):
             metrics = self.agent.update(self.buffer.sample(cfg.sac.batch_size, self.generator))
-        values = torch.stack(list(metrics.values())).tolist()
-        for k, v in zip(metrics, values, strict=True):
-            interval[k].append(v)
-        check_finite(self.step, **{k: v for k, v in zip(metrics, values, strict=True)
-                                    if k.startswith("loss/")})
+        self._log_update(dict(zip(metrics, torch.stack(list(metrics.values())).tolist(),
+                                  strict=True)))
 
 
 def train(config: TrainConfig, out: Path, resume: bool = False, progress: bool = True,

@@ -80,6 +80,9 @@ class TrainConfig:
     collector: str = option("inline", "inline: collect and learn in turn; process: collect in "
                             "a child process while the learner updates (uses a second core)",
                             choices=COLLECTORS)
+    env_workers: int = option(1, "processes stepping the environments of a group of runs in "
+                              "one learner (mlpcpg train --seeds; 0: the learner's process; a "
+                              "machine fact: changes no number)", ge=0)
     algo: str = option("sac", "trainer: sac (the paper's SAC, Table III) or ppo (rsl-rl-lib's "
                        "PPO over vectorised envs; not from the paper)", choices=ALGOS)
     sac: SACConfig = field(default_factory=SACConfig)  # SAC hyperparameters (Table III)

@@ -71,6 +71,38 @@ def test_one_stacked_update_is_k_single_updates(actor, next_cpg_state):
                     assert _close(run["optimizers"][name]["state"][index][key], value), key
 
 
+def test_a_runs_place_in_the_stack_changes_none_of_its_bits():
+    """Bit-identical to the run's single updates, optimiser moments included, in either place
+    of a stack of two. (Stepped over the whole stack instead of run by run, the second run's
+    49 output biases are rounded otherwise: here from the sixth update on.)"""
+    config = SACConfig()
+    single = _agent(ACTORS["mlp-cpg"], 0, config)
+    stacked = StackedSAC([_agent(ACTORS["mlp-cpg"], seed, config) for seed in (3, 0)])
+
+    def batch(seed: int) -> dict[str, torch.Tensor]:
+        g = torch.Generator().manual_seed(seed)
+        obs, state = torch.randn(128, OBS_DIM, generator=g), single.actor.initial_state(128, g)
+        return {"obs": obs, "state": state, "action": torch.rand(128, 12, generator=g) * 2 - 1,
+                "reward": torch.rand(128, generator=g), "next_obs": obs + 0.1,
+                "next_state": state, "done": (torch.rand(128, generator=g) > 0.9).float()}
+
+    for update in range(8):
+        batches = [batch(2000 + update), batch(1000 + update)]  # the other run's first
+        draws = [single.draw_noise(128, torch.Generator().manual_seed(seed))
+                 for seed in (500 + update, update)]
+        single.update(batches[1], draws[1])
+        stacked.update({key: torch.stack([b[key] for b in batches]) for key in batches[0]},
+                       {key: torch.stack([d[key] for d in draws]) for key in draws[0]})
+    run = stacked.run_state(1)
+    for name, value in single.state_dict().items():
+        assert torch.equal(run["agent"][name], value), name
+    for name in ("actor_opt", "critic_opt", "alpha_opt"):
+        for index, moments in getattr(single, name).state_dict()["state"].items():
+            for key, value in moments.items():
+                assert torch.equal(run["optimizers"][name]["state"][index][key], value), \
+                    (name, index, key)
+
+
 def test_run_states_load_into_single_agents_and_back():
     config = SACConfig()
     stacked = StackedSAC([_agent(ACTORS["mlp-cpg"], seed, config) for seed in SEEDS])

@@ -46,6 +46,8 @@ REWARD_KEYS = tuple(f"reward/{name}" for name in REWARD_TERMS)
 OBS_GROUP = "policy"
 
 EnvFactory = Callable[[], JueyingEnv]
+#: Carries out one request (command, argument) on a block of environments; returns the reply.
+Server = Callable[[Sequence[JueyingEnv], str, Any], Any]
 
 
 def _reset_envs(envs: Sequence[JueyingEnv], seeds: Sequence[int | None]) -> np.ndarray:
@@ -86,7 +88,7 @@ def _serve(envs: Sequence[JueyingEnv], command: str, argument: Any) -> Any:
     raise ValueError(f"unknown vec-env request {command!r}")
 
 
-def _worker_main(connection, make_env: EnvFactory, seeds: list[int]) -> None:
+def _worker_main(connection, make_env: EnvFactory, seeds: list[int], serve: Server) -> None:
     """A worker process: owns one block of environments and serves requests on it."""
     envs = [make_env() for _ in seeds]
     try:
@@ -95,7 +97,7 @@ def _worker_main(connection, make_env: EnvFactory, seeds: list[int]) -> None:
             command, argument = connection.recv()
             if command == "close":
                 return
-            connection.send(_serve(envs, command, argument))
+            connection.send(serve(envs, command, argument))
     except (EOFError, KeyboardInterrupt):  # the parent is gone
         return
     finally:
@@ -103,15 +105,18 @@ def _worker_main(connection, make_env: EnvFactory, seeds: list[int]) -> None:
             env.close()
 
 
-class _LocalBlock:
-    """A block of environments in the calling process, with the worker's interface."""
+class LocalBlock:
+    """A block of environments in the calling process, with the worker's interface.
 
-    def __init__(self, make_env: EnvFactory, seeds: list[int]):
-        self.envs = [make_env() for _ in seeds]
+    Every block answers first with (EnvConfig, first observations after a reset with `seeds`),
+    then one reply per request `send`s it, from `serve` (default: the VecEnv's requests)."""
+
+    def __init__(self, make_env: EnvFactory, seeds: list[int], serve: Server = _serve):
+        self.envs, self._serve = [make_env() for _ in seeds], serve
         self._reply: Any = (self.envs[0].config, _reset_envs(self.envs, seeds))
 
     def send(self, message: tuple[str, Any]) -> None:
-        self._reply = _serve(self.envs, *message)
+        self._reply = self._serve(self.envs, *message)
 
     def recv(self) -> Any:
         return self._reply
@@ -121,13 +126,16 @@ class _LocalBlock:
             env.close()
 
 
-class _WorkerBlock:
-    """A block of environments in a child process (spawned: no inherited PyBullet state)."""
+class WorkerBlock:
+    """A block of environments in a child process (spawned: no inherited PyBullet state), with
+    `LocalBlock`'s interface; `serve` must be a module-level function (it is pickled)."""
 
-    def __init__(self, make_env: EnvFactory, seeds: list[int], index: int):
+    def __init__(self, make_env: EnvFactory, seeds: list[int], index: int,
+                 serve: Server = _serve):
         context = multiprocessing.get_context("spawn")
         self._connection, child_end = context.Pipe()
-        self._process = context.Process(target=_worker_main, args=(child_end, make_env, seeds),
+        self._process = context.Process(target=_worker_main,
+                                        args=(child_end, make_env, seeds, serve),
                                         daemon=True, name=f"mlpcpg-vec-env-{index}")
         self._process.start()
         child_end.close()
@@ -175,9 +183,9 @@ class JueyingVecEnv(VecEnv):
         ids = np.array_split(np.arange(num_envs), max(workers, 1))
         self._sizes = [len(block) for block in ids]
         seeds = [[seed + int(i) for i in block] for block in ids]
-        self._blocks: list[_LocalBlock | _WorkerBlock] = (
-            [_LocalBlock(make_env, seeds[0])] if workers == 0
-            else [_WorkerBlock(make_env, s, w) for w, s in enumerate(seeds)])
+        self._blocks: list[LocalBlock | WorkerBlock] = (
+            [LocalBlock(make_env, seeds[0])] if workers == 0
+            else [WorkerBlock(make_env, s, w) for w, s in enumerate(seeds)])
         try:
             replies = [block.recv() for block in self._blocks]
         except BaseException:
@@ -234,7 +242,7 @@ class JueyingVecEnv(VecEnv):
     @property
     def worker_pids(self) -> list[int]:
         """Process ids of the workers (none with workers=0), e.g. to pin them to cores."""
-        return [block.pid for block in self._blocks if isinstance(block, _WorkerBlock)]
+        return [block.pid for block in self._blocks if isinstance(block, WorkerBlock)]
 
     def rng_states(self) -> list[dict]:
         """Each environment's np_random state, in environment order (for checkpoints)."""

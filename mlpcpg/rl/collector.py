@@ -57,15 +57,21 @@ class Transition:
 class Collector:
     """Steps `env` with `actor` (sampling from its tanh-Gaussian), resetting episodes as needed.
 
-    Random streams: action noise comes from torch's global generator, initial CPG states from
-    `generator`, and the environment's from its own `np_random` (seeded with `seed` at the
-    first reset unless `seed` is None).
+    `step` is `act`, the env step and `record`; where another process steps the environment
+    (mlpcpg.rl.group_collector), `env` is None and the caller passes each episode's first
+    observation to `begin_episode` and each env step's result to `record`.
+
+    Random streams: action noise comes from `noise_generator` (default: torch's global
+    generator), initial CPG states from `generator`, and the environment's from its own
+    `np_random` (seeded with `seed` at the first reset unless `seed` is None).
     """
 
     concurrent = False
 
-    def __init__(self, env, actor: nn.Module, generator: torch.Generator, seed: int | None):
+    def __init__(self, env, actor: nn.Module, generator: torch.Generator, seed: int | None,
+                 noise_generator: torch.Generator | None = None):
         self.env, self.actor, self.generator = env, actor, generator
+        self.noise_generator = noise_generator
         self._reset_seed = seed
         self._obs: np.ndarray | None = None
         self._state: torch.Tensor | None = None
@@ -73,20 +79,40 @@ class Collector:
 
     def step(self) -> Transition:
         if self._obs is None:
-            self._obs, _ = self.env.reset(seed=self._reset_seed)
+            obs, _ = self.env.reset(seed=self._reset_seed)
             self._reset_seed = None
-            self._state = self.actor.initial_state(1, self.generator)
-            self._return, self._length = 0.0, 0
-        obs, state = self._obs, self._state
+            self.begin_episode(obs)
+        return self.record(*self.env.step(self.act()))
+
+    @property
+    def in_episode(self) -> bool:
+        return self._obs is not None
+
+    def begin_episode(self, obs: np.ndarray) -> None:
+        """Start an episode at its first observation: draw the initial CPG state."""
+        self._obs = obs
+        self._state = self.actor.initial_state(1, self.generator)
+        self._return, self._length = 0.0, 0
+
+    def act(self) -> np.ndarray:
+        """The action (12,) sampled for the current observation (kept for `record`)."""
         with torch.no_grad():
-            out = self.actor(torch.as_tensor(obs).unsqueeze(0), state)
-            action, _ = sample_squashed(out.mean, out.log_std)
-        action = action[0].numpy()
-        next_obs, reward, terminated, truncated, info = self.env.step(action)
+            self._out = self.actor(torch.as_tensor(self._obs).unsqueeze(0), self._state)
+            noise = (None if self.noise_generator is None else
+                     torch.randn(self._out.mean.shape, generator=self.noise_generator))
+            action, _ = sample_squashed(self._out.mean, self._out.log_std, noise)
+        self._action = action[0].numpy()
+        return self._action
+
+    def record(self, next_obs: np.ndarray, reward: float, terminated: bool, truncated: bool,
+               info: dict[str, Any]) -> Transition:
+        """The transition of the last `act`, given what the env step returned; the episode
+        ends with it if it `terminated` or was `truncated`."""
+        obs, state, out = self._obs, self._state, self._out
         self._return += reward
         self._length += 1
         transition = Transition(
-            obs=obs, state=state[0].numpy(), action=action, reward=float(reward),
+            obs=obs, state=state[0].numpy(), action=self._action, reward=float(reward),
             next_obs=next_obs, next_state=out.next_state[0].numpy(), terminated=terminated,
             frequency=float(out.frequency[0, 0]),
             reward_terms={k: float(v) for k, v in info.items() if k.startswith("reward/")},
@@ -97,6 +123,22 @@ class Collector:
         else:
             self._obs, self._state = next_obs, out.next_state
         return transition
+
+    def episode_state(self) -> dict[str, Any]:
+        """Where the running episode is (observation, CPG state, return and length so far),
+        and the generators' states; None values outside an episode."""
+        return {"obs": self._obs, "state": self._state, "return": self._return,
+                "length": self._length, "generator": self.generator.get_state(),
+                "noise_generator": (None if self.noise_generator is None
+                                    else self.noise_generator.get_state())}
+
+    def set_episode_state(self, state: dict[str, Any]) -> None:
+        """Continue from an `episode_state`."""
+        self._obs, self._state = state["obs"], state["state"]
+        self._return, self._length = state["return"], state["length"]
+        self.generator.set_state(state["generator"])
+        if self.noise_generator is not None:
+            self.noise_generator.set_state(state["noise_generator"])
 
     # The lockstep interface of ProcessCollector: here collection happens at `end_step`.
     def begin_step(self) -> None:

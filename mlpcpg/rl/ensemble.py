@@ -8,9 +8,12 @@ template module, so every layer costs one batched matmul for all runs.
 `StackedSAC` stacks the actors, critics, target critics and temperatures of K `SAC` agents and
 runs `SAC.update` on them: inputs and outputs carry the run axis first, losses are reduced per
 run and summed, so each run gets the gradient of its own loss. AdamW and Adam are elementwise,
-so one (fused) optimiser step on the stacked parameters is K independent steps, and the Polyak
-step is one `_foreach_lerp_`. The update's random draws come from the caller, one generator per
-run (`draw_noise`), so a run's numbers do not depend on the other runs' seeds.
+so one fused optimiser step on the stacked parameters is K independent steps, and the Polyak
+step is one `_foreach_lerp_`; both are given each run's slice as a tensor of its own
+(`StackedAdamW`), so that a kernel splits a run's elements into vectorised body and scalar
+remainder as it splits a single run's: over the whole stack, a parameter whose size is no
+multiple of the vector width (a bias of 49) would be rounded by its run's place in the stack.
+The update's random draws come from the caller, one generator per run (`draw_noise`).
 
 The K agents stay usable one by one: their parameters are rebound to views of the stacked ones,
 so `agents[k].actor` acts and is evaluated as a plain module, and `agents[k].state_dict()` has
@@ -26,6 +29,7 @@ from dataclasses import fields, is_dataclass
 import torch
 from torch import nn
 
+from mlpcpg.rl.optim import FusedAdamW
 from mlpcpg.rl.sac import SAC
 
 #: The SAC attributes that are settings, not parameters (equal in every stacked agent).
@@ -107,6 +111,44 @@ class Ensemble(nn.Module):
         return output_type(**out, **dict.fromkeys(absent))
 
 
+class StackedAdamW(FusedAdamW):
+    """`FusedAdamW` on parameters stacked on a leading run axis, with every run's slice given
+    to the fused kernel as a tensor of its own (module docstring). Bit-identical, run by run,
+    to `FusedAdamW` on the runs' own parameters; the same state layout, its moments stacked."""
+
+    @torch.no_grad()
+    def step(self, closure: None = None) -> None:
+        if closure is not None:
+            raise ValueError("StackedAdamW.step takes no closure")
+        for group in self.param_groups:
+            params = [p for p in group["params"] if p.grad is not None]
+            if not params:
+                continue
+            for p in params:  # torch.optim.AdamW(fused=True)'s initial state
+                if not self.state[p]:
+                    self.state[p].update(
+                        step=torch.zeros((), dtype=torch.float32, device=p.device),
+                        exp_avg=torch.zeros_like(p), exp_avg_sq=torch.zeros_like(p))
+            states = [self.state[p] for p in params]
+            steps = [s["step"] for s in states]
+            torch._foreach_add_(steps, 1)
+            runs = params[0].shape[0]
+            beta1, beta2 = group["betas"]
+            torch._fused_adamw_(
+                _runs(params), _runs([p.grad for p in params]),
+                _runs([s["exp_avg"] for s in states]), _runs([s["exp_avg_sq"] for s in states]),
+                [], [step for step in steps for _ in range(runs)],
+                amsgrad=False, lr=group["lr"], beta1=beta1, beta2=beta2,
+                weight_decay=group["weight_decay"], eps=group["eps"], maximize=False,
+                grad_scale=None, found_inf=None,
+            )
+
+
+def _runs(tensors: Sequence[torch.Tensor]) -> list[torch.Tensor]:
+    """Every run's slice of every tensor, as views."""
+    return [run for tensor in tensors for run in tensor.unbind()]
+
+
 class StackedSAC(SAC):
     """K `SAC` agents of one architecture and config, updated as one (module docstring).
 
@@ -115,6 +157,8 @@ class StackedSAC(SAC):
     stacked ones; `run_state(k)` and `load_run_state(k, ...)` read and write one run's agent
     and optimiser states in the single-run layout.
     """
+
+    ADAMW = StackedAdamW
 
     def __init__(self, agents: Sequence[SAC]):
         nn.Module.__init__(self)
@@ -129,6 +173,8 @@ class StackedSAC(SAC):
         self.target_critic.requires_grad_(False)
         self.log_alpha = nn.Parameter(torch.stack([agent.log_alpha.detach() for agent in agents]))
         self._make_optimisers()
+        self._online = [run for p in self._online for run in p.detach().unbind()]
+        self._target = [run for p in self._target for run in p.detach().unbind()]
         self.agents = list(agents)  # a list, not submodules: their parameters are views
         for name in ("actor", "critic", "target_critic"):
             getattr(self, name).bind([getattr(agent, name) for agent in agents])

@@ -77,6 +77,8 @@ class SACConfig:
 class SAC(nn.Module):
     """Actor, twin critics, target critics and temperature, with their optimisers."""
 
+    ADAMW: type[FusedAdamW] = FusedAdamW  # of actor and critics
+
     def __init__(self, actor: nn.Module, obs_dim: int, action_dim: int, config: SACConfig,
                  frequency_loss: bool = False, perturbed_dims: int = OBS_ROBOT_DIM,
                  command_slice: slice | None = None):
@@ -109,8 +111,8 @@ class SAC(nn.Module):
         if cpg_ids:
             groups.append({"params": actor.cpg_parameters(), "lr": config.cpg_learning_rate})
         kw = {"lr": config.learning_rate, "weight_decay": config.weight_decay}
-        self.actor_opt = FusedAdamW(groups, **kw)
-        self.critic_opt = FusedAdamW(self.critic.parameters(), **kw)
+        self.actor_opt = self.ADAMW(groups, **kw)
+        self.critic_opt = self.ADAMW(self.critic.parameters(), **kw)
         self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=config.learning_rate)
         self._online = list(self.critic.parameters())
         self._target = list(self.target_critic.parameters())

@@ -153,6 +153,14 @@ properties:
         description: >
           inline: collect and learn in turn; process: collect in a child process while the
           learner updates (uses a second core) (`--collector`)
+      env_workers:
+        type: integer
+        minimum: 0
+        default: 1
+        description: >
+          processes stepping the environments of a group of runs in one learner (mlpcpg train
+          --seeds; 0: the learner's process; a machine fact: changes no number)
+          (`--env-workers`)
       algo:
         type: string
         enum: [sac, ppo]

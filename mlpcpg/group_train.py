@@ -1,0 +1,312 @@
+"""Training K runs of one configuration, their seeds apart, in one learner.
+
+The runs' actors, critics, target critics and temperatures are stacked on a run axis
+(mlpcpg.rl.ensemble) and updated by one batched SAC update; each run keeps its own
+environment, replay buffer, random streams, metrics, evaluations, checkpoints, best policy and
+`policy.pt`, in a run folder of its own laid out as a single run's (mlpcpg.run_folder), so
+evaluations and figures read it unchanged. The environments step in worker processes while the
+learner updates (mlpcpg.rl.group_collector, with `collector: process`).
+
+A run's numbers depend only on its own seed and the group size K. Nothing couples the runs'
+values: their losses are summed, which leaves each run the gradient of its own; Adam(W) and the
+Polyak step are elementwise; each run draws from its own generators, seeded from its seed
+alone, as a single run with the process collector seeds its streams. K sets the shapes of the
+batched kernels, which could change their rounding (on the CPU, one thread, they have been
+found bit-identical to a single run's: see tests/test_group_train.py). The learner's threads can
+change the rounding too, as for a single run.
+
+Checkpoints: every run folder gets its `checkpoint.pt` at the same step, in two phases (each
+run's `checkpoint.next.pt`, then all renamed; `settle_checkpoints` finishes or undoes one a kill
+interrupted), at every `checkpoint_interval` steps or `checkpoint_seconds` whether or not the
+runs' episodes have ended (the collector replays the running ones on resume). A group resumes
+as a whole: every run from a checkpoint at the same step written by a group of the same size.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import defaultdict
+from collections.abc import Sequence
+from dataclasses import replace
+from functools import partial
+from pathlib import Path
+
+import torch
+from tqdm import tqdm
+
+from mlpcpg.checkpoint import save_checkpoint
+from mlpcpg.configurations import PolicyConfiguration, get_configuration
+from mlpcpg.contract import N_JOINTS, OBS_DIM
+from mlpcpg.provenance import git_commit, now_iso
+from mlpcpg.rl.ensemble import StackedSAC
+from mlpcpg.rl.group_collector import GroupCollector
+from mlpcpg.rl.replay import ReplayBuffer
+from mlpcpg.rl.sac import SAC
+from mlpcpg.run_folder import RunFolder
+from mlpcpg.train import DivergenceError, SACRun, check_finite_parameters
+from mlpcpg.train_config import TrainConfig, make_env
+
+NEXT_CHECKPOINT = "checkpoint.next.pt"
+
+
+class GroupRunFolder(RunFolder):
+    """A run folder whose provenance also names the group's seeds (K is their number)."""
+
+    def __init__(self, out: Path, config: TrainConfig, started: str, commit: str | None,
+                 seeds: Sequence[int]):
+        super().__init__(out, config, started, commit)
+        self.seeds = list(seeds)
+
+    def provenance(self) -> dict:
+        return {**super().provenance(), "group": {"seeds": self.seeds}}
+
+
+class GroupRun(SACRun):
+    """One run of a group: its folder, its agent (views of the stacked networks), its replay
+    buffer and generators, and its log (mlpcpg.train.SACRun).
+
+    Random streams besides the collector's: replay sampling from a generator seeded with the
+    seed, the update noise from one that continues torch's global stream after the agent was
+    initialised from the seed (`update_noise_state`), as in a single run."""
+
+    def __init__(self, config: TrainConfig, folder: GroupRunFolder, policy: PolicyConfiguration,
+                 agent: SAC, update_noise_state: torch.Tensor, eval_env, progress: bool):
+        self.config, self.folder, self.policy, self.progress = config, folder, policy, progress
+        self.agent, self.actor, self.eval_env = agent, agent.actor, eval_env
+        self.buffer = ReplayBuffer(config.replay_capacity, OBS_DIM, agent.actor.state_dim,
+                                   N_JOINTS)
+        self.generator = torch.Generator().manual_seed(config.seed)
+        self.noise_generator = torch.Generator()
+        self.noise_generator.set_state(update_noise_state)
+        self.step = self.episodes = 0
+        self.rows: list[dict] = []
+        self.timing: list[dict] = []
+        self.interval: dict[str, list[float]] = defaultdict(list)
+        self.wall_time = 0.0
+        self.next_checkpoint = config.checkpoint_interval
+        self.best: dict | None = None
+
+    def payload(self, learner: dict, collector: dict, group_size: int) -> dict:
+        """The checkpoint payload: a single run's keys (mlpcpg.train.Trainer), with this run's
+        `learner` state (`StackedSAC.run_state`) and `collector` state, and the group size."""
+        return {
+            "train_config": self.config.to_dict(), "actor_type": self.policy.actor_type,
+            **learner, "buffer": self.buffer.state_dict(),
+            "rng": {"generator": self.generator.get_state(),
+                    "update_noise": self.noise_generator.get_state(), "collector": collector},
+            "progress": self._progress(), "provenance": self.folder.provenance(),
+            "group_size": group_size,
+        }
+
+    def restore(self, payload: dict) -> None:
+        """Continue from `payload` (the learner's and the collector's parts aside)."""
+        self.buffer.load_state_dict(payload["buffer"])
+        self.generator.set_state(payload["rng"]["generator"])
+        self.noise_generator.set_state(payload["rng"]["update_noise"])
+        self._restore_progress(payload["progress"])
+
+
+class GroupTrainer:
+    """K runs of `config`, one per seed in `seeds`, into the run folders `outs`; `run()`
+    trains them to the budget (module docstring)."""
+
+    def __init__(self, config: TrainConfig, seeds: Sequence[int], outs: Sequence[Path],
+                 resume: bool = False, progress: bool = True, overwrite: bool = False):
+        if config.algo != "sac":
+            raise ValueError(f"a group of runs trains train.algo = sac, got {config.algo!r}")
+        if not seeds or len(seeds) != len(outs):
+            raise ValueError(f"a group needs one run folder per seed, got {len(seeds)} seeds "
+                             f"and {len(outs)} folders")
+        if len(set(seeds)) < len(seeds) or len({Path(o).resolve() for o in outs}) < len(outs):
+            raise ValueError(f"the seeds and run folders of a group must differ: seeds "
+                             f"{list(seeds)}, folders {[str(o) for o in outs]}")
+        self.config, self.seeds, self.progress = config, list(seeds), progress
+        torch.set_num_threads(config.threads)
+        torch.set_flush_denormal(True)
+        policy = get_configuration(config.configuration)
+        make_actor = partial(policy.make_actor, OBS_DIM, **config.actor_options())
+        agents, noise_states = [], []
+        for seed in seeds:
+            torch.manual_seed(seed)  # the networks of a single run of this seed
+            agents.append(SAC(make_actor(), OBS_DIM, N_JOINTS, config.sac,
+                              frequency_loss=policy.frequency_loss))
+            noise_states.append(torch.get_rng_state())
+        self.learner = StackedSAC(agents)
+        self.eval_env = make_env("forward", **config.env_overrides())
+        started, commit = now_iso(), git_commit()  # the commit of this code
+        self.runs = []
+        for seed, out, agent, noise_state in zip(seeds, outs, agents, noise_states, strict=True):
+            run_config = replace(config, seed=seed)
+            folder = GroupRunFolder(out, run_config, started, commit, seeds)
+            self.runs.append(GroupRun(run_config, folder, policy, agent, noise_state,
+                                      self.eval_env, progress))
+        if resume:
+            settle_checkpoints([run.folder.checkpoint for run in self.runs])
+        payloads = [run.folder.start(resume, overwrite, config.configuration,
+                                     extra_changes=self._group_changes) for run in self.runs]
+        self.collector: GroupCollector | None = None  # while run() runs
+        self._collector_states: list[dict] | None = None  # the collector's, when resumed
+        if any(payload is not None for payload in payloads):
+            self._restore(payloads)
+
+    def _group_changes(self, payload: dict) -> list[str]:
+        size = payload.get("group_size", 1)
+        return [] if size == len(self.runs) else [f"group size ({size}, now {len(self.runs)})"]
+
+    def _restore(self, payloads: list[dict | None]) -> None:
+        steps = [None if p is None else p["progress"]["step"] for p in payloads]
+        if None in steps or len(set(steps)) > 1:
+            where = ", ".join(f"seed {run.config.seed} " + ("has no checkpoint to resume"
+                              if step is None else f"is at step {step}")
+                              for run, step in zip(self.runs, steps, strict=True))
+            raise ValueError(f"the runs of a group resume together, from checkpoints at one "
+                             f"step: {where}; resume them with the group that wrote them, or "
+                             f"pass --overwrite to start afresh")
+        self.learner.load_run_states(payloads)
+        for run, payload in zip(self.runs, payloads, strict=True):
+            run.restore(payload)
+        self._collector_states = [payload["rng"]["collector"] for payload in payloads]
+
+    def run(self) -> list[Path]:
+        """Train every run to the budget, in the loop of mlpcpg.train.Trainer with one
+        transition per run and step; returns the runs' final checkpoint paths."""
+        cfg, runs = self.config, self.runs
+        first = runs[0]  # the runs move in lockstep: its step and wall time are every run's
+        bar = tqdm(total=cfg.steps, initial=first.step, disable=not self.progress, unit="step",
+                   desc=f"{cfg.configuration} seeds {','.join(map(str, self.seeds))}",
+                   smoothing=0.05)
+        t0 = time.perf_counter() - first.wall_time
+        for run in runs:
+            run._session_start_step, run._session_start_time = run.step, run.wall_time
+        self.collector = GroupCollector(
+            partial(make_env, cfg.task, **cfg.training_env_overrides()),
+            [run.actor for run in runs], self.seeds, cfg.env_workers,
+            concurrent=cfg.collector == "process")
+        try:
+            if self._collector_states is not None:
+                self.collector.set_state(self._collector_states)
+            while first.step < cfg.steps:
+                self.collector.begin_step()
+                if self.collector.concurrent:
+                    self._learn_due()
+                transitions = self.collector.end_step()
+                for run, transition in zip(runs, transitions, strict=True):
+                    _for_seed(run, run._record, transition, run.interval)
+                bar.update(1)
+                if not self.collector.concurrent:
+                    self._learn_due()
+                if first.step % cfg.log_interval == 0:
+                    elapsed = time.perf_counter() - t0
+                    for run in runs:
+                        run._log(elapsed, bar, evaluate=run._evaluation_due())
+                for run, transition in zip(runs, transitions, strict=True):
+                    if transition.episode is not None:
+                        run._count_episode(transition.episode)
+                if first._checkpoint_due(t0):  # at any step: running episodes are replayed
+                    self._checkpoint(t0)
+            bar.close()
+            payloads = self._checkpoint(t0)
+        finally:
+            self.close()
+        for run, payload in zip(runs, payloads, strict=True):
+            run._finish(payload)
+        return [run.folder.checkpoint for run in runs]
+
+    def close(self) -> None:
+        """End the collector's workers and the evaluation simulation."""
+        if self.collector is not None:
+            self.collector.close()
+        self.eval_env.close()
+
+    def _learn_due(self) -> None:
+        if self.runs[0].step > self.config.learning_starts:
+            self._learn()
+
+    def _learn(self) -> None:
+        sac = self.config.sac
+        for _ in range(sac.updates_per_step):
+            batches = [run.buffer.sample(sac.batch_size, run.generator) for run in self.runs]
+            noise = self.learner.draw_noise(sac.batch_size,
+                                            [run.noise_generator for run in self.runs])
+            metrics = self.learner.update(
+                {key: torch.stack([batch[key] for batch in batches]) for key in batches[0]},
+                noise)
+        values = torch.stack(list(metrics.values())).T.tolist()  # (K, metrics)
+        for run, row in zip(self.runs, values, strict=True):
+            _for_seed(run, run._log_update, dict(zip(metrics, row, strict=True)))
+
+    def _checkpoint(self, t0: float) -> list[dict]:
+        """Checkpoint every run (all or none); returns the payloads."""
+        wall_time = time.perf_counter() - t0
+        collector_states = self.collector.state()
+        payloads = []
+        for k, run in enumerate(self.runs):
+            run.wall_time = wall_time
+            state = self.learner.run_state(k)
+            _for_seed(run, check_finite_parameters, state["agent"], run.step)
+            payloads.append(run.payload(state, collector_states[k], len(self.runs)))
+        save_group_checkpoints([run.folder.checkpoint for run in self.runs], payloads)
+        interval = self.config.checkpoint_interval
+        for run in self.runs:
+            run.next_checkpoint = (run.step // interval + 1) * interval
+        return payloads
+
+
+def _for_seed(run: GroupRun, check, *args) -> None:
+    """Call `check(*args)`; a divergence names the run's seed."""
+    try:
+        check(*args)
+    except DivergenceError as e:
+        raise DivergenceError(f"seed {run.config.seed}: {e}") from e
+
+
+def save_group_checkpoints(paths: Sequence[Path], payloads: Sequence[dict]) -> None:
+    """Write every run's checkpoint so that a kill leaves all the old ones or all the new ones
+    (`settle_checkpoints` decides which): each payload to its checkpoint.next.pt, then each of
+    those renamed to checkpoint.pt."""
+    for path, payload in zip(paths, payloads, strict=True):
+        save_checkpoint(path.with_name(NEXT_CHECKPOINT), payload)
+    for path in paths:
+        path.with_name(NEXT_CHECKPOINT).replace(path)
+
+
+def settle_checkpoints(paths: Sequence[Path]) -> None:
+    """Finish a `save_group_checkpoints` that a kill interrupted during its renames (every run
+    has its new checkpoint at the step of the pending ones), or undo one interrupted while it
+    wrote them (the pending ones are removed)."""
+    pending = [path for path in paths if path.with_name(NEXT_CHECKPOINT).exists()]
+    if not pending:
+        return
+    step = _checkpoint_step(pending[0].with_name(NEXT_CHECKPOINT))
+    complete = all(path in pending or _checkpoint_step(path) == step for path in paths)
+    for path in pending:
+        if complete:
+            path.with_name(NEXT_CHECKPOINT).replace(path)
+        else:
+            path.with_name(NEXT_CHECKPOINT).unlink()
+
+
+def _checkpoint_step(path: Path) -> int | None:
+    """The step of a checkpoint, read without loading its tensors; None if there is none."""
+    try:
+        return torch.load(path, mmap=True, weights_only=False)["progress"]["step"]
+    except (OSError, RuntimeError, KeyError, EOFError):
+        return None
+
+
+def run_folders(out: Path, seeds: Sequence[int]) -> list[Path]:
+    """Each seed's run folder: `out` with "{seed}" replaced by the seed (a group of more than
+    one run must name its folders so)."""
+    if len(seeds) > 1 and "{seed}" not in str(out):
+        raise ValueError(f"--out {out} must name each run's folder with {{seed}} for a group "
+                         "of seeds, e.g. results/runs/adaptive-curve/seed{seed}")
+    return [Path(str(out).replace("{seed}", str(seed))) for seed in seeds]
+
+
+def train_group(config: TrainConfig, seeds: Sequence[int], outs: Sequence[Path],
+                resume: bool = False, progress: bool = True,
+                overwrite: bool = False) -> list[Path]:
+    """Train `config` once per seed as one group (module docstring); returns the runs' final
+    checkpoint paths."""
+    return GroupTrainer(config, seeds, outs, resume=resume, progress=progress,
+                        overwrite=overwrite).run()

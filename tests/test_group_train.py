@@ -1,0 +1,176 @@
+"""A group of runs in one learner (mlpcpg/group_train.py): run folders, determinism, resume."""
+
+import json
+import random
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import replace
+
+import pandas as pd
+import pytest
+import torch
+
+from mlpcpg.checkpoint import load_checkpoint, load_policy, save_checkpoint
+from mlpcpg.cli import main
+from mlpcpg.group_train import (
+    NEXT_CHECKPOINT,
+    GroupTrainer,
+    run_folders,
+    settle_checkpoints,
+    train_group,
+)
+from mlpcpg.train import TrainConfig, Trainer, train
+
+GROUP_TINY = TrainConfig(steps=160, learning_starts=40, log_interval=40, eval_interval=80,
+                         eval_episodes=1, checkpoint_interval=40, replay_capacity=1000,
+                         collector="process")
+SEEDS = (0, 1)
+
+
+@pytest.fixture(scope="module")
+def group_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("group")
+    train_group(GROUP_TINY, SEEDS, run_folders(out / "seed{seed}", SEEDS), progress=False)
+    return out
+
+
+def _same_actor(a, b) -> bool:
+    return all(torch.equal(x, y) for x, y in zip(a.state_dict().values(),
+                                                 b.state_dict().values(), strict=True))
+
+
+def test_each_run_of_a_group_has_the_files_of_a_single_run(group_run):
+    for seed in SEEDS:
+        folder = group_run / f"seed{seed}"
+        for name in ("checkpoint.pt", "best_policy.pt", "policy.pt", "metrics.csv",
+                     "timing.csv", "progress.json", "run.json"):
+            assert (folder / name).stat().st_size > 0, name
+        assert not (folder / NEXT_CHECKPOINT).exists()
+        metrics = pd.read_csv(folder / "metrics.csv")
+        assert metrics["step"].tolist() == [40, 80, 120, 160]
+        for column in ("train/episode_return", "reward/forward_velocity", "loss/critic",
+                       "loss/frequency", "saturation/kappa", "eval/walk_success_rate"):
+            assert column in metrics.columns, column
+        run = json.loads((folder / "run.json").read_text())
+        assert (run["seed"], run["config"]["seed"], run["steps"]) == (seed, seed, 160)
+        assert run["group"] == {"seeds": list(SEEDS)}
+        actor, payload = load_policy(folder / "policy.pt", "adaptive-curve")
+        assert payload["provenance"]["seed"] == seed and type(actor).__name__ == "MLPCPGActor"
+        _, best = load_policy(folder / "best_policy.pt")
+        best_step = load_checkpoint(folder / "checkpoint.pt")["progress"]["best"]["step"]
+        assert best["progress"]["step"] == best_step and best_step in (80, 160)
+    # the runs differ, and a policy file holds its own run's weights only
+    first, second = (load_policy(group_run / f"seed{s}" / "policy.pt")[0] for s in SEEDS)
+    assert not _same_actor(first, second)
+    assert (group_run / "seed0" / "best_policy.pt").stat().st_size < 1.5 * \
+        (group_run / "seed0" / "policy.pt").stat().st_size
+
+
+def test_a_run_does_not_depend_on_the_other_runs_of_its_group(group_run, tmp_path):
+    # seed 0 beside seed 3 instead of seed 1, with its envs in the learner's process instead of
+    # a worker: the same numbers
+    other = replace(GROUP_TINY, env_workers=0)
+    train_group(other, (3, 0), run_folders(tmp_path / "seed{seed}", (3, 0)), progress=False)
+    reference = (group_run / "seed0" / "metrics.csv").read_text()
+    assert (tmp_path / "seed0" / "metrics.csv").read_text() == reference
+    assert (tmp_path / "seed3" / "metrics.csv").read_text() != \
+        (group_run / "seed1" / "metrics.csv").read_text()
+    assert _same_actor(load_policy(tmp_path / "seed0" / "best_policy.pt")[0],
+                       load_policy(group_run / "seed0" / "best_policy.pt")[0])
+
+
+def test_a_run_of_a_group_is_the_run_trained_alone_with_the_process_collector(group_run,
+                                                                              tmp_path):
+    """On the CPU with one thread the batched kernels round as the single run's do, so a run of
+    a group is bit-identical to the same run trained alone (the group size changes nothing)."""
+    train(GROUP_TINY, tmp_path, progress=False)
+    assert (tmp_path / "metrics.csv").read_text() == \
+        (group_run / "seed0" / "metrics.csv").read_text()
+    assert _same_actor(load_policy(tmp_path / "policy.pt")[0],
+                       load_policy(group_run / "seed0" / "policy.pt")[0])
+
+
+def test_sigkill_then_resume_matches_the_uninterrupted_group(group_run, tmp_path):
+    args = [sys.executable, "-m", "mlpcpg.cli", "train", "--config", "adaptive-curve",
+            "--seeds", *map(str, SEEDS), "--out", str(tmp_path / "seed{seed}"),
+            "--steps", "160", "--learning-starts", "40", "--log-interval", "40",
+            "--eval-interval", "80", "--eval-episodes", "1", "--checkpoint-interval", "40",
+            "--replay-capacity", "1000", "--collector", "process", "--no-progress"]
+    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    first = tmp_path / "seed0" / "checkpoint.pt"
+    deadline = time.time() + 120
+    while not first.exists() and time.time() < deadline:
+        time.sleep(0.05)
+    time.sleep(random.uniform(0.0, 3.0))  # an arbitrary moment after the first checkpoint
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert not (tmp_path / "seed0" / "run.json").exists(), "the group finished before the kill"
+    subprocess.run([*args, "--resume"], check=True, timeout=300)
+    for seed in SEEDS:
+        resumed, reference = tmp_path / f"seed{seed}", group_run / f"seed{seed}"
+        assert (resumed / "metrics.csv").read_text() == (reference / "metrics.csv").read_text()
+        assert _same_actor(load_policy(resumed / "best_policy.pt")[0],
+                           load_policy(reference / "best_policy.pt")[0])
+
+
+def _checkpoints_at(tmp_path, steps: dict[str, int]) -> list:
+    paths = []
+    for name, step in steps.items():
+        (tmp_path / name).mkdir(parents=True)
+        paths.append(tmp_path / name / "checkpoint.pt")
+        save_checkpoint(paths[-1], {"progress": {"step": step}})
+    return paths
+
+
+def _steps(paths) -> list[int]:
+    return [load_checkpoint(path)["progress"]["step"] for path in paths]
+
+
+def test_an_interrupted_group_checkpoint_is_finished_or_undone(tmp_path):
+    # killed while writing: two of three new checkpoints written -> undone
+    paths = _checkpoints_at(tmp_path / "writing", {"a": 40, "b": 40, "c": 40})
+    for path in paths[:2]:
+        save_checkpoint(path.with_name(NEXT_CHECKPOINT), {"progress": {"step": 80}})
+    settle_checkpoints(paths)
+    assert _steps(paths) == [40, 40, 40]
+    assert not any(path.with_name(NEXT_CHECKPOINT).exists() for path in paths)
+    # killed while renaming: one renamed, two pending -> finished
+    paths = _checkpoints_at(tmp_path / "renaming", {"a": 80, "b": 40, "c": 40})
+    for path in paths[1:]:
+        save_checkpoint(path.with_name(NEXT_CHECKPOINT), {"progress": {"step": 80}})
+    settle_checkpoints(paths)
+    assert _steps(paths) == [80, 80, 80]
+    assert not any(path.with_name(NEXT_CHECKPOINT).exists() for path in paths)
+
+
+def test_a_group_resumes_only_as_a_whole_and_with_its_size(group_run, tmp_path, capsys):
+    partial = tmp_path / "partial"
+    (partial / "seed0").mkdir(parents=True)
+    shutil.copy(group_run / "seed0" / "checkpoint.pt", partial / "seed0" / "checkpoint.pt")
+    with pytest.raises(ValueError, match="seed 0 is at step 160, seed 1 has no checkpoint"):
+        GroupTrainer(GROUP_TINY, SEEDS, run_folders(partial / "seed{seed}", SEEDS),
+                     resume=True, progress=False)
+    # a run of a group of two, resumed alone or in a group of one: another run, afresh
+    for resume_alone in (
+            lambda out: Trainer(GROUP_TINY, out, resume=True, progress=False),
+            lambda out: GroupTrainer(GROUP_TINY, (0,), [out], resume=True, progress=False)):
+        out = tmp_path / "alone"
+        out.mkdir(exist_ok=True)
+        shutil.copy(group_run / "seed0" / "checkpoint.pt", out / "checkpoint.pt")
+        resume_alone(out)
+        assert "other settings (group size" in capsys.readouterr().err
+        assert (out / "checkpoint.stale.pt").exists()
+
+
+def test_the_cli_names_each_run_folder_of_a_group(tmp_path, capsys):
+    assert main(["train", "--config", "adaptive-curve", "--steps", "10", "--seeds", "0", "1",
+                 "--out", str(tmp_path / "run")]) == 2
+    assert "must name each run's folder with {seed}" in capsys.readouterr().err
+    assert main(["train", "--config", "adaptive-curve", "--steps", "10", "--seeds", "0", "1",
+                 "--seed", "2", "--out", str(tmp_path / "seed{seed}")]) == 2
+    assert "pass --seed or --seeds, not both" in capsys.readouterr().err
+    assert run_folders(tmp_path / "s{seed}" / "x", (4, 5)) == [tmp_path / "s4" / "x",
+                                                               tmp_path / "s5" / "x"]
