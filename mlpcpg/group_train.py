@@ -7,13 +7,16 @@ environment, replay buffer, random streams, metrics, evaluations, checkpoints, b
 evaluations and figures read it unchanged. The environments step in worker processes while the
 learner updates (mlpcpg.rl.group_collector, with `collector: process`).
 
-A run's numbers depend only on its own seed and the group size K. Nothing couples the runs'
-values: their losses are summed, which leaves each run the gradient of its own; Adam(W) and the
-Polyak step are elementwise; each run draws from its own generators, seeded from its seed
-alone, as a single run with the process collector seeds its streams. K sets the shapes of the
-batched kernels, which could change their rounding (on the CPU, one thread, they have been
-found bit-identical to a single run's: see tests/test_group_train.py). The learner's threads can
-change the rounding too, as for a single run.
+A run's numbers depend only on its own seed (and, in principle, the group size K). Nothing
+couples the runs' values: their losses are summed, which leaves each run the gradient of its
+own; Adam(W) and the Polyak step are elementwise and step each run's slice on its own; each run
+draws from its own generators, seeded from its seed alone and used in the order a single run of
+the same seed and `collector` uses them (inline: the update noise and action noise from one
+stream, replay sampling and initial CPG states from another; process: the collector's two of
+its child process). So a run of a group is the run trained alone: on the CPU with one learner
+thread it is bit-identical (tests/test_group_train.py). K only sets the shapes of the batched
+kernels, which might round otherwise on other hardware or with more threads (as threads can
+change a single run's rounding).
 
 Checkpoints: every run folder gets its `checkpoint.pt` at the same step, in two phases (each
 run's `checkpoint.next.pt`, then all renamed; `settle_checkpoints` finishes or undoes one a kill
@@ -38,6 +41,7 @@ from mlpcpg.checkpoint import save_checkpoint
 from mlpcpg.configurations import PolicyConfiguration, get_configuration
 from mlpcpg.contract import N_JOINTS, OBS_DIM
 from mlpcpg.provenance import git_commit, now_iso
+from mlpcpg.rl.collector import CHILD_SEED_OFFSET
 from mlpcpg.rl.ensemble import StackedSAC
 from mlpcpg.rl.group_collector import GroupCollector
 from mlpcpg.rl.replay import ReplayBuffer
@@ -85,6 +89,15 @@ class GroupRun(SACRun):
         self.wall_time = 0.0
         self.next_checkpoint = config.checkpoint_interval
         self.best: dict | None = None
+
+    def collector_generators(self) -> tuple[torch.Generator, torch.Generator]:
+        """The generators of the initial CPG states and of the action noise, as a single run of
+        this seed and collector has them (mlpcpg.train.Trainer, mlpcpg.rl.collector)."""
+        if self.config.collector == "inline":  # shared with replay sampling and update noise
+            return self.generator, self.noise_generator
+        child_seed = self.config.seed + CHILD_SEED_OFFSET
+        return (torch.Generator().manual_seed(child_seed),
+                torch.Generator().manual_seed(child_seed))
 
     def payload(self, learner: dict, collector: dict, group_size: int) -> dict:
         """The checkpoint payload: a single run's keys (mlpcpg.train.Trainer), with this run's
@@ -180,8 +193,8 @@ class GroupTrainer:
             run._session_start_step, run._session_start_time = run.step, run.wall_time
         self.collector = GroupCollector(
             partial(make_env, cfg.task, **cfg.training_env_overrides()),
-            [run.actor for run in runs], self.seeds, cfg.env_workers,
-            concurrent=cfg.collector == "process")
+            [run.actor for run in runs], self.seeds, [run.collector_generators() for run in runs],
+            cfg.env_workers, concurrent=cfg.collector == "process")
         try:
             if self._collector_states is not None:
                 self.collector.set_state(self._collector_states)

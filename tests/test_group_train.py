@@ -82,15 +82,23 @@ def test_a_run_does_not_depend_on_the_other_runs_of_its_group(group_run, tmp_pat
                        load_policy(group_run / "seed0" / "best_policy.pt")[0])
 
 
-def test_a_run_of_a_group_is_the_run_trained_alone_with_the_process_collector(group_run,
-                                                                              tmp_path):
-    """On the CPU with one thread the batched kernels round as the single run's do, so a run of
-    a group is bit-identical to the same run trained alone (the group size changes nothing)."""
-    train(GROUP_TINY, tmp_path, progress=False)
-    assert (tmp_path / "metrics.csv").read_text() == \
-        (group_run / "seed0" / "metrics.csv").read_text()
-    assert _same_actor(load_policy(tmp_path / "policy.pt")[0],
-                       load_policy(group_run / "seed0" / "policy.pt")[0])
+@pytest.mark.parametrize("collector", ["process", "inline"])
+def test_a_run_of_a_group_is_the_run_trained_alone(collector, group_run, tmp_path):
+    """On the CPU with one thread the batched kernels round as the single run's do, and a run
+    of a group draws its random numbers as the single run does with the same collector: the
+    same run, bit for bit, wherever it sits in the group."""
+    config = replace(GROUP_TINY, collector=collector)
+    if collector == "process":
+        grouped = group_run / "seed0"
+    else:
+        train_group(config, (2, 0), run_folders(tmp_path / "seed{seed}", (2, 0)),
+                    progress=False)
+        grouped = tmp_path / "seed0"
+    train(config, tmp_path / "alone", progress=False)
+    assert (tmp_path / "alone" / "metrics.csv").read_text() == \
+        (grouped / "metrics.csv").read_text()
+    assert _same_actor(load_policy(tmp_path / "alone" / "policy.pt")[0],
+                       load_policy(grouped / "policy.pt")[0])
 
 
 def test_sigkill_then_resume_matches_the_uninterrupted_group(group_run, tmp_path):
