@@ -23,6 +23,10 @@ run's `checkpoint.next.pt`, then all renamed; `settle_checkpoints` finishes or u
 interrupted), at every `checkpoint_interval` steps or `checkpoint_seconds` whether or not the
 runs' episodes have ended (the collector replays the running ones on resume). A group resumes
 as a whole: every run from a checkpoint at the same step written by a group of the same size.
+
+`device: cuda` puts the stacked learner on the GPU; the runs then act and are evaluated on the
+CPU with copies of their actors, refreshed after every step's updates (so they act as they would
+with the learner on the CPU), and checkpoints and policy files hold CPU tensors.
 """
 
 from __future__ import annotations
@@ -74,11 +78,11 @@ class GroupRun(SACRun):
     initialised from the seed (`update_noise_state`), as in a single run."""
 
     def __init__(self, config: TrainConfig, folder: GroupRunFolder, policy: PolicyConfiguration,
-                 agent: SAC, update_noise_state: torch.Tensor, eval_env, progress: bool):
+                 actor: torch.nn.Module, update_noise_state: torch.Tensor, eval_env,
+                 progress: bool):
         self.config, self.folder, self.policy, self.progress = config, folder, policy, progress
-        self.agent, self.actor, self.eval_env = agent, agent.actor, eval_env
-        self.buffer = ReplayBuffer(config.replay_capacity, OBS_DIM, agent.actor.state_dim,
-                                   N_JOINTS)
+        self.actor, self.eval_env = actor, eval_env  # the actor acting and evaluated, on the CPU
+        self.buffer = ReplayBuffer(config.replay_capacity, OBS_DIM, actor.state_dim, N_JOINTS)
         self.generator = torch.Generator().manual_seed(config.seed)
         self.noise_generator = torch.Generator()
         self.noise_generator.set_state(update_noise_state)
@@ -133,7 +137,10 @@ class GroupTrainer:
         if len(set(seeds)) < len(seeds) or len({Path(o).resolve() for o in outs}) < len(outs):
             raise ValueError(f"the seeds and run folders of a group must differ: seeds "
                              f"{list(seeds)}, folders {[str(o) for o in outs]}")
+        if config.device == "cuda" and not torch.cuda.is_available():
+            raise ValueError("train.device cuda: torch finds no GPU here")
         self.config, self.seeds, self.progress = config, list(seeds), progress
+        self.device = torch.device(config.device)
         torch.set_num_threads(config.threads)
         torch.set_flush_denormal(True)
         policy = get_configuration(config.configuration)
@@ -142,16 +149,23 @@ class GroupTrainer:
         for seed in seeds:
             torch.manual_seed(seed)  # the networks of a single run of this seed
             agents.append(SAC(make_actor(), OBS_DIM, N_JOINTS, config.sac,
-                              frequency_loss=policy.frequency_loss))
+                              frequency_loss=policy.frequency_loss).to(self.device))
             noise_states.append(torch.get_rng_state())
         self.learner = StackedSAC(agents)
+        self._published: list[torch.Tensor] = []  # the CPU copies of a GPU learner's actors
+        if self.device.type == "cpu":
+            actors = [agent.actor for agent in agents]  # views of the learner's weights
+        else:
+            self._published = [p.detach().cpu() for p in self.learner.actor.stacked]
+            actors = [make_actor() for _ in agents]
+            self.learner.actor.bind(actors, self._published)
         self.eval_env = make_env("forward", **config.env_overrides())
         started, commit = now_iso(), git_commit()  # the commit of this code
         self.runs = []
-        for seed, out, agent, noise_state in zip(seeds, outs, agents, noise_states, strict=True):
+        for seed, out, actor, noise_state in zip(seeds, outs, actors, noise_states, strict=True):
             run_config = replace(config, seed=seed)
             folder = GroupRunFolder(out, run_config, started, commit, seeds)
-            self.runs.append(GroupRun(run_config, folder, policy, agent, noise_state,
+            self.runs.append(GroupRun(run_config, folder, policy, actor, noise_state,
                                       self.eval_env, progress))
         if resume:
             settle_checkpoints([run.folder.checkpoint for run in self.runs])
@@ -176,6 +190,7 @@ class GroupTrainer:
                              f"step: {where}; resume them with the group that wrote them, or "
                              f"pass --overwrite to start afresh")
         self.learner.load_run_states(payloads)
+        self._publish()
         for run, payload in zip(self.runs, payloads, strict=True):
             run.restore(payload)
         self._collector_states = [payload["rng"]["collector"] for payload in payloads]
@@ -242,11 +257,22 @@ class GroupTrainer:
             noise = self.learner.draw_noise(sac.batch_size,
                                             [run.noise_generator for run in self.runs])
             metrics = self.learner.update(
-                {key: torch.stack([batch[key] for batch in batches]) for key in batches[0]},
-                noise)
+                {key: torch.stack([batch[key] for batch in batches]).to(self.device)
+                 for key in batches[0]}, noise)
+        self._publish()
         values = torch.stack(list(metrics.values())).T.tolist()  # (K, metrics)
         for run, row in zip(self.runs, values, strict=True):
             _for_seed(run, run._log_update, dict(zip(metrics, row, strict=True)))
+
+    def _publish(self) -> None:
+        """Copy a GPU learner's actor weights to the acting actors (on the CPU they are the
+        same tensors)."""
+        if not self._published:
+            return
+        with torch.no_grad():
+            for published, stacked in zip(self._published, self.learner.actor.stacked,
+                                          strict=True):
+                published.copy_(stacked)
 
     def _checkpoint(self, t0: float) -> list[dict]:
         """Checkpoint every run (all or none); returns the payloads."""

@@ -123,6 +123,9 @@ class Trainer(SACRun):
                  progress: bool = True, overwrite: bool = False):
         if config.algo != "sac":
             raise ValueError(f"Trainer trains train.algo = sac, got {config.algo!r} (use train())")
+        if config.device != "cpu":
+            raise ValueError(f"train.device {config.device} is for a group of runs: pass --seeds "
+                             "(one seed makes a group of one)")
         self.config, self.progress = config, progress
         self.folder = RunFolder(out, config, now_iso(), git_commit())  # commit of this code
         self.checkpoint_path = self.folder.checkpoint

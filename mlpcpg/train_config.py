@@ -27,6 +27,7 @@ from mlpcpg.rl.ppo_settings import PPOConfig
 from mlpcpg.rl.sac import SACConfig
 
 ALGOS = ("sac", "ppo")
+DEVICES = ("cpu", "cuda")
 #: TrainConfig fields that are MLPCPGActor keyword options.
 ACTOR_OPTIONS = ("cpg_init", "phase_features", "xi_bound", "cpg_start", "initial_amplitude",
                  "learn_coupling")
@@ -83,6 +84,9 @@ class TrainConfig:
     env_workers: int = option(1, "processes stepping the environments of a group of runs in "
                               "one learner (mlpcpg train --seeds; 0: the learner's process; a "
                               "machine fact: changes no number)", ge=0)
+    device: str = option("cpu", "torch device of the learner of a group of runs (mlpcpg train "
+                         "--seeds): cpu, or cuda (a GPU rounds otherwise than the CPU)",
+                         choices=DEVICES)
     algo: str = option("sac", "trainer: sac (the paper's SAC, Table III) or ppo (rsl-rl-lib's "
                        "PPO over vectorised envs; not from the paper)", choices=ALGOS)
     sac: SACConfig = field(default_factory=SACConfig)  # SAC hyperparameters (Table III)

@@ -137,3 +137,23 @@ def test_an_ensemble_refuses_modules_with_different_buffers():
     with pytest.raises(ValueError, match="differ in config"):
         StackedSAC([_agent(ACTORS["mlp-cpg"], 0, SACConfig()),
                     _agent(ACTORS["mlp-cpg"], 1, SACConfig(discount=0.9))])
+
+
+@pytest.mark.skipif(not torch.cuda.is_available(), reason="needs a GPU")
+def test_a_stack_on_the_gpu_updates_as_single_runs_on_the_cpu():
+    config = SACConfig()
+    singles = [_agent(ACTORS["mlp-cpg"], seed, config) for seed in SEEDS]
+    stacked = StackedSAC([_agent(ACTORS["mlp-cpg"], seed, config).cuda() for seed in SEEDS])
+    for update in range(3):
+        batches = [_batch(agent.actor, 10 * update + k) for k, agent in enumerate(singles)]
+        noise = stacked.draw_noise(64, [torch.Generator().manual_seed(s + update)
+                                        for s in SEEDS])
+        stacked.update({key: torch.stack([b[key] for b in batches]).cuda()
+                        for key in batches[0]}, noise)
+        for k, (agent, batch) in enumerate(zip(singles, batches, strict=True)):
+            agent.update(batch, {key: value[k].cpu() for key, value in noise.items()})
+    for k, agent in enumerate(singles):
+        state = stacked.run_state(k)["agent"]
+        for name, value in agent.state_dict().items():
+            assert state[name].device.type == "cpu"
+            assert torch.allclose(state[name], value, rtol=1e-4, atol=1e-5), name

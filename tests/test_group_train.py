@@ -182,3 +182,28 @@ def test_the_cli_names_each_run_folder_of_a_group(tmp_path, capsys):
     assert "pass --seed or --seeds, not both" in capsys.readouterr().err
     assert run_folders(tmp_path / "s{seed}" / "x", (4, 5)) == [tmp_path / "s4" / "x",
                                                                tmp_path / "s5" / "x"]
+
+
+def test_a_gpu_learner_is_for_groups_and_needs_a_gpu(tmp_path):
+    with pytest.raises(ValueError, match="is for a group of runs: pass --seeds"):
+        Trainer(replace(GROUP_TINY, device="cuda"), tmp_path, progress=False)
+    if not torch.cuda.is_available():
+        with pytest.raises(ValueError, match="finds no GPU"):
+            GroupTrainer(replace(GROUP_TINY, device="cuda"), (0,), [tmp_path], progress=False)
+
+
+@pytest.mark.skipif(not torch.cuda.is_available(), reason="needs a GPU")
+def test_a_group_on_the_gpu_writes_cpu_run_folders_and_resumes(tmp_path):
+    config = replace(GROUP_TINY, device="cuda", steps=80)
+    folders = run_folders(tmp_path / "seed{seed}", SEEDS)
+    train_group(config, SEEDS, folders, progress=False)
+    for folder in folders:
+        actor, _ = load_policy(folder / "policy.pt")
+        assert all(t.device.type == "cpu" for t in actor.state_dict().values())
+        payload = torch.load(folder / "checkpoint.pt", weights_only=False)
+        assert all(t.device.type == "cpu" for t in payload["agent"].values())
+    resumed = GroupTrainer(replace(config, steps=120), SEEDS, folders, resume=True,
+                           progress=False)
+    assert resumed.runs[0].step == 80
+    resumed.run()
+    assert pd.read_csv(folders[1] / "metrics.csv")["step"].tolist()[-1] == 120

@@ -82,14 +82,17 @@ class Ensemble(nn.Module):
         """The actor contract's trained coupling and phase bias, stacked."""
         return self.like(self.__dict__["_template"].cpg_parameters())
 
-    def bind(self, modules: Sequence[nn.Module]) -> None:
-        """Make each module's parameters views of its run's slice of the stacked ones (no
-        gradient): the module then acts with, and reads and loads, its run's values."""
+    def bind(self, modules: Sequence[nn.Module],
+             stacked: Sequence[torch.Tensor] | None = None) -> None:
+        """Make each module's parameters views of its run's slice of the stacked ones (or of
+        `stacked`, tensors of their shapes), without gradient: the module then acts with, and
+        reads and loads, its run's values."""
+        stacked = self.stacked if stacked is None else stacked
         for k, module in enumerate(modules):
-            for name, stacked in zip(self.names, self.stacked, strict=True):
+            for name, values in zip(self.names, stacked, strict=True):
                 owner, _, leaf = name.rpartition(".")
                 setattr(module.get_submodule(owner), leaf,
-                        nn.Parameter(stacked.detach()[k], requires_grad=False))
+                        nn.Parameter(values.detach()[k], requires_grad=False))
 
     def forward(self, *args: torch.Tensor, **kwargs):
         template = self.__dict__["_template"]
@@ -185,14 +188,16 @@ class StackedSAC(SAC):
 
     def draw_noise(self, batch_size: int, generators: Sequence[torch.Generator]
                    ) -> dict[str, torch.Tensor]:
-        """`SAC.draw_noise` of each run from its own generator, stacked: (K, B, ...)."""
+        """`SAC.draw_noise` of each run from its own (CPU) generator, stacked: (K, B, ...) on
+        the learner's device."""
         draws = [SAC.draw_noise(self, batch_size, generator) for generator in generators]
-        return {key: torch.stack([draw[key] for draw in draws]) for key in draws[0]}
+        return {key: torch.stack([draw[key] for draw in draws]).to(self.log_alpha.device)
+                for key in draws[0]}
 
     def run_state(self, k: int) -> dict:
         """Run k's agent state dict and optimiser state dicts (`optimizers`), as a single
-        run's `SAC` has them (copies)."""
-        return {"agent": {name: value.clone()
+        run's `SAC` has them (copies, on the CPU)."""
+        return {"agent": {name: _cpu_copy(value)
                           for name, value in self.agents[k].state_dict().items()},
                 "optimizers": {name: _optimiser_slice(getattr(self, name).state_dict(), k)
                                for name in OPTIMISERS}}
@@ -210,10 +215,14 @@ class StackedSAC(SAC):
 def _optimiser_slice(state: dict, k: int) -> dict:
     """Run k's part of a stacked optimiser's state dict: the moments' slice k; the step count
     and the parameter groups are every run's."""
-    return {"state": {index: {key: value.clone() if key == "step" else value[k].clone()
+    return {"state": {index: {key: _cpu_copy(value if key == "step" else value[k])
                               for key, value in moments.items()}
                       for index, moments in state["state"].items()},
             "param_groups": copy.deepcopy(state["param_groups"])}
+
+
+def _cpu_copy(tensor: torch.Tensor) -> torch.Tensor:
+    return tensor.detach().to("cpu", copy=True)
 
 
 def _stacked_optimiser_state(states: Sequence[dict]) -> dict:

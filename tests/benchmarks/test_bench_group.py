@@ -56,30 +56,40 @@ def _seconds_per_call(function, calls: int) -> float:
     return sorted(times)[len(times) // 2]
 
 
-@pytest.mark.parametrize("runs", [1, 3, 6, 15])
-def test_stacked_update_time_per_run(benchmark, runs):
+@pytest.mark.parametrize("device, runs", [("cpu", 1), ("cpu", 3), ("cpu", 6), ("cpu", 15),
+                                          ("cuda", 15)])
+def test_stacked_update_time_per_run(benchmark, device, runs):
+    if device == "cuda" and not torch.cuda.is_available():
+        pytest.skip("needs a GPU")
     torch.set_num_threads(1)
     torch.set_flush_denormal(True)
     single = _agent(0)
     batch = _batch(single.actor)
-    single_s = _seconds_per_call(lambda: single.update(batch), 100)
-    learner = StackedSAC([_agent(seed) for seed in range(runs)])
-    stacked = {key: value.expand(runs, *value.shape).contiguous() for key, value in batch.items()}
+    single_s = _seconds_per_call(lambda: single.update(batch), 100)  # on one CPU core
+    learner = StackedSAC([_agent(seed).to(device) for seed in range(runs)])
+    stacked = {key: value.expand(runs, *value.shape).contiguous().to(device)
+               for key, value in batch.items()}
     noise = learner.draw_noise(BATCH, [torch.Generator().manual_seed(s) for s in range(runs)])
-    benchmark.pedantic(learner.update, args=(stacked, noise), rounds=max(20, 200 // runs),
-                       warmup_rounds=5)
+
+    def update() -> None:
+        learner.update(stacked, noise)
+        if device == "cuda":
+            torch.cuda.synchronize()
+
+    benchmark.pedantic(update, rounds=max(20, 200 // runs), warmup_rounds=5)
     per_run = benchmark.stats.stats.median / runs
     actor_in = OBS_DIM + single.actor.state_dim
     floor = update_flops(actor_in, 1 + 4 * ACTION_DIM, actor_in + ACTION_DIM) / \
         matmul_flops_per_second()
     benchmark.extra_info.update({
-        "runs": runs, "s_per_update_per_run": per_run, "single_s_per_update": single_s,
+        "device": device, "runs": runs, "s_per_update_per_run": per_run,
+        "single_s_per_update": single_s,
         "speedup_per_run": single_s / per_run, "floor_s_per_run": floor,
         "fraction_of_floor": floor / per_run, "single_fraction_of_floor": floor / single_s,
     })
-    print(f"\nK={runs}: {per_run * 1e3:.2f} ms per run and update, single {single_s * 1e3:.2f}"
-          f" ms ({single_s / per_run:.2f}x); {floor / per_run:.0%} of the matmul floor "
-          f"(single {floor / single_s:.0%}; target >= 70 % at K = 6)")
+    print(f"\n{device} K={runs}: {per_run * 1e3:.2f} ms per run and update, single (CPU) "
+          f"{single_s * 1e3:.2f} ms ({single_s / per_run:.2f}x); {floor / per_run:.0%} of the "
+          f"CPU matmul floor (single {floor / single_s:.0%}; target >= 70 % at K = 6)")
 
 
 def learning_steps_per_second(run_dir) -> float:

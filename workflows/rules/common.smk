@@ -95,9 +95,24 @@ def cli_options(settings, prefix=""):
                     if value is not None and value != {})
 
 
+def train_options():
+    """Every key of the config's train block, as the `mlpcpg train` option of its name (the
+    PPO settings only for a PPO run)."""
+    train = config["train"]
+    return cli_options({key: value for key, value in train.items()
+                        if key != "ppo" or train["algo"] == "ppo"})
+
+
+def grouped_training():
+    """Whether each configuration's seeds train as one group (config train_jobs; SAC only:
+    PPO runs train one per job whatever it says)."""
+    return config["train_jobs"] == "per-configuration" and config["train"]["algo"] == "sac"
+
+
 def helper_processes():
     """Processes a train job runs beside its learner: PPO's env workers, or SAC's process
-    collector (each takes a core of the job)."""
+    collector (for a group of runs, the worker stepping their environments); each takes a core
+    of the job."""
     train = config["train"]
     if train["algo"] == "ppo":
         return train["ppo"]["workers"]

@@ -24,6 +24,18 @@ properties:
     uniqueItems: true
     items: {type: integer, minimum: 0}
     default: [0, 1, 2]
+  train_jobs:
+    description: >
+      How the runs are trained: `per-run`, one `train` job per configuration and seed, or
+      `per-configuration`, one `train_group` job per configuration training all its seeds in
+      one learner (`mlpcpg train --seeds`, mlpcpg/group_train.py), each run into its own
+      folder as `per-run` writes it (SAC only: PPO runs train one per job). On the CPU with
+      one learner thread a run of a group is bit-identical to the run trained alone, so this
+      is a machine fact: profiles set it (the workstation profile groups, the SLURM profile
+      keeps one run per job).
+    type: string
+    enum: [per-run, per-configuration]
+    default: per-run
   task:
     description: >
       Initial-state and goal distribution of training: `paper` (section III-H), `forward`
@@ -153,14 +165,13 @@ properties:
         description: >
           inline: collect and learn in turn; process: collect in a child process while the
           learner updates (uses a second core) (`--collector`)
-      env_workers:
-        type: integer
-        minimum: 0
-        default: 1
+      device:
+        type: string
+        enum: [cpu, cuda]
+        default: cpu
         description: >
-          processes stepping the environments of a group of runs in one learner (mlpcpg train
-          --seeds; 0: the learner's process; a machine fact: changes no number)
-          (`--env-workers`)
+          torch device of the learner of a group of runs (mlpcpg train --seeds): cpu, or cuda
+          (a GPU rounds otherwise than the CPU) (`--device`)
       algo:
         type: string
         enum: [sac, ppo]

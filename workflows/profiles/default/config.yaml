@@ -13,8 +13,13 @@ rerun-incomplete: true
 # Global limits the scheduler packs jobs into.
 resources:
   mem_mb: 8000
+# Each configuration's seeds train as one group in one learner (mlpcpg train --seeds): the
+# same run folders, bit-identical runs (one learner thread), less learner time per run.
+config:
+  - train_jobs=per-configuration
 set-threads:
   train: 1  # two single-thread runs side by side use both cores
+  train_group: 1  # two groups side by side likewise (their envs step in the learner's process)
   evaluate: 1
 set-resources:
   train:

@@ -18,6 +18,9 @@ default-resources:
   # slurm_partition: cpu         # default: the cluster's default partition
   runtime: 30  # [min] snapshots, tables and figures take seconds to minutes
   # mem_mb: the rules declare their own (1-2 GB); raise one with set-resources below
+# One run per job (config train_jobs: per-run, the schema's default): the cluster runs the 15
+# jobs side by side. `--config train_jobs=per-configuration` makes one job per configuration
+# instead (mlpcpg train --seeds; give train_group the cores: learner threads + env worker).
 set-threads:
   train: 2
   evaluate: 1
