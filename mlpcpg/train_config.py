@@ -32,6 +32,7 @@ if TYPE_CHECKING:
 ALGOS = ("sac", "ppo")
 #: How SAC collects experience (mlpcpg.rl.collector): in the learner's process or beside it.
 COLLECTORS = ("inline", "process")
+DEVICES = ("cpu", "cuda")
 #: TrainConfig fields that are MLPCPGActor keyword options.
 ACTOR_OPTIONS = ("cpg_init", "phase_features", "xi_bound", "cpg_start", "initial_amplitude",
                  "learn_coupling")
@@ -85,6 +86,12 @@ class TrainConfig:
     collector: str = option("inline", "inline: collect and learn in turn; process: collect in "
                             "a child process while the learner updates (uses a second core)",
                             choices=COLLECTORS)
+    env_workers: int = option(1, "processes stepping the environments of a group of runs in "
+                              "one learner (mlpcpg train --seeds; 0: the learner's process; a "
+                              "machine fact: changes no number)", ge=0)
+    device: str = option("cpu", "torch device of the learner of a group of runs (mlpcpg train "
+                         "--seeds): cpu, or cuda (a GPU rounds otherwise than the CPU)",
+                         choices=DEVICES)
     algo: str = option("sac", "trainer: sac (the paper's SAC, Table III) or ppo (rsl-rl-lib's "
                        "PPO over vectorised envs; not from the paper)", choices=ALGOS)
     sac: SACConfig = field(default_factory=SACConfig)  # SAC hyperparameters (Table III)

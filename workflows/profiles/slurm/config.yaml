@@ -24,6 +24,9 @@ default-resources:
 # No set-threads: the rules' own threads are right (one core per job; a train job takes one
 # more per collector process or PPO worker, `1 + helper_processes()` in train.smk), and a
 # fixed `train: 2` here would override that and undercount PPO's workers.
+# One run per job (config train_jobs: per-run, the schema's default): the cluster runs the 15
+# jobs side by side. `--config train_jobs=per-configuration` makes one job per configuration
+# instead (mlpcpg train --seeds).
 set-resources:
   train:
     mem_mb: 4000  # replay buffer (1M transitions, allocated lazily) plus the checkpoint copy
