@@ -3,7 +3,7 @@
 `.ci/slurm-cluster up` starts slurmctld, slurmd and munge from Debian's packages on this
 machine; the tests then run Snakemake with the profile, so every job is one `sbatch`
 submission, and compare what comes out with a plain local run. Slow (about 30 min on 2 busy
-cores: 17 for the smoke DAG twice, 15 for the fault path) and root only:
+cores: 17-20 for the smoke DAG twice, 15 for the fault path) and root only:
 `pytest -m slow tests/test_slurm.py`. The fixture takes the cluster down again if it brought
 it up.
 """
