@@ -7,11 +7,11 @@ import sys
 from pathlib import Path
 
 from mlpcpg.evaluation import cli as evaluation_cli
-from mlpcpg.evaluation.rollout import ACCEPTANCE_SEED
 from mlpcpg.figures.cli import add_subcommands as add_figure_subcommands
 from mlpcpg.options import add_arguments, from_arguments
 from mlpcpg.rl.ppo_settings import PPOConfig
-from mlpcpg.rl.sac import SACConfig
+from mlpcpg.rl.sac_settings import SACConfig
+from mlpcpg.seeds import ACCEPTANCE_SEED
 
 
 def _add_train(sub: argparse._SubParsersAction) -> None:
@@ -93,6 +93,8 @@ def _run_walk_check(args: argparse.Namespace) -> None:
         raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
     if args.heading_hold and args.yaw_rate != 0.0:
         raise ValueError("--heading-hold sets the yaw rate itself; drop --yaw-rate")
+    if args.out:
+        args.out.parent.mkdir(parents=True, exist_ok=True)  # an unwritable --out fails first
     actor, payload = load_policy(args.checkpoint)
     trained = TrainConfig.from_checkpoint(payload["train_config"])  # the env it trained in
     with make_env("forward", **trained.env_overrides()) as env:

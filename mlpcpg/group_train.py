@@ -41,16 +41,16 @@ from pathlib import Path
 import torch
 from tqdm import tqdm
 
+from mlpcpg.actor_spec import ActorSpec, build_actor
 from mlpcpg.checkpoint import save_checkpoint
-from mlpcpg.configurations import PolicyConfiguration, get_configuration
 from mlpcpg.contract import N_JOINTS, OBS_DIM
 from mlpcpg.provenance import git_commit, now_iso
-from mlpcpg.rl.collector import CHILD_SEED_OFFSET
 from mlpcpg.rl.ensemble import StackedSAC
 from mlpcpg.rl.group_collector import GroupCollector
 from mlpcpg.rl.replay import ReplayBuffer
 from mlpcpg.rl.sac import SAC
 from mlpcpg.run_folder import RunFolder
+from mlpcpg.seeds import collector_seed
 from mlpcpg.train import DivergenceError, SACRun, check_finite_parameters
 from mlpcpg.train_config import TrainConfig, make_env
 
@@ -77,10 +77,11 @@ class GroupRun(SACRun):
     seed, the update noise from one that continues torch's global stream after the agent was
     initialised from the seed (`update_noise_state`), as in a single run."""
 
-    def __init__(self, config: TrainConfig, folder: GroupRunFolder, policy: PolicyConfiguration,
+    def __init__(self, config: TrainConfig, folder: GroupRunFolder, actor_spec: ActorSpec,
                  actor: torch.nn.Module, update_noise_state: torch.Tensor, eval_env,
                  progress: bool):
-        self.config, self.folder, self.policy, self.progress = config, folder, policy, progress
+        self.config, self.folder, self.progress = config, folder, progress
+        self.actor_spec = actor_spec
         self.actor, self.eval_env = actor, eval_env  # the actor acting and evaluated, on the CPU
         self.buffer = ReplayBuffer(config.replay_capacity, OBS_DIM, actor.state_dim, N_JOINTS)
         self.generator = torch.Generator().manual_seed(config.seed)
@@ -99,7 +100,7 @@ class GroupRun(SACRun):
         this seed and collector has them (mlpcpg.train.Trainer, mlpcpg.rl.collector)."""
         if self.config.collector == "inline":  # shared with replay sampling and update noise
             return self.generator, self.noise_generator
-        child_seed = self.config.seed + CHILD_SEED_OFFSET
+        child_seed = collector_seed(self.config.seed)
         return (torch.Generator().manual_seed(child_seed),
                 torch.Generator().manual_seed(child_seed))
 
@@ -107,7 +108,7 @@ class GroupRun(SACRun):
         """The checkpoint payload: a single run's keys (mlpcpg.train.Trainer), with this run's
         `learner` state (`StackedSAC.run_state`) and `collector` state, and the group size."""
         return {
-            "train_config": self.config.to_dict(), "actor_type": self.policy.actor_type,
+            "train_config": self.config.to_dict(), "actor_spec": self.actor_spec.to_dict(),
             **learner, "buffer": self.buffer.state_dict(),
             "rng": {"generator": self.generator.get_state(),
                     "update_noise": self.noise_generator.get_state(), "collector": collector},
@@ -143,13 +144,13 @@ class GroupTrainer:
         self.device = torch.device(config.device)
         torch.set_num_threads(config.threads)
         torch.set_flush_denormal(True)
-        policy = get_configuration(config.configuration)
-        make_actor = partial(policy.make_actor, OBS_DIM, **config.actor_options())
+        spec = config.actor_spec()
+        make_actor = partial(build_actor, spec)
         agents, noise_states = [], []
         for seed in seeds:
             torch.manual_seed(seed)  # the networks of a single run of this seed
             agents.append(SAC(make_actor(), OBS_DIM, N_JOINTS, config.sac,
-                              frequency_loss=policy.frequency_loss).to(self.device))
+                              frequency_loss=spec.frequency_loss).to(self.device))
             noise_states.append(torch.get_rng_state())
         self.learner = StackedSAC(agents)
         self._published: list[torch.Tensor] = []  # the CPU copies of a GPU learner's actors
@@ -165,7 +166,7 @@ class GroupTrainer:
         for seed, out, actor, noise_state in zip(seeds, outs, actors, noise_states, strict=True):
             run_config = replace(config, seed=seed)
             folder = GroupRunFolder(out, run_config, started, commit, seeds)
-            self.runs.append(GroupRun(run_config, folder, policy, actor, noise_state,
+            self.runs.append(GroupRun(run_config, folder, spec, actor, noise_state,
                                       self.eval_env, progress))
         if resume:
             settle_checkpoints([run.folder.checkpoint for run in self.runs])

@@ -21,9 +21,10 @@ from pathlib import Path
 import numpy as np
 
 from mlpcpg.checkpoint import load_checkpoint, policy_payload, save_checkpoint
-from mlpcpg.evaluation.rollout import SELECTION_SEED, evaluate_walking
+from mlpcpg.evaluation.rollout import evaluate_walking
 from mlpcpg.io import atomic_write_json, atomic_write_text
 from mlpcpg.provenance import now_iso, provenance
+from mlpcpg.seeds import selection_seed
 from mlpcpg.train_config import RETIRED_KEYS, TrainConfig
 
 #: Settings that may change between a run and its resumption: threads, the wall-time checkpoint
@@ -73,6 +74,8 @@ class RunFolder:
         if payload["progress"]["step"] > self.config.steps:
             changed.append("steps (below the checkpoint's step)")
         if not changed:
+            print(f"mlpcpg train: resuming {self.checkpoint} at step "
+                  f"{payload['progress']['step']}", file=sys.stderr)
             return payload
         stale = self.checkpoint.with_name("checkpoint.stale.pt")
         self.checkpoint.replace(stale)
@@ -86,7 +89,7 @@ class RunFolder:
         write_csv(self.out / "timing.csv", timing)
 
     def keep_best(self, best: dict | None, report: dict[str, float], step: int, elapsed: float,
-                  actor_type: str, actor_state: dict) -> dict | None:
+                  actor_spec: dict, actor_state: dict) -> dict | None:
         """Write the actor as `best_policy.pt` if this evaluation beats `best`, every earlier
         one of the run (walk success rate first, then mean distance along the initial
         heading); returns the best so far (step, walk_success_rate, distance_m)."""
@@ -94,7 +97,7 @@ class RunFolder:
         if best is not None and score <= (best["walk_success_rate"], best["distance_m"]):
             return best
         save_checkpoint(self.best_policy, policy_payload({
-            "train_config": self.config.to_dict(), "actor_type": actor_type,
+            "train_config": self.config.to_dict(), "actor_spec": actor_spec,
             # copies: the actor of a run in a group holds views of the group's stacked
             # weights, which torch.save would write whole
             "actor": {name: value.clone() for name, value in actor_state.items()},
@@ -127,7 +130,7 @@ class IntervalLog:
     since the last row, the deterministic walking evaluation where due (keeping the best
     policy), the metrics files and the progress report.
 
-    A trainer provides `config`, `folder` (RunFolder), `policy` (its PolicyConfiguration),
+    A trainer provides `config`, `folder` (RunFolder), `actor_spec` (its ActorSpec),
     `actor`, `eval_env`, `progress` (whether a progress bar shows), `step`, `episodes`, `rows`,
     `timing`, `interval`, `best`, and `_session_start_step` / `_session_start_time` (where this
     process began: its speed is measured from there).
@@ -140,10 +143,11 @@ class IntervalLog:
         row = log_row(self.step, self.episodes, self.interval)
         if evaluate:
             report = evaluate_walking(self.actor, self.eval_env, cfg.eval_episodes,
-                                      seed=SELECTION_SEED + cfg.seed)
+                                      seed=selection_seed(cfg.seed))
             row.update({f"eval/{k}": v for k, v in report.items()})
             self.best = self.folder.keep_best(self.best, report, self.step, elapsed,
-                                              self.policy.actor_type, self.actor.state_dict())
+                                              self.actor_spec.to_dict(),
+                                              self.actor.state_dict())
         self.interval.clear()
         self.rows.append(row)
         self.folder.write_metrics(self.rows, self.timing)

@@ -9,15 +9,17 @@ import pandas as pd
 import pytest
 from matplotlib import image
 
+from mlpcpg.actor_spec import build_actor
 from mlpcpg.checkpoint import save_checkpoint
 from mlpcpg.cli import main
 from mlpcpg.configurations import CONFIGURATIONS, get_configuration
-from mlpcpg.envs.jueying import OBS_DIM
 from mlpcpg.evaluation.schema import TABLES
 from mlpcpg.evaluation.statistics import estimate, iqm
 from mlpcpg.figures import cpg_demo, overlays
+from mlpcpg.figures.catalog import FIGURE_CATALOG, SCENARIOS
+from mlpcpg.figures.gait import figure_8
 from mlpcpg.figures.make import FIGURES, FigureInputs, make_all_figures
-from mlpcpg.figures.snapshots import SCENARIOS, record_snapshots
+from mlpcpg.figures.snapshots import record_snapshots
 from mlpcpg.figures.tables import seed_statistics, table_columns
 from mlpcpg.train import TrainConfig
 
@@ -184,6 +186,8 @@ def test_table_figures_are_written(pipeline, tmp_path):
     report = make_all_figures(tmp_path, inputs, ["2", "5", "6", "7", "8", "9"])
     _check_outputs(report.written, 6)
     assert not report.skipped
+    assert {p.name for p in report.written} == {  # the names the catalog (and the DAG) gives
+        f"{FIGURE_CATALOG[n].stem}.{ext}" for n in "256789" for ext in ("png", "pdf")}
     # double-column figures are 7.16 in wide at 300 dpi (bbox tight trims a little)
     width = image.imread(tmp_path / "fig6_compare.png").shape[1]
     assert 1900 < width <= 2200
@@ -191,6 +195,7 @@ def test_table_figures_are_written(pipeline, tmp_path):
 
 def test_figures_without_an_input_kind_are_skipped(tmp_path):
     report = make_all_figures(tmp_path, FigureInputs())
+    assert FIGURES.keys() == FIGURE_CATALOG.keys()  # every catalogued figure is drawn
     assert set(report.skipped) == set(FIGURES) - {"2", "5"}
     assert "--evals" in report.skipped["7"] and "--runs" in report.skipped["6"]
     _check_outputs(report.written, 2)
@@ -208,10 +213,15 @@ def test_a_missing_table_is_named(pipeline, tmp_path):
         make_all_figures(tmp_path, FigureInputs(evals=[folder]), ["8"])
 
 
-def test_a_missing_configuration_is_named(pipeline, tmp_path):
+def test_one_configuration_figures_draw_what_was_evaluated(pipeline, tmp_path):
+    """Fig. 8 and 9 show Adaptive Curve as the paper does, or else the configuration that was
+    evaluated; a configuration asked for by name and absent is named."""
     baseline_only = [e for e in pipeline["evals"] if BASELINE in str(e)]
+    report = make_all_figures(tmp_path, FigureInputs(evals=baseline_only), ["7", "8", "9"])
+    _check_outputs(report.written, 3)
+    gait = FigureInputs(evals=baseline_only).evaluation("gait.csv")
     with pytest.raises(ValueError, match=r"gait\.csv holds no rows of configuration 'adaptive"):
-        make_all_figures(tmp_path, FigureInputs(evals=baseline_only), ["8"])
+        figure_8(tmp_path, gait, configuration="adaptive-curve")
 
 
 def test_seed_statistics_band_is_the_tables_iqm_and_bootstrap():
@@ -257,9 +267,10 @@ def test_overlay_blends_only_changed_pixels():
 
 
 def test_snapshots_render_and_overlay(tmp_path):
-    actor = get_configuration("adaptive-curve").make_actor(OBS_DIM)
+    actor = build_actor(get_configuration("adaptive-curve").spec())
     checkpoint = save_checkpoint(tmp_path / "policy.pt", {
-        "kind": "policy", "actor_type": "mlp-cpg", "actor": actor.state_dict(),
+        "kind": "policy", "actor_spec": get_configuration("adaptive-curve").spec().to_dict(),
+        "actor": actor.state_dict(),
         "train_config": TrainConfig(configuration="adaptive-curve").to_dict(),
     })
     path = record_snapshots(checkpoint, "flat", tmp_path / "snap", frames=2, width=64,

@@ -17,10 +17,9 @@ resources:
 # same run folders, bit-identical runs (one learner thread), less learner time per run.
 config:
   - train_jobs=per-configuration
-set-threads:
-  train: 1  # two single-thread runs side by side use both cores
-  train_group: 1  # two groups side by side likewise (their envs step in the learner's process)
-  evaluate: 1
+# No set-threads: the rules' own threads (one each; a train or train_group job one more per
+# collector process or PPO worker) already fit; a fixed `train: 1` would undercount those
+# helpers. Two 1-thread groups run side by side (their envs step in the learner's process).
 set-resources:
   train:
     mem_mb: 2000  # peak ~0.5 GB at the smoke budget, ~1 GB with a 200k-step replay buffer
