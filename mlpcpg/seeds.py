@@ -8,6 +8,8 @@ runs reproduce at their commit:
   states of training episodes; the training env's `np_random` (seeded at its first reset, it
   then continues across episodes);
 * run seed + COLLECTOR_OFFSET: the collector process's action noise and initial CPG states;
+* a run of a group trained in one learner (mlpcpg.group_train) draws the streams above of its
+  own seed and collector, each from a generator of its own, in the same order;
 * run seed * n + i: PPO env i of n;
 * SELECTION_SEED + run seed + i: episode i of the in-training walking evaluations (they pick
   `best_policy.pt`);

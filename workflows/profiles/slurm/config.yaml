@@ -21,12 +21,12 @@ default-resources:
   # slurm_partition: cpu         # default: the cluster's default partition
   runtime: 30  # [min] snapshots, tables and figures take seconds to minutes
   # mem_mb: the rules declare their own (1-2 GB); raise one with set-resources below
-# No set-threads: the rules' own threads are right (one core per job; a train job takes one
-# more per collector process or PPO worker, `1 + helper_processes()` in train.smk), and a
-# fixed `train: 2` here would override that and undercount PPO's workers.
 # One run per job (config train_jobs: per-run, the schema's default): the cluster runs the 15
 # jobs side by side. `--config train_jobs=per-configuration` makes one job per configuration
 # instead (mlpcpg train --seeds).
+# No set-threads: the rules' own threads are right (one core per job; a train job takes one
+# more per collector process or PPO worker, `1 + helper_processes()` in train.smk), and a
+# fixed `train: 2` here would override that and undercount PPO's workers.
 set-resources:
   train:
     mem_mb: 4000  # replay buffer (1M transitions, allocated lazily) plus the checkpoint copy
