@@ -70,8 +70,8 @@ class GroupRunFolder(RunFolder):
 
 
 class GroupRun(SACRun):
-    """One run of a group: its folder, its agent (views of the stacked networks), its replay
-    buffer and generators, and its log (mlpcpg.train.SACRun).
+    """One run of a group: its folder, its actor (on the CPU: views of the stacked networks, or
+    their published copy), its replay buffer and generators, and its log (mlpcpg.train.SACRun).
 
     Random streams besides the collector's: replay sampling from a generator seeded with the
     seed, the update noise from one that continues torch's global stream after the agent was
