@@ -52,7 +52,7 @@ def write_config(path: Path, data: dict) -> Path:
     return path
 
 
-def expected_jobs(config: dict, grouped: bool = True) -> dict[str, int]:
+def expected_jobs(config: dict, grouped: bool = False) -> dict[str, int]:
     """The jobs of the whole DAG; `grouped`: each configuration's seeds in one training job
     (the workstation profile's train_jobs, which Snakemake applies by itself: profiles/)."""
     runs = len(config["configurations"]) * len(config["seeds"])
@@ -73,15 +73,13 @@ def test_dry_run_lists_every_rule(tmp_path, configfile):
 
 
 def test_dry_run_with_the_default_profile(tmp_path):
-    """The workstation profile trains each configuration's seeds as one group in one learner,
-    into the run folders of single runs."""
+    """The workstation profile trains one run per job, with the config's settings."""
     profile = ROOT / "workflows" / "profiles" / "default"
     result = snakemake(tmp_path, "-n", "-p", "--workflow-profile", str(profile))
     assert result.returncode == 0, result.stderr
     assert job_counts(result.stdout) == expected_jobs(yaml.safe_load(DEFAULT.read_text()))
-    assert ("mlpcpg train --configuration adaptive-curve --seeds 0 1 2 --task forward --out "
-            "'results/runs/adaptive-curve/seed{seed}' ") in result.stdout
-    assert "--env-workers 0 --threads 1 " in result.stdout
+    assert ("mlpcpg train --configuration adaptive-curve --seed 0 --task forward --out "
+            "results/runs/adaptive-curve/seed0 ") in result.stdout
     for option in ("--cpg-init zero", "--phase-features wrapped", "--filters",
                    "--xi-bound 6.283185307179586", "--collector inline", "--discount 0.95",
                    "--updates-per-step 4", "--next-cpg-state stored", "--learn-coupling"):
@@ -89,13 +87,16 @@ def test_dry_run_with_the_default_profile(tmp_path):
     assert "--target-entropy" not in result.stdout  # null: the code's default
 
 
-def test_one_training_job_per_run_where_the_profile_says_so(tmp_path):
-    result = snakemake(tmp_path, "-n", "-p", "--config", "train_jobs=per-run")
+def test_one_training_job_per_configuration_when_asked(tmp_path):
+    """train_jobs=per-configuration: each configuration's seeds as one group in one learner,
+    into the run folders of single runs."""
+    result = snakemake(tmp_path, "-n", "-p", "--config", "train_jobs=per-configuration")
     assert result.returncode == 0, result.stderr
     config = yaml.safe_load(DEFAULT.read_text())
-    assert job_counts(result.stdout) == expected_jobs(config, grouped=False)
-    assert ("mlpcpg train --configuration adaptive-curve --seed 0 --task forward --out "
-            "results/runs/adaptive-curve/seed0 ") in result.stdout
+    assert job_counts(result.stdout) == expected_jobs(config, grouped=True)
+    assert ("mlpcpg train --configuration adaptive-curve --seeds 0 1 2 --task forward --out "
+            "'results/runs/adaptive-curve/seed{seed}' ") in result.stdout
+    assert "--env-workers 0 --threads 1 " in result.stdout
 
 
 def test_a_ppo_run_gets_its_options_and_a_core_per_worker(tmp_path):
@@ -220,7 +221,7 @@ def test_changing_the_budget_reruns_training(tmp_path):
     config = write_config(tmp_path / "small.yaml", small)
     # Record provenance for the stand-in outputs as if they had been made with this config.
     recorded = snakemake(tmp_path, target, "--cores", "1", "--touch", "--forcerun",
-                         "train_group", "--configfile", str(config))
+                         "train", "--configfile", str(config))
     assert recorded.returncode == 0, recorded.stderr
 
     same = snakemake(tmp_path, target, "-n", "--configfile", str(config))
@@ -230,7 +231,7 @@ def test_changing_the_budget_reruns_training(tmp_path):
     small["train"]["steps"] = 200
     changed = snakemake(tmp_path, target, "-n", "--configfile", str(write_config(config, small)))
     assert changed.returncode == 0, changed.stderr
-    assert job_counts(changed.stdout) == {"train_group": 1}
+    assert job_counts(changed.stdout) == {"train": 1}
     assert "Params have changed since last execution" in changed.stdout
 
 

@@ -13,10 +13,11 @@ rerun-incomplete: true
 # Global limits the scheduler packs jobs into.
 resources:
   mem_mb: 8000
-# Each configuration's seeds train as one group in one learner (mlpcpg train --seeds): the
-# same run folders, bit-identical runs (one learner thread), less learner time per run.
-config:
-  - train_jobs=per-configuration
+# One training job per run (train_jobs: per-run, the schema's default). Grouping a
+# configuration's seeds in one learner (`--config train_jobs=per-configuration`, mlpcpg train
+# --seeds) gives the same run folders and bit-identical runs, but on this 2-core machine a
+# group of 6 made 0.69x the environment steps/s of two single runs side by side (idle machine,
+# 2026-12-16, tests/benchmarks/test_bench_group.py), so it is not the default here.
 # No set-threads: the rules' own threads (one each; a train or train_group job one more per
 # collector process or PPO worker) already fit; a fixed `train: 1` would undercount those
 # helpers. Two 1-thread groups run side by side (their envs step in the learner's process).
