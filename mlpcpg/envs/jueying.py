@@ -221,7 +221,7 @@ class JueyingEnv(gym.Env):
         }
         if (self.command_drawn and self._resample_steps
                 and self.steps % self._resample_steps == 0):
-            self._draw_command()  # reward and info scored the old one; the observation shows it
+            self._draw_command()  # reward and info scored the old one; obs shows the new one
         return self._observation(obs_robot), reward, terminated, truncated, info
 
     def _run_pd(self, targets: np.ndarray) -> tuple[float, np.ndarray]:
