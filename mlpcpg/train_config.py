@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 from mlpcpg.actor_spec import ActorSpec
 from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.envs.config import TASKS, EnvConfig, InitDistribution
+from mlpcpg.envs.rewards import YAW_RATE_KERNEL
 from mlpcpg.options import option, validate
 from mlpcpg.policies.mlp_cpg_settings import (
     CPG_INITS,
@@ -55,6 +56,9 @@ class TrainConfig:
     command_resample_s: float = option(0.0, "draw a new command from the task's ranges every "
                                        "this many seconds within a training episode; 0: one "
                                        "per episode (not from the paper)", ge=0, unit="s")
+    yaw_rate_kernel: float = option(YAW_RATE_KERNEL, "width c of the yaw velocity reward "
+                                    "kernel in training episodes (Table V: -1.87; other values "
+                                    "are not from the paper)", lt=0, unit="s^2/rad^2")
     learning_starts: int = option(5_000, "steps collected with the initial policy before the "
                                   "first update", ge=0)
     replay_capacity: int = option(1_000_000, "replay buffer size [transitions]", ge=1)
@@ -117,9 +121,14 @@ class TrainConfig:
         return {} if self.filters else {"observation_filter_hz": None, "action_filter_hz": None}
 
     def training_env_overrides(self) -> dict:
-        """`env_overrides` and what only the training episodes change (command resampling)."""
-        resample = self.command_resample_s
-        return {**self.env_overrides(), **({"command_resample_s": resample} if resample else {})}
+        """`env_overrides` and what only the training episodes change (command resampling, the
+        yaw velocity reward width): evaluations keep the task's held command and Table V."""
+        overrides = self.env_overrides()
+        if self.command_resample_s:
+            overrides["command_resample_s"] = self.command_resample_s
+        if self.yaw_rate_kernel != YAW_RATE_KERNEL:
+            overrides["yaw_rate_kernel"] = self.yaw_rate_kernel
+        return overrides
 
     @classmethod
     def from_dict(cls, data: dict) -> TrainConfig:

@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass, field, fields
 
 from mlpcpg.contract import ACTION_REPEAT, PHYSICS_DT
+from mlpcpg.envs.rewards import YAW_RATE_KERNEL
 
 TERRAINS = ("flat", "bumps", "stairs")
 TASKS = ("paper", "forward", "steer")
@@ -83,6 +84,7 @@ class EnvConfig:
     payload_kg: float = 0.0  # extra mass fixed on top of the trunk
     foot_friction: float = 1.0
     command_resample_s: float | None = None  # [s] draw a new command every N s (not from the paper)
+    yaw_rate_kernel: float = YAW_RATE_KERNEL  # [s^2/rad^2] yaw velocity reward width (Table V)
     init: InitDistribution = field(default_factory=InitDistribution)
 
     @property
@@ -108,5 +110,8 @@ class EnvConfig:
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value > 0):
                 raise ValueError(f"env.{name} must be > 0 or None, got {value!r}")
+        if not (math.isfinite(self.yaw_rate_kernel) and self.yaw_rate_kernel < 0):
+            raise ValueError(f"env.yaw_rate_kernel must be a finite number < 0, got "
+                             f"{self.yaw_rate_kernel!r}")
         if not (math.isfinite(self.payload_kg) and self.payload_kg >= 0):
             raise ValueError(f"env.payload_kg must be >= 0, got {self.payload_kg!r}")

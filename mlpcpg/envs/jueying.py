@@ -319,6 +319,7 @@ class JueyingEnv(gym.Env):
             base_xy=pos[:2],
             body_ground_contact=body_contact,
             self_collision=self_contact,
+            yaw_rate_kernel=self.config.yaw_rate_kernel,
         )
         return state, contacts
 

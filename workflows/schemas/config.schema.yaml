@@ -68,6 +68,13 @@ properties:
         description: >
           [s] draw a new command from the task's ranges every this many seconds within a
           training episode; 0: one per episode (not from the paper) (`--command-resample-s`)
+      yaw_rate_kernel:
+        type: number
+        exclusiveMaximum: 0
+        default: -1.87
+        description: >
+          [s^2/rad^2] width c of the yaw velocity reward kernel in training episodes (Table V:
+          -1.87; other values are not from the paper) (`--yaw-rate-kernel`)
       learning_starts:
         type: integer
         minimum: 0
