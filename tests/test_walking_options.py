@@ -4,6 +4,7 @@ filters, the steer task, heading hold and yaw-rate tracking in the walk check.""
 import json
 import math
 import re
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -15,10 +16,12 @@ from mlpcpg.cli import main
 from mlpcpg.cpg import wrap_phase
 from mlpcpg.envs.config import InitDistribution
 from mlpcpg.envs.jueying import OBS_DIM
+from mlpcpg.envs.rewards import YAW_RATE_KERNEL, yaw_velocity
 from mlpcpg.evaluation.rollout import heading_hold
 from mlpcpg.policies.mlp_cpg import MLPCPGActor, trot_phases
 from mlpcpg.rl.sac import SAC, SACConfig
 from mlpcpg.train import TrainConfig, Trainer
+from mlpcpg.train_config import make_env
 
 
 def test_locked_start_puts_the_phases_on_the_trot_pattern_with_one_common_phase():
@@ -81,6 +84,26 @@ def test_steer_task_draws_commands_in_its_ranges():
     assert (init.command_vx, init.command_vy, init.command_yaw_rate) == \
         ((0.0, 2.0), (-0.5, 0.5), (-1.0, 1.0))
     assert init.base_vx == (0.0, 0.0) and init.joint_std == 0.1
+
+
+def test_yaw_rate_kernel_sets_the_yaw_reward_width_of_training_episodes_only():
+    """A 0.3 rad/s yaw-rate error pays exp(-1.87 * 0.09) = 0.845 of the term under Table V and
+    exp(-4.6 * 0.09) = 0.661 at width -4.6; evaluations keep Table V's width."""
+    config = TrainConfig(task="steer", yaw_rate_kernel=-4.6, filters=False)
+    assert config.training_env_overrides()["yaw_rate_kernel"] == -4.6
+    assert "yaw_rate_kernel" not in config.env_overrides()
+    assert "yaw_rate_kernel" not in TrainConfig().training_env_overrides()
+    inputs = dict(command=np.array([1.0, 0.0, 0.5]), angular_velocity=np.array([0.0, 0.0, 0.2]))
+    with make_env("steer", **config.training_env_overrides()) as env:
+        env.reset(seed=0, options={"command": inputs["command"]})
+        state, _ = env._reward_inputs(env._read_base_and_joints(), np.zeros(12))
+    assert state.yaw_rate_kernel == -4.6
+    sharp = replace(state, angular_velocity=inputs["angular_velocity"])
+    assert yaw_velocity(sharp) == pytest.approx(math.exp(-4.6 * 0.09))
+    assert yaw_velocity(replace(sharp, yaw_rate_kernel=YAW_RATE_KERNEL)) == \
+        pytest.approx(math.exp(-1.87 * 0.09))
+    with pytest.raises(ValueError, match=re.escape("train.yaw_rate_kernel must be")):
+        TrainConfig(yaw_rate_kernel=0.0)
 
 
 def test_heading_hold_is_a_bounded_p_law_on_the_wrapped_heading_error():
