@@ -10,10 +10,8 @@ learner updates (mlpcpg.rl.group_collector, with `collector: process`).
 A run's numbers depend only on its own seed (and, in principle, the group size K). Nothing
 couples the runs' values: their losses are summed, which leaves each run the gradient of its
 own; Adam(W) and the Polyak step are elementwise and step each run's slice on its own; each run
-draws from its own generators, seeded from its seed alone and used in the order a single run of
-the same seed and `collector` uses them (inline: the update noise and action noise from one
-stream, replay sampling and initial CPG states from another; process: the collector's two of
-its child process). So a run of a group is the run trained alone: on the CPU with one learner
+draws the streams of its seed alone (mlpcpg.seeds), in the order a single run of the same seed
+uses them. So a run of a group is the run trained alone: on the CPU with one learner
 thread it is bit-identical (tests/test_group_train.py). K only sets the shapes of the batched
 kernels, which might round otherwise on other hardware or with more threads (as threads can
 change a single run's rounding).
@@ -50,7 +48,7 @@ from mlpcpg.rl.group_collector import GroupCollector
 from mlpcpg.rl.replay import ReplayBuffer
 from mlpcpg.rl.sac import SAC
 from mlpcpg.run_folder import RunFolder
-from mlpcpg.seeds import collector_seed
+from mlpcpg.seeds import SEED_PLAN, check_seed_plan, seed_networks, stream_generator, stream_seed
 from mlpcpg.train import DivergenceError, SACRun, check_finite_parameters
 from mlpcpg.train_config import TrainConfig, make_env
 
@@ -73,20 +71,16 @@ class GroupRun(SACRun):
     """One run of a group: its folder, its actor (on the CPU: views of the stacked networks, or
     their published copy), its replay buffer and generators, and its log (mlpcpg.train.SACRun).
 
-    Random streams besides the collector's: replay sampling from a generator seeded with the
-    seed, the update noise from one that continues torch's global stream after the agent was
-    initialised from the seed (`update_noise_state`), as in a single run."""
+    Random streams: the run's own (mlpcpg.seeds), as in a single run: minibatches and update
+    noise from its `learner` generator, and the collector streams of `collector_generators`."""
 
     def __init__(self, config: TrainConfig, folder: GroupRunFolder, actor_spec: ActorSpec,
-                 actor: torch.nn.Module, update_noise_state: torch.Tensor, eval_env,
-                 progress: bool):
+                 actor: torch.nn.Module, eval_env, progress: bool):
         self.config, self.folder, self.progress = config, folder, progress
         self.actor_spec = actor_spec
         self.actor, self.eval_env = actor, eval_env  # the actor acting and evaluated, on the CPU
         self.buffer = ReplayBuffer(config.replay_capacity, OBS_DIM, actor.state_dim, N_JOINTS)
-        self.generator = torch.Generator().manual_seed(config.seed)
-        self.noise_generator = torch.Generator()
-        self.noise_generator.set_state(update_noise_state)
+        self.generator = stream_generator(config.seed, "learner")
         self.step = self.episodes = 0
         self.rows: list[dict] = []
         self.timing: list[dict] = []
@@ -97,12 +91,9 @@ class GroupRun(SACRun):
 
     def collector_generators(self) -> tuple[torch.Generator, torch.Generator]:
         """The generators of the initial CPG states and of the action noise, as a single run of
-        this seed and collector has them (mlpcpg.train.Trainer, mlpcpg.rl.collector)."""
-        if self.config.collector == "inline":  # shared with replay sampling and update noise
-            return self.generator, self.noise_generator
-        child_seed = collector_seed(self.config.seed)
-        return (torch.Generator().manual_seed(child_seed),
-                torch.Generator().manual_seed(child_seed))
+        this seed has them (mlpcpg.rl.collector.for_run)."""
+        seed = self.config.seed
+        return stream_generator(seed, "cpg_start"), stream_generator(seed, "action_noise")
 
     def payload(self, learner: dict, collector: dict, group_size: int) -> dict:
         """The checkpoint payload: a single run's keys (mlpcpg.train.Trainer), with this run's
@@ -110,17 +101,17 @@ class GroupRun(SACRun):
         return {
             "train_config": self.config.to_dict(), "actor_spec": self.actor_spec.to_dict(),
             **learner, "buffer": self.buffer.state_dict(),
-            "rng": {"generator": self.generator.get_state(),
-                    "update_noise": self.noise_generator.get_state(), "collector": collector},
+            "rng": {"seed_plan": SEED_PLAN, "learner": self.generator.get_state(),
+                    "collector": collector},
             "progress": self._progress(), "provenance": self.folder.provenance(),
             "group_size": group_size,
         }
 
     def restore(self, payload: dict) -> None:
         """Continue from `payload` (the learner's and the collector's parts aside)."""
+        check_seed_plan(payload["rng"], f"the checkpoint {self.folder.checkpoint}")
         self.buffer.load_state_dict(payload["buffer"])
-        self.generator.set_state(payload["rng"]["generator"])
-        self.noise_generator.set_state(payload["rng"]["update_noise"])
+        self.generator.set_state(payload["rng"]["learner"])
         self._restore_progress(payload["progress"])
 
 
@@ -146,12 +137,11 @@ class GroupTrainer:
         torch.set_flush_denormal(True)
         spec = config.actor_spec()
         make_actor = partial(build_actor, spec)
-        agents, noise_states = [], []
+        agents = []
         for seed in seeds:
-            torch.manual_seed(seed)  # the networks of a single run of this seed
+            seed_networks(seed)  # the networks of a single run of this seed
             agents.append(SAC(make_actor(), OBS_DIM, N_JOINTS, config.sac,
                               frequency_loss=spec.frequency_loss).to(self.device))
-            noise_states.append(torch.get_rng_state())
         self.learner = StackedSAC(agents)
         self._published: list[torch.Tensor] = []  # the CPU copies of a GPU learner's actors
         if self.device.type == "cpu":
@@ -163,11 +153,10 @@ class GroupTrainer:
         self.eval_env = make_env("forward", **config.env_overrides())
         started, commit = now_iso(), git_commit()  # the commit of this code
         self.runs = []
-        for seed, out, actor, noise_state in zip(seeds, outs, actors, noise_states, strict=True):
+        for seed, out, actor in zip(seeds, outs, actors, strict=True):
             run_config = replace(config, seed=seed)
             folder = GroupRunFolder(out, run_config, started, commit, seeds)
-            self.runs.append(GroupRun(run_config, folder, spec, actor, noise_state,
-                                      self.eval_env, progress))
+            self.runs.append(GroupRun(run_config, folder, spec, actor, self.eval_env, progress))
         if resume:
             settle_checkpoints([run.folder.checkpoint for run in self.runs])
         payloads = [run.folder.start(resume, overwrite, config.configuration,
@@ -209,7 +198,8 @@ class GroupTrainer:
             run._session_start_step, run._session_start_time = run.step, run.wall_time
         self.collector = GroupCollector(
             partial(make_env, cfg.task, **cfg.training_env_overrides()),
-            [run.actor for run in runs], self.seeds, [run.collector_generators() for run in runs],
+            [run.actor for run in runs], [stream_seed(seed, "env") for seed in self.seeds],
+            [run.collector_generators() for run in runs],
             cfg.env_workers, concurrent=cfg.collector == "process")
         try:
             if self._collector_states is not None:
@@ -255,8 +245,7 @@ class GroupTrainer:
         sac = self.config.sac
         for _ in range(sac.updates_per_step):
             batches = [run.buffer.sample(sac.batch_size, run.generator) for run in self.runs]
-            noise = self.learner.draw_noise(sac.batch_size,
-                                            [run.noise_generator for run in self.runs])
+            noise = self.learner.draw_noise(sac.batch_size, [run.generator for run in self.runs])
             metrics = self.learner.update(
                 {key: torch.stack([batch[key] for batch in batches]).to(self.device)
                  for key in batches[0]}, noise)

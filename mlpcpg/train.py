@@ -25,10 +25,11 @@ from mlpcpg.actor_spec import build_actor
 from mlpcpg.checkpoint import save_checkpoint
 from mlpcpg.contract import N_JOINTS, OBS_DIM
 from mlpcpg.provenance import git_commit, now_iso
-from mlpcpg.rl.collector import Collector, ProcessCollector, Transition
+from mlpcpg.rl.collector import Collector, ProcessCollector, Transition, for_run
 from mlpcpg.rl.replay import ReplayBuffer
 from mlpcpg.rl.sac import SAC
 from mlpcpg.run_folder import IntervalLog, RunFolder
+from mlpcpg.seeds import SEED_PLAN, check_seed_plan, seed_networks, stream_generator
 from mlpcpg.train_config import TrainConfig, make_env
 
 
@@ -131,7 +132,7 @@ class Trainer(SACRun):
         self.checkpoint_path = self.folder.checkpoint
         torch.set_num_threads(config.threads)
         torch.set_flush_denormal(True)
-        torch.manual_seed(config.seed)
+        seed_networks(config.seed)
         self.actor_spec = config.actor_spec()
         self.env = (make_env(config.task, **config.training_env_overrides())
                     if config.collector == "inline" else None)
@@ -142,7 +143,7 @@ class Trainer(SACRun):
                          frequency_loss=self.actor_spec.frequency_loss)
         self.buffer = ReplayBuffer(config.replay_capacity, OBS_DIM, self.actor.state_dim,
                                    N_JOINTS)
-        self.generator = torch.Generator().manual_seed(config.seed)
+        self.generator = stream_generator(config.seed, "learner")  # minibatches, update noise
         self.step = 0
         self.episodes = 0
         self.rows: list[dict] = []  # metrics.csv: deterministic for a given config and seed
@@ -168,7 +169,8 @@ class Trainer(SACRun):
             "optimizers": {name: getattr(self.agent, name).state_dict()
                            for name in ("actor_opt", "critic_opt", "alpha_opt")},
             "buffer": self.buffer.state_dict(),
-            "rng": {"torch": torch.get_rng_state(), "generator": self.generator.get_state(),
+            "rng": {"seed_plan": SEED_PLAN, "networks": torch.get_rng_state(),
+                    "learner": self.generator.get_state(),
                     **(self.collector.rng_state() if self.collector is not None
                        else self._collector_rng or {})},
             "progress": self._progress(),
@@ -184,12 +186,13 @@ class Trainer(SACRun):
         return payload
 
     def _restore(self, payload: dict) -> None:
+        check_seed_plan(payload["rng"], f"the checkpoint {self.checkpoint_path}")
         self.agent.load_state_dict(payload["agent"])
         for name, state in payload["optimizers"].items():
             getattr(self.agent, name).load_state_dict(state)
         self.buffer.load_state_dict(payload["buffer"])
-        torch.set_rng_state(payload["rng"]["torch"])
-        self.generator.set_state(payload["rng"]["generator"])
+        torch.set_rng_state(payload["rng"]["networks"])
+        self.generator.set_state(payload["rng"]["learner"])
         self._collector_rng = payload["rng"]  # handed to the collector when the run starts
         self._restore_progress(payload["progress"])
 
@@ -197,8 +200,7 @@ class Trainer(SACRun):
     def _make_collector(self) -> Collector | ProcessCollector:
         cfg = self.config
         if cfg.collector == "inline":
-            collector: Collector | ProcessCollector = Collector(
-                self.env, self.actor, self.generator, cfg.seed)
+            collector: Collector | ProcessCollector = for_run(self.env, self.actor, cfg.seed)
         else:
             collector = ProcessCollector(
                 partial(make_env, cfg.task, **cfg.training_env_overrides()),
@@ -262,7 +264,9 @@ class Trainer(SACRun):
     def _learn(self) -> None:
         cfg = self.config
         for _ in range(cfg.sac.updates_per_step):
-            metrics = self.agent.update(self.buffer.sample(cfg.sac.batch_size, self.generator))
+            batch = self.buffer.sample(cfg.sac.batch_size, self.generator)
+            metrics = self.agent.update(batch, self.agent.draw_noise(cfg.sac.batch_size,
+                                                                     self.generator))
         self._log_update(dict(zip(metrics, torch.stack(list(metrics.values())).tolist(),
                                   strict=True)))
 

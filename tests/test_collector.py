@@ -1,4 +1,4 @@
-"""Experience collection in a child process: lockstep weights and its own random streams.
+"""Experience collection in a child process: lockstep weights and the run's random streams.
 
 (Kill-and-resume of a whole run with a process collector: tests/test_train.py.)
 """
@@ -11,8 +11,7 @@ import torch
 
 from mlpcpg.actor_spec import build_actor
 from mlpcpg.configurations import get_configuration
-from mlpcpg.rl.collector import Collector, ProcessCollector
-from mlpcpg.seeds import collector_seed
+from mlpcpg.rl.collector import ProcessCollector, for_run
 from mlpcpg.train import make_env
 
 SEED = 3
@@ -20,11 +19,9 @@ make_actor = partial(build_actor, get_configuration("adaptive-curve").spec())
 
 
 def _inline_twin(actor):
-    """An in-process collector with the child's seeds and a copy of `actor`'s weights."""
-    torch.manual_seed(collector_seed(SEED))
+    """An inline collector of the same run (the same streams) with a copy of `actor`'s weights."""
     twin = copy.deepcopy(actor)
-    generator = torch.Generator().manual_seed(collector_seed(SEED))
-    return Collector(make_env("forward"), twin, generator, SEED), twin
+    return for_run(make_env("forward"), twin, SEED), twin
 
 
 def _same(a, b) -> bool:
@@ -60,7 +57,7 @@ def test_the_child_acts_with_the_weights_published_after_the_previous_step():
         while _step(child).episode is None:
             pass
         state = child.rng_state()
-        assert set(state) == {"env", "collector_torch", "collector_generator"}
+        assert set(state) == {"env", "cpg_start", "action_noise"}
         collect = [_step(child) for _ in range(3)]
         child.set_rng_state(state)
         replay = [_step(child) for _ in range(3)]

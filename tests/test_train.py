@@ -77,6 +77,33 @@ def tiny_process_run(tmp_path_factory):
     return out
 
 
+def test_inline_and_process_collectors_draw_the_same_streams(tmp_path):
+    """Without updates the acting weights never change, so the two collectors differ in
+    nothing: the same episodes, the same replay buffer, the same metrics."""
+    no_updates = replace(TINY, steps=120, learning_starts=120, eval_interval=120)
+    buffers = []
+    for collector in ("inline", "process"):
+        train(replace(no_updates, collector=collector), tmp_path / collector, progress=False)
+        buffers.append(load_checkpoint(tmp_path / collector / "checkpoint.pt")["buffer"])
+    assert (tmp_path / "inline" / "metrics.csv").read_text() == \
+        (tmp_path / "process" / "metrics.csv").read_text()
+    inline, process = buffers
+    assert (inline["size"], inline["data"].keys()) == (process["size"], process["data"].keys())
+    for name, value in inline["data"].items():
+        assert torch.equal(value, process["data"][name]), name
+
+
+def test_a_checkpoint_of_another_seed_plan_is_not_resumed(tiny_run, tmp_path):
+    payload = load_checkpoint(tiny_run / "checkpoint.pt")
+    del payload["rng"]["seed_plan"]  # as written before seed plan 2
+    out = tmp_path / "plan1"
+    out.mkdir()
+    save_checkpoint(out / "checkpoint.pt", payload)
+    (out / "run.json").write_text((tiny_run / "run.json").read_text())
+    with pytest.raises(ValueError, match="written with seed plan 1; this code draws seed plan 2"):
+        Trainer(replace(TINY, steps=480), out, resume=True, progress=False)
+
+
 @pytest.mark.parametrize("collector", ["inline", "process"])
 def test_sigkill_then_resume_matches_uninterrupted_run(collector, request, tmp_path):
     reference = request.getfixturevalue("tiny_run" if collector == "inline"
@@ -136,11 +163,14 @@ def test_a_resumed_run_can_extend_its_budget_but_not_cut_it(tiny_run, tmp_path, 
 
 
 def test_divergence_stops_with_the_step_and_keeps_the_checkpoint(tmp_path, monkeypatch):
-    trainer = Trainer(TINY, tmp_path, progress=False)
+    # The paper's start (section III-H): its first episodes end within a few steps, so
+    # checkpoints fall before the divergence at step 100.
+    trainer = Trainer(replace(TINY, task="paper", checkpoint_interval=20), tmp_path,
+                      progress=False)
     original = trainer.agent.update
 
-    def poisoned(batch):
-        metrics = original(batch)
+    def poisoned(batch, noise):
+        metrics = original(batch, noise)
         if trainer.step >= 100:
             metrics["loss/critic"] = torch.tensor(math.nan)
         return metrics
@@ -148,7 +178,7 @@ def test_divergence_stops_with_the_step_and_keeps_the_checkpoint(tmp_path, monke
     monkeypatch.setattr(trainer.agent, "update", poisoned)
     with pytest.raises(DivergenceError, match="loss/critic became nan at step 100"):
         trainer.run()
-    assert load_checkpoint(tmp_path / "checkpoint.pt")["progress"]["step"] >= 60
+    assert 20 <= load_checkpoint(tmp_path / "checkpoint.pt")["progress"]["step"] < 100
 
 
 @pytest.mark.parametrize("kwargs, message", [
@@ -370,7 +400,9 @@ def test_metrics_have_a_header_from_the_start_and_plain_newlines(tmp_path):
 
 def test_a_run_also_checkpoints_by_wall_time(tmp_path):
     # checkpoint_interval beyond the budget: only the wall-time rule can checkpoint mid-run
-    config = replace(TINY, steps=120, checkpoint_interval=10_000, checkpoint_seconds=1e-3)
+    # and the paper's start, whose episodes end within a few steps
+    config = replace(TINY, steps=120, checkpoint_interval=10_000, checkpoint_seconds=1e-3,
+                     task="paper")
     trainer = Trainer(config, tmp_path, progress=False)
     saved = []
     original = trainer._checkpoint

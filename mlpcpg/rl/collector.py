@@ -10,8 +10,9 @@ with the weights published after the updates of step t - 1, the learner runs the
 step t - 1 (on the replay buffer up to transition t - 1), then publishes its weights once the
 child has returned transition t. The staleness is therefore bounded and fixed: the acting
 weights have seen the data up to transition t - 2 instead of t - 1, one environment step
-(40 ms) behind the serial loop, and a run is as deterministic as the serial one (the child has
-its own random streams, seeded from the run's seed and saved in checkpoints).
+(40 ms) behind the serial loop, and a run is as deterministic as the serial one. Both draw the
+run's collector streams (`for_run`: action noise, initial CPG states, the env's, mlpcpg.seeds),
+so that the two collectors differ only in the weights they act with.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from torch import nn
 
 from mlpcpg.child_process import stop_child
 from mlpcpg.policies.base import sample_squashed
-from mlpcpg.seeds import collector_seed
+from mlpcpg.seeds import stream_generator, stream_seed
 
 
 @dataclass
@@ -57,18 +58,18 @@ class Collector:
     (mlpcpg.rl.group_collector), `env` is None and the caller passes each episode's first
     observation to `begin_episode` and each env step's result to `record`.
 
-    Random streams: action noise comes from `noise_generator` (default: torch's global
-    generator), initial CPG states from `generator`, and the environment's from its own
-    `np_random` (seeded with `seed` at the first reset unless `seed` is None).
+    Random streams: action noise comes from `noise_generator`, initial CPG states from
+    `generator`, and the environment's from its own `np_random` (seeded with `env_seed` at the
+    first reset unless `env_seed` is None). `for_run` builds one with a run's streams.
     """
 
     concurrent = False
 
-    def __init__(self, env, actor: nn.Module, generator: torch.Generator, seed: int | None,
-                 noise_generator: torch.Generator | None = None):
+    def __init__(self, env, actor: nn.Module, generator: torch.Generator,
+                 noise_generator: torch.Generator, env_seed: int | None):
         self.env, self.actor, self.generator = env, actor, generator
         self.noise_generator = noise_generator
-        self._reset_seed = seed
+        self._reset_seed = env_seed
         self._obs: np.ndarray | None = None
         self._state: torch.Tensor | None = None
         self._return, self._length = 0.0, 0
@@ -94,8 +95,7 @@ class Collector:
         """The action (12,) sampled for the current observation (kept for `record`)."""
         with torch.no_grad():
             self._out = self.actor(torch.as_tensor(self._obs).unsqueeze(0), self._state)
-            noise = (None if self.noise_generator is None else
-                     torch.randn(self._out.mean.shape, generator=self.noise_generator))
+            noise = torch.randn(self._out.mean.shape, generator=self.noise_generator)
             action, _ = sample_squashed(self._out.mean, self._out.log_std, noise)
         self._action = action[0].numpy()
         return self._action
@@ -125,16 +125,14 @@ class Collector:
         and the generators' states; None values outside an episode."""
         return {"obs": self._obs, "state": self._state, "return": self._return,
                 "length": self._length, "generator": self.generator.get_state(),
-                "noise_generator": (None if self.noise_generator is None
-                                    else self.noise_generator.get_state())}
+                "noise_generator": self.noise_generator.get_state()}
 
     def set_episode_state(self, state: dict[str, Any]) -> None:
         """Continue from an `episode_state`."""
         self._obs, self._state = state["obs"], state["state"]
         self._return, self._length = state["return"], state["length"]
         self.generator.set_state(state["generator"])
-        if self.noise_generator is not None:
-            self.noise_generator.set_state(state["noise_generator"])
+        self.noise_generator.set_state(state["noise_generator"])
 
     # The lockstep interface of ProcessCollector: here collection happens at `end_step`.
     def begin_step(self) -> None:
@@ -144,17 +142,27 @@ class Collector:
         return self.step()
 
     def rng_state(self) -> dict[str, Any]:
-        """The collector's own random state (torch's and `generator` are the caller's)."""
-        return {"env": self.env.np_random.bit_generator.state}
+        """The collector's random streams, saved at an episode boundary."""
+        return {"env": self.env.np_random.bit_generator.state,
+                "cpg_start": self.generator.get_state(),
+                "action_noise": self.noise_generator.get_state()}
 
     def set_rng_state(self, state: dict[str, Any]) -> None:
         """Restore a state saved at an episode boundary; the next step starts an episode."""
         self.env.reset(seed=0)  # creates np_random; its state is replaced next
         self.env.np_random.bit_generator.state = state["env"]
+        self.generator.set_state(state["cpg_start"])
+        self.noise_generator.set_state(state["action_noise"])
         self._reset_seed, self._obs = None, None
 
     def close(self) -> None:
         pass
+
+
+def for_run(env, actor: nn.Module, run_seed: int) -> Collector:
+    """A `Collector` drawing the collector streams of the run `run_seed` (mlpcpg.seeds)."""
+    return Collector(env, actor, stream_generator(run_seed, "cpg_start"),
+                     stream_generator(run_seed, "action_noise"), stream_seed(run_seed, "env"))
 
 
 def _child_main(connection, make_env, make_actor, weights: torch.Tensor, seed: int) -> None:
@@ -163,22 +171,16 @@ def _child_main(connection, make_env, make_actor, weights: torch.Tensor, seed: i
     torch.set_flush_denormal(True)
     actor = make_actor()
     torch.nn.utils.vector_to_parameters(weights, actor.parameters())  # views into `weights`
-    torch.manual_seed(collector_seed(seed))
-    generator = torch.Generator().manual_seed(collector_seed(seed))
-    collector = Collector(make_env(), actor, generator, seed)
+    collector = for_run(make_env(), actor, seed)
     try:
         while True:
             command, argument = connection.recv()
             if command == "step":
                 connection.send(collector.step())
             elif command == "rng":
-                connection.send({**collector.rng_state(),
-                                 "collector_torch": torch.get_rng_state(),
-                                 "collector_generator": generator.get_state()})
+                connection.send(collector.rng_state())
             elif command == "set_rng":
                 collector.set_rng_state(argument)
-                torch.set_rng_state(argument["collector_torch"])
-                generator.set_state(argument["collector_generator"])
             elif command == "close":
                 return
     except (EOFError, KeyboardInterrupt):  # the learner is gone
@@ -224,7 +226,7 @@ class ProcessCollector:
             self._weights.copy_(torch.nn.utils.parameters_to_vector(self.actor.parameters()))
 
     def rng_state(self) -> dict[str, Any]:
-        """The child's random state: its environment's, torch's and its CPG-state generator's."""
+        """The child's random streams (`Collector.rng_state`)."""
         self._connection.send(("rng", None))
         return self._receive()
 

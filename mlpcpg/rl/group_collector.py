@@ -9,9 +9,9 @@ mlpcpg.rl.collector.ProcessCollector: transition t of a run is collected with th
 after the updates of step t - 1, which saw the data up to transition t - 2. How the envs are
 spread over workers does not change any number.
 
-Random streams of run k: its environment's `np_random`, seeded with the run's seed at the first
+Random streams of run k: its environment's `np_random`, seeded with `seeds[k]` at the first
 reset, and the generators of its initial CPG states and action noise, which the caller
-chooses (mlpcpg.group_train: those a single run of the same seed and collector uses).
+chooses (mlpcpg.group_train: the streams of a single run of the same seed, mlpcpg.seeds).
 
 Checkpoints may fall inside the runs' episodes: each run's state holds its running episode's
 start (the seed, or its environment's random state before that reset) and its actions so far,
@@ -76,15 +76,15 @@ def serve(envs: Sequence[JueyingEnv], command: str, argument: Any) -> Any:
 
 
 class GroupCollector:
-    """The K runs' collection (module docstring). `actors[k]` acts for run k (`seeds[k]`),
-    drawing initial CPG states and action noise from `generators[k]` (a pair); `make_env` is a
-    picklable callable building one environment."""
+    """The K runs' collection (module docstring). `actors[k]` acts for run k, whose env is
+    seeded with `seeds[k]`, drawing initial CPG states and action noise from `generators[k]`
+    (a pair); `make_env` is a picklable callable building one environment."""
 
     def __init__(self, make_env: Callable[[], JueyingEnv], actors: Sequence[nn.Module],
                  seeds: Sequence[int], generators: Sequence[tuple[torch.Generator, ...]],
                  workers: int, concurrent: bool):
         self.concurrent = concurrent
-        self.collectors = [Collector(None, actor, states, None, noise_generator=noise)
+        self.collectors = [Collector(None, actor, states, noise, None)
                            for actor, (states, noise) in zip(actors, generators, strict=True)]
         blocks = np.array_split(np.arange(len(seeds)), max(workers, 1))
         self._sizes = [len(block) for block in blocks]

@@ -39,7 +39,7 @@ from mlpcpg.provenance import git_commit, now_iso
 from mlpcpg.rl.ppo.config import runner_config
 from mlpcpg.rl.ppo.cpg_env import CPGStateEnv
 from mlpcpg.run_folder import IntervalLog, RunFolder
-from mlpcpg.seeds import ppo_env_seed
+from mlpcpg.seeds import SEED_PLAN, check_seed_plan, seed_networks, stream_generator, stream_seed
 from mlpcpg.train import DivergenceError, check_finite
 from mlpcpg.train_config import TrainConfig, make_env
 
@@ -65,12 +65,12 @@ class PPOTrainer(IntervalLog):
         self.checkpoint_path = self.folder.checkpoint
         torch.set_num_threads(config.threads)
         torch.set_flush_denormal(True)
-        torch.manual_seed(config.seed)
+        seed_networks(config.seed)  # also rsl-rl's action sampling
         self.actor_spec = config.actor_spec()
-        self.generator = torch.Generator().manual_seed(config.seed)  # initial CPG states
+        self.generator = stream_generator(config.seed, "cpg_start")
         make_physics = partial(make_env, config.task, **config.training_env_overrides())
         physics = JueyingVecEnv(make_physics, ppo.num_envs, ppo.workers,
-                                seed=ppo_env_seed(config.seed, ppo.num_envs))
+                                seed=stream_seed(config.seed, "env"))
         self.env = CPGStateEnv(physics, self.actor_spec, self.generator)
         try:
             self._build(resume, overwrite)
@@ -105,7 +105,8 @@ class PPOTrainer(IntervalLog):
             "algo": "ppo", "train_config": self.config.to_dict(),
             "actor_spec": self.actor_spec.to_dict(),
             "actor": self.actor.state_dict(), "algorithm": self.alg.save(),
-            "rng": {"torch": torch.get_rng_state(), "generator": self.generator.get_state(),
+            "rng": {"seed_plan": SEED_PLAN, "networks": torch.get_rng_state(),
+                    "cpg_start": self.generator.get_state(),
                     "envs": self.env.env.rng_states()},
             "progress": {"step": self.step, "iteration": self.iteration,
                          "episodes": self.episodes, "rows": self.rows, "timing": self.timing,
@@ -126,9 +127,10 @@ class PPOTrainer(IntervalLog):
         return payload
 
     def _restore(self, payload: dict) -> None:
+        check_seed_plan(payload["rng"], f"the checkpoint {self.checkpoint_path}")
         self.alg.load(payload["algorithm"], None, strict=True)  # models, optimiser, lr
-        torch.set_rng_state(payload["rng"]["torch"])
-        self.generator.set_state(payload["rng"]["generator"])
+        torch.set_rng_state(payload["rng"]["networks"])
+        self.generator.set_state(payload["rng"]["cpg_start"])
         self.env.reset(payload["rng"]["envs"])  # new episodes (module docstring)
         progress = payload["progress"]
         self.step, self.iteration = progress["step"], progress["iteration"]
