@@ -18,7 +18,8 @@ CommandFn = Callable[[float, dict], np.ndarray]  # (time [s], last info) -> comm
 
 
 def rollout(actor: nn.Module, env: JueyingEnv, seed: int, command: CommandFn | np.ndarray,
-            steps: int | None = None, stop_on_fall: bool = True) -> pd.DataFrame:
+            steps: int | None = None, stop_on_fall: bool = True,
+            observe: Callable[[dict], None] | None = None) -> pd.DataFrame:
     """Run the deterministic policy (action = tanh(mean)) for one episode.
 
     `command` is a fixed goal (v_x, v_y, yaw rate) or a function of time and the last step's
@@ -28,11 +29,16 @@ def rollout(actor: nn.Module, env: JueyingEnv, seed: int, command: CommandFn | n
     joint velocities [rad/s], foot contacts, foot-centre positions (world) [m], mechanical
     energy of the step [J], `fell`. The CPG state columns (`state_i`) and `frequency` are those
     the step started from; every other measurement is taken at the end of the step.
+
+    `observe`, if given, is called with the info of the reset and of every step, while the
+    simulation is in the state that info describes (e.g. to photograph it).
     """
     generator = torch.Generator().manual_seed(seed)
     command_fn = command if callable(command) else (lambda t, info: np.asarray(command))
     obs, info = env.reset(seed=seed, options={"command": command_fn(0.0, {})})
     state = actor.initial_state(1, generator)
+    if observe is not None:
+        observe(info)
     limit = steps or env.config.max_episode_steps
     rows = []
     for _ in range(limit):
@@ -46,6 +52,8 @@ def rollout(actor: nn.Module, env: JueyingEnv, seed: int, command: CommandFn | n
         state = out.next_state
         row.update(_step_record(env, obs, reward, info, terminated))
         rows.append(row)
+        if observe is not None:
+            observe(info)
         if (terminated and stop_on_fall) or truncated:
             break
         env.set_command(command_fn(info["time"], info))

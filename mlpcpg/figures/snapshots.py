@@ -15,67 +15,25 @@ distribution; the file records both.
 from __future__ import annotations
 
 import json
-import math
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from mlpcpg.checkpoint import load_policy
-from mlpcpg.envs.config import EnvConfig, InitDistribution
-from mlpcpg.envs.jueying import JueyingEnv, render_rgb
+from mlpcpg.envs.jueying import JueyingEnv
 from mlpcpg.envs.simulator import pybullet as p
 from mlpcpg.evaluation.rollout import rollout
 from mlpcpg.evaluation.settings import initial_cpg, trained_env
 from mlpcpg.figures.catalog import SCENARIOS
+from mlpcpg.figures.scene import (
+    Camera,
+    FrameRecorder,
+    camera_for_path,
+    check_scenario,
+    measure_path,
+    scene_env,
+)
 from mlpcpg.io import atomic_write
-
-RENDER_FOV_DEG = 60.0  # vertical field of view of `render_rgb`
-CAMERA_YAW_DEG, CAMERA_PITCH_DEG = 0.0, -15.0  # side view, looking slightly down
-MIN_CAMERA_DISTANCE = 2.5  # [m]
-FRAME_MARGIN = 0.7  # [m] kept in view beyond the base path on each side (half body + legs)
-
-
-@dataclass(frozen=True)
-class Camera:
-    """Where the fixed camera looks: `target` (world, m) from `distance` [m]."""
-
-    target: tuple[float, float, float]
-    distance: float
-
-    def render(self, client: int, width: int, height: int) -> np.ndarray:
-        return render_rgb(client, self.target, width, height, self.distance, CAMERA_YAW_DEG,
-                          CAMERA_PITCH_DEG)
-
-
-def camera_for_path(x: np.ndarray, y: np.ndarray, z: np.ndarray, aspect: float) -> Camera:
-    """A camera centred on the base path that keeps its whole x extent in view."""
-    half_width = (float(x.max()) - float(x.min())) / 2 + FRAME_MARGIN
-    tan_half_horizontal = math.tan(math.radians(RENDER_FOV_DEG) / 2) * aspect
-    distance = max(MIN_CAMERA_DISTANCE, half_width / tan_half_horizontal)
-    target = ((float(x.max()) + float(x.min())) / 2, float(y.mean()), float(z.mean()))
-    return Camera(target, distance)
-
-
-class FrameRecorder:
-    """A fixed command for `rollout` that also photographs the scene at chosen policy steps.
-
-    `rollout` calls its command function at reset (time 0) and after every step, with the
-    simulation in the state just reached: that is when the frame of that step is taken.
-    """
-
-    def __init__(self, env: JueyingEnv, command: np.ndarray, steps: set[int], camera: Camera,
-                 width: int, height: int):
-        self.env, self.command, self.steps, self.camera = env, command, steps, camera
-        self.width, self.height = width, height
-        self.frames: list[np.ndarray] = []
-        self.times: list[float] = []
-
-    def __call__(self, time: float, info: dict) -> np.ndarray:
-        if round(time / self.env.config.policy_dt) in self.steps:
-            self.frames.append(self.camera.render(self.env.client, self.width, self.height))
-            self.times.append(time)
-        return self.command
 
 
 def empty_scene(env: JueyingEnv, camera: Camera, width: int, height: int) -> np.ndarray:
@@ -102,30 +60,22 @@ def record_snapshots(checkpoint: Path, scenario: str, out_dir: Path, frames: int
     of the trained environment's EnvConfig overrides) and cpg_start. An episode ends
     early if the robot falls: the frames then span what it did.
     """
-    if scenario not in SCENARIOS:
-        raise ValueError(f"unknown scenario {scenario!r}; allowed: {', '.join(SCENARIOS)}")
+    check_scenario(scenario)
     if frames < 1:
         raise ValueError(f"frames must be >= 1, got {frames}")
     actor, payload = load_policy(Path(checkpoint))
-    spec = SCENARIOS[scenario]
     trained = trained_env(payload["train_config"])
-    config = EnvConfig(episode_seconds=duration_s or spec.duration_s,
-                       init=InitDistribution.preset("forward"), **{**trained, **spec.env})
+    seconds = duration_s or SCENARIOS[scenario].duration_s
     command = np.array([speed, 0.0, 0.0])
 
-    env = JueyingEnv(config)
-    try:
-        path = rollout(actor, env, seed, command)
-    finally:
-        env.close()
-    camera = camera_for_path(path["x"].to_numpy(), path["y"].to_numpy(), path["z"].to_numpy(),
-                             width / height)
-    steps = {int(s) for s in np.linspace(0, len(path) - 1, frames).round()}
+    path = measure_path(actor, scenario, trained, seconds, seed, command)
+    camera = camera_for_path(path[:, 0], path[:, 1], path[:, 2], width / height)
+    steps = {int(s) for s in np.linspace(0, len(path) - 1, frames).round()}  # 0: after reset
 
-    env = JueyingEnv(config)
+    env = scene_env(scenario, trained, seconds)
     try:
-        recorder = FrameRecorder(env, command, steps, camera, width, height)
-        rollout(actor, env, seed, recorder, steps=len(path))
+        recorder = FrameRecorder(env, lambda info: camera, steps, width, height)
+        rollout(actor, env, seed, command, steps=len(path) - 1, observe=recorder)
         background = empty_scene(env, camera, width, height)
     finally:
         env.close()
