@@ -1,4 +1,4 @@
-"""MLP-CPG replication pipeline: train -> evaluate -> snapshots -> tables -> figures.
+"""MLP-CPG replication pipeline: train -> evaluate -> snapshots, videos -> tables -> figures.
 
     snakemake --cores 2 figures                                      # full experiment
     snakemake --cores 2 figures --configfile workflows/config/smoke.yaml   # minutes
@@ -25,6 +25,7 @@ include: "workflows/rules/common.smk"
 include: "workflows/rules/train.smk"
 include: "workflows/rules/evaluate.smk"
 include: "workflows/rules/snapshots.smk"
+include: "workflows/rules/videos.smk"
 include: "workflows/rules/aggregate.smk"
 include: "workflows/rules/figures.smk"
 
@@ -34,16 +35,23 @@ rule all:
     input:
         figure_files(),
         table_files(),
+        video_files(),
 
 
 rule figures:
-    """The figures and the across-seed tables they summarise, so that `--report` works after
-    it (the report shows both)."""
+    """The figures, the across-seed tables they summarise and the videos, so that `--report`
+    works after it (the report shows all three)."""
     input:
         figure_files(),
         table_files(),
+        video_files(),
 
 
 rule tables:
     input:
         table_files(),
+
+
+rule videos:
+    input:
+        video_files(),

@@ -26,6 +26,7 @@ print(sorted(m for m in {heavy!r} if m in sys.modules))
 @pytest.mark.parametrize("argv", [["--help"], ["train", "--help"], ["walk-check", "--help"],
                                   ["evaluate", "--help"], ["aggregate", "--help"],
                                   ["figures", "--help"], ["snapshots", "--help"],
+                                  ["video", "--help"],
                                   ["status", "--help"], ["export-policy", "--help"],
                                   ["train", "--config", "nope", "--steps", "1", "--out", "x"]])
 def test_parsing_loads_no_heavy_module(argv):
@@ -37,7 +38,8 @@ def test_parsing_loads_no_heavy_module(argv):
 def test_settings_modules_load_no_heavy_module():
     """What the pipeline imports at parse time (check_config, the registries) is as light."""
     modules = ("mlpcpg.train_config", "mlpcpg.evaluation.settings", "mlpcpg.configurations",
-               "mlpcpg.figures.catalog", "mlpcpg.evaluation.schema", "mlpcpg.seeds")
+               "mlpcpg.figures.catalog", "mlpcpg.figures.video_settings",
+               "mlpcpg.evaluation.schema", "mlpcpg.seeds")
     probe = (f"import sys, importlib\nfor m in {modules!r}: importlib.import_module(m)\n"
              f"print(sorted(m for m in {HEAVY!r} if m in sys.modules))")
     result = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
@@ -49,6 +51,7 @@ def test_settings_modules_load_no_heavy_module():
     ["walk-check", "--checkpoint", POLICY, "--episodes", "1", "--out", "{blocked}/check.json"],
     ["evaluate", "--checkpoint", POLICY, "--out", "{blocked}/eval"],
     ["snapshots", "--checkpoint", POLICY, "--out", "{blocked}/snapshots"],
+    ["video", "--checkpoint", POLICY, "--out", "{blocked}/videos"],
     ["figures", "--only", "2", "--out", "{blocked}/figures"],
     ["train", "--config", "adaptive-curve", "--steps", "10", "--out", "{blocked}/run"],
 ])

@@ -57,8 +57,8 @@ def expected_jobs(config: dict, grouped: bool = False) -> dict[str, int]:
     (the workstation profile's train_jobs, which Snakemake applies by itself: profiles/)."""
     runs = len(config["configurations"]) * len(config["seeds"])
     training = {"train_group": len(config["configurations"])} if grouped else {"train": runs}
-    return {**training, "evaluate": runs, "snapshots": 5, "aggregate": 1, "figure": 8,
-            "all": 1}
+    return {**training, "evaluate": runs, "snapshots": 5, "video": 5, "aggregate": 1,
+            "figure": 8, "all": 1}
 
 
 @pytest.mark.parametrize("configfile", [None, SMOKE, WALKING], ids=["default", "smoke", "walking"])
@@ -124,10 +124,11 @@ def test_schema_names_exactly_the_known_configurations():
 
 
 def test_schema_and_settings_dataclasses_agree():
-    """The schema's train and evaluate blocks say what the dataclasses say: every field but
-    the wildcards, the task, threads and env workers (machine facts), with the same type,
-    default, allowed values and bounds (mlpcpg.options.schema_properties)."""
+    """The schema's train, evaluate and videos blocks say what the dataclasses say: every
+    field but the wildcards, the task, threads and env workers (machine facts), with the same
+    type, default, allowed values and bounds (mlpcpg.options.schema_properties)."""
     from mlpcpg.evaluation.settings import EvalSettings
+    from mlpcpg.figures.video_settings import VideoSettings
     from mlpcpg.options import schema_properties
     from mlpcpg.rl.ppo_settings import PPOConfig
     from mlpcpg.rl.sac import SACConfig
@@ -137,13 +138,15 @@ def test_schema_and_settings_dataclasses_agree():
     train = schema["train"]["properties"]
     blocks = {"train": {k: v for k, v in train.items() if k != "ppo"},
               "train.ppo": train["ppo"]["properties"],
-              "evaluate": schema["evaluate"]["properties"]}
+              "evaluate": schema["evaluate"]["properties"],
+              "videos": schema["videos"]["properties"]}
     expected = {
         "train": {**schema_properties(TrainConfig, skip=("configuration", "seed", "task",
                                                          "threads", "env_workers")),
                   **schema_properties(SACConfig)},
         "train.ppo": schema_properties(PPOConfig, prefix="ppo_"),
         "evaluate": schema_properties(EvalSettings),
+        "videos": schema_properties(VideoSettings),
     }
     for block, properties in expected.items():
         written = blocks[block]
@@ -201,7 +204,8 @@ def test_invalid_config_is_rejected_naming_the_field(tmp_path, bad, field, messa
     ({"evaluate": {"sweep_seconds": float("inf")}},
      "eval.sweep_seconds must be a finite number > 0, got inf"),
     ({"evaluate": {"warmup_seconds": 20.0}}, "eval.warmup_seconds (20.0) must be shorter"),
-], ids=["nan-xi-bound", "inf-sweep", "warmup-over-sweep"])
+    ({"videos": {"fps": 10.0}}, "video.fps must be the policy rate of 25 Hz divided by a whole"),
+], ids=["nan-xi-bound", "inf-sweep", "warmup-over-sweep", "fps-not-a-divisor"])
 def test_values_the_dataclasses_refuse_fail_at_parse_time(tmp_path, bad, message):
     """Non-finite numbers pass JSON-schema validation; the dataclass checks run when the
     workflow is parsed, so even a dry run fails before any job."""

@@ -33,6 +33,7 @@ LOCAL_CLUSTER = ("--workflow-profile", str(PROFILE), "--slurm-status-command", "
 # provenance (start and end times, paths), pickled or compressed binaries with timestamps
 UNCOMPARED = ("timing.csv", "progress.json", "run.json", "provenance.json",
               ".pt", ".npz", ".png", ".pdf")
+UNCOMPARED_FOLDERS = {"results/videos/": ".json"}  # the GIFs' sidecars: provenance times
 
 pytestmark = pytest.mark.slow
 
@@ -71,13 +72,17 @@ def slurm_jobs(workdir: Path) -> dict[str, list[tuple[str, str]]]:
 
 
 def compared_files(workdir: Path) -> dict[str, bytes]:
-    """Every output file that must be byte-identical between two runs: tables, metrics."""
+    """Every output file that must be byte-identical between two runs: tables, metrics,
+    videos."""
     files = {}
     paths = [*(workdir / "results").rglob("*"), *(workdir / "paper_figures").rglob("*")]
     for path in sorted(paths):
         relative = path.relative_to(workdir).as_posix()
         if path.is_file() and not relative.startswith(("results/logs/", "results/benchmarks/")):
-            files[relative] = b"" if relative.endswith(UNCOMPARED) else path.read_bytes()
+            skip = relative.endswith(UNCOMPARED) or any(
+                relative.startswith(folder) and relative.endswith(suffix)
+                for folder, suffix in UNCOMPARED_FOLDERS.items())
+            files[relative] = b"" if skip else path.read_bytes()
     return files
 
 

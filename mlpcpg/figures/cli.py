@@ -1,4 +1,4 @@
-"""Command line of the figures: `mlpcpg figures` and `mlpcpg snapshots`."""
+"""Command line of the figures: `mlpcpg figures`, `mlpcpg snapshots` and `mlpcpg video`."""
 
 from __future__ import annotations
 
@@ -6,9 +6,13 @@ import argparse
 import sys
 from pathlib import Path
 
+from mlpcpg.figures.video_settings import VideoSettings
+from mlpcpg.options import add_arguments, from_arguments
+
 
 def add_subcommands(sub: argparse._SubParsersAction) -> None:
-    """Register `figures` and `snapshots`; each sets `handler` to the function that runs it."""
+    """Register `figures`, `snapshots` and `video`; each sets `handler` to the function that
+    runs it."""
     from mlpcpg.figures.catalog import FIGURE_CATALOG as FIGURES
     from mlpcpg.figures.catalog import SCENARIOS
 
@@ -46,6 +50,18 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
                    help="episode length [s] (default: per scenario)")
     p.set_defaults(handler=_run_snapshots)
 
+    p = sub.add_parser("video", help="render one episode of a policy per scene as an animated "
+                       "GIF, with a JSON sidecar (provenance, whether and when it fell)",
+                       description="Every VideoSettings field is an option "
+                                   "(mlpcpg/figures/video_settings.py).")
+    p.add_argument("--checkpoint", type=Path, required=True, help="policy.pt or checkpoint.pt")
+    p.add_argument("--out", type=Path, required=True,
+                   help="folder for <scenario>.gif and <scenario>.json")
+    p.add_argument("--scenario", nargs="+", choices=list(SCENARIOS), default=list(SCENARIOS),
+                   help="scenes to render (default: all)")
+    add_arguments(p, VideoSettings)
+    p.set_defaults(handler=_run_video)
+
 
 def _run_figures(args: argparse.Namespace) -> None:
     from mlpcpg.figures.make import FigureInputs, make_all_figures
@@ -66,3 +82,15 @@ def _run_snapshots(args: argparse.Namespace) -> None:
         print(record_snapshots(args.checkpoint, scenario, args.out, frames=args.frames,
                                width=args.width, height=args.height, speed=args.speed,
                                seed=args.seed, duration_s=args.seconds))
+
+
+def _run_video(args: argparse.Namespace) -> None:
+    settings = VideoSettings(**from_arguments(args, VideoSettings))  # bad values fail first
+    args.out.mkdir(parents=True, exist_ok=True)  # as does an unwritable --out
+    import torch
+
+    from mlpcpg.figures.video import record_video
+
+    torch.set_num_threads(1)  # one small network per step: threads only add overhead
+    for scenario in args.scenario:
+        print(record_video(args.checkpoint, scenario, args.out, settings))

@@ -26,3 +26,7 @@ snapshots:
   frames: 2
   width: 160
   height: 120
+videos:
+  seconds: 2.0
+  width: 64
+  height: 48

@@ -4,6 +4,7 @@ Path layout (results/ is git-ignored except results/reference/):
     results/runs/<configuration>/seed<seed>/    training run (policy.pt, metrics.csv, run.json)
     results/eval/<configuration>/seed<seed>/    evaluation tables of that run
     results/snapshots/                          robot snapshots for the figures
+    results/videos/                             rollout GIFs (+ JSON) of the snapshot policy
     results/tables/                             across-seed tables
     paper_figures/                              the figures
     results/logs/, results/benchmarks/          one log and one benchmark file per job
@@ -42,6 +43,7 @@ def check_config():
     (non-finite numbers, cross-field rules), run at parse time so that a bad value fails
     before any job; and cross-field checks of the pipeline config itself."""
     from mlpcpg.evaluation.settings import EvalSettings
+    from mlpcpg.figures.video_settings import VideoSettings
     from mlpcpg.train_config import TrainConfig
 
     try:
@@ -49,6 +51,7 @@ def check_config():
             TrainConfig.from_flat({**config["train"], "configuration": name,
                                    "task": config["task"]})
         EvalSettings(**config["evaluate"])
+        VideoSettings(**config["videos"])
     except ValueError as e:
         raise ValueError(f"config: {e}") from None
     shot = config["snapshots"]
@@ -189,6 +192,11 @@ def figure_options(wildcards):
 def figure_files():
     """Every figure, PNG and PDF: the `figures` target."""
     return expand("paper_figures/{figure}.{ext}", figure=FIGURES, ext=("png", "pdf"))
+
+
+def video_files():
+    """A rollout GIF of the snapshot policy per scene: the `videos` target."""
+    return expand("results/videos/{scenario}.gif", scenario=SNAPSHOT_SCENARIOS)
 
 
 def table_files():

@@ -450,6 +450,27 @@ properties:
       height: {type: integer, minimum: 16, default: 240, description: "[px]"}
       speed: {type: number, exclusiveMinimum: 0, default: 1.0, description: "[m/s] forward"}
       seed: {type: integer, minimum: 0, default: 0, description: initial-state seed}
+  videos:
+    description: >
+      Rollout videos of the snapshot policy (`snapshots.configuration`, `snapshots.run_seed`),
+      one `mlpcpg video --<key-with-dashes>` option per key
+      (mlpcpg.figures.video_settings.VideoSettings).
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      seconds:
+        {type: number, exclusiveMinimum: 0, default: 10.0, description: "[s] episode length"}
+      fps:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 25.0
+        default: 12.5
+        description: "[Hz] frames per second: 25 Hz (the policy rate) divided by a whole number"
+      width: {type: integer, minimum: 16, default: 320, description: "[px]"}
+      height: {type: integer, minimum: 16, default: 240, description: "[px]"}
+      speed: {type: number, minimum: 0, default: 1.0, description: "[m/s] forward command"}
+      seed: {type: integer, minimum: 0, default: 0, description: initial-state seed}
   figures:
     description: Settings of `mlpcpg figures`.
     type: object
