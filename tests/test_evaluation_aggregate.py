@@ -43,6 +43,12 @@ def test_degenerate_and_tiny_samples():
     assert math.isnan(statistics.estimate([np.array([np.nan])]).value)
 
 
+def test_interval_of_two_seeds_is_their_range():
+    """claims.py rests its 2-seed rule on this: both seeds must lie beyond a threshold."""
+    est = statistics.estimate([np.array([0.2, 0.5])], statistics.iqm)
+    assert (est.value, est.ci_low, est.ci_high) == (pytest.approx(0.35), 0.2, 0.5)
+
+
 def test_stratified_bootstrap_resamples_within_strata():
     """Two strata far apart: a pooled mean always mixes 3 values of each, so its interval
     stays near the middle (an unstratified resample could draw all from one stratum)."""
@@ -101,6 +107,28 @@ def test_sweep_metrics_of_a_known_table():
     assert negative["sweep/step_length_hip_amplitude_corr"] == pytest.approx(-1.0)
 
 
+def test_step_length_speed_corr_by_hand():
+    """Walking speeds 1, 2, 3 m/s (measured 0.9, 1.8, 2.7) with step lengths 0.3, 0.5, 0.4:
+    ranks (1, 2, 3) and (1, 3, 2), d^2 = 0 + 1 + 1, rho = 1 - 6 * 2 / (3 * (9 - 1)) = 0.5.
+    The standing row (0 m/s) and the fall (4 m/s) would turn it negative if counted."""
+    sweep = sweep_table(fell_at_4=True).assign(step_length_touchdown=[0.6, 0.3, 0.5, 0.4, 0.05])
+    assert metrics.sweep_metrics(sweep)["sweep/step_length_speed_corr"] == pytest.approx(0.5)
+    assert metrics.sweep_metrics(sweep_table())["sweep/step_length_speed_corr"] == 1.0
+
+
+def provenance_of(task):
+    """An evaluation's provenance.json as evaluate.py writes it, reduced to the run's task."""
+    return {"config": {"checkpoint_provenance": {"config": {"task": task}}}}
+
+
+def test_trained_speed_comes_from_the_recorded_task():
+    assert metrics.trained_metrics(provenance_of("steer")) == {metrics.TRAINED_SPEED: 2.0}
+    assert metrics.trained_metrics(provenance_of("paper")) == {metrics.TRAINED_SPEED: 5.0}
+    assert metrics.trained_metrics(provenance_of("forward")) == {metrics.TRAINED_SPEED: 1.0}
+    assert metrics.trained_metrics({"config": {"checkpoint_provenance": None}}) == {}
+    assert metrics.trained_metrics(None) == {}
+
+
 def test_robustness_metrics_average_trials():
     trials = pd.DataFrame({"scenario": ["stairs"] * 4, "trial": range(4),
                            "success": [True, True, False, True], "distance": [4.0, 5, 1, 6],
@@ -121,21 +149,26 @@ def per_seed(values: dict[tuple[str, str], list[float]]) -> pd.DataFrame:
 
 
 SLOPE = "sweep/frequency_speed_slope"
-SLOPE_CLAIM = claims.CLAIMS[0]
 
 
 @pytest.mark.parametrize(("curve", "free", "verdict"), [
     ([0.4, 0.5, 0.6], [0.3, 0.5, 0.4], claims.REPRODUCED),
     ([0.4, 0.5, 0.6], [-0.3, -0.5, -0.4], claims.NOT_REPRODUCED),
     ([0.4, 0.5, 0.6], [-0.5, 0.6, 0.1], claims.INCONCLUSIVE),  # interval straddles 0
-    ([0.4, 0.5, 0.6], [0.5], claims.INCONCLUSIVE),  # one seed
-    ([0.4, 0.5, 0.6], [], claims.INCONCLUSIVE),  # missing configuration
+    ([0.4, 0.5], [0.1, 0.3], claims.REPRODUCED),  # 2 seeds, both above
+    ([0.4, 0.5], [-0.1, -0.3], claims.NOT_REPRODUCED),  # 2 seeds, both below
+    ([0.4, 0.5], [0.5, -0.1], claims.INCONCLUSIVE),  # 2 seeds disagree: no verdict
+    ([0.4, 0.5, 0.6], [0.5, np.nan], claims.NOT_TESTABLE),  # one seed with a value
+    ([0.4, 0.5, 0.6], [], claims.NOT_TESTABLE),  # configuration not evaluated
 ])
 def test_threshold_claim_verdicts(curve, free, verdict):
     data = per_seed({("adaptive-curve", SLOPE): curve, ("adaptive-free", SLOPE): free})
-    evidence, got = SLOPE_CLAIM.judge(data)
+    evidence, got = claims.SLOPE_CLAIM.judge(data)
     assert got == verdict
-    assert "adaptive-free" in evidence
+    assert "adaptive-curve sweep/frequency_speed_slope: IQM" in evidence  # shown in every case
+    if verdict == claims.NOT_TESTABLE:
+        assert "adaptive-free sweep/frequency_speed_slope: " + (
+            "1 of 2 seed(s) with a value, need 2" if free else "not evaluated") in evidence
 
 
 COT = "sweep/cost_of_transport@low"
@@ -144,34 +177,88 @@ COT = "sweep/cost_of_transport@low"
 @pytest.mark.parametrize(("fixed", "adaptive", "configs", "verdict"), [
     ([2.0, 2.1, 1.9], [1.0, 1.1, 0.9], claims.CPG_CONFIGURATIONS, claims.REPRODUCED),
     ([1.0, 1.1, 0.9], [2.0, 2.1, 1.9], claims.CPG_CONFIGURATIONS, claims.NOT_REPRODUCED),
+    ([2.0, 2.1], [1.0, 1.1], claims.CPG_CONFIGURATIONS, claims.REPRODUCED),
     ([2.0, 2.1, 1.9], [1.0, 1.1, 0.9], ("fixed-1.5hz", *claims.ADAPTIVE),
-     claims.INCONCLUSIVE),
+     claims.NOT_TESTABLE),
 ])
 def test_difference_claim_verdicts(fixed, adaptive, configs, verdict):
     values = {(c, COT): fixed if c in claims.FIXED else adaptive for c in configs}
-    evidence, got = claims.CLAIMS[2].judge(per_seed(values))
+    evidence, got = claims.COT_CLAIM.judge(per_seed(values))
     assert got == verdict
-    assert ("difference" in evidence) == (verdict != claims.INCONCLUSIVE)
+    assert ("difference" in evidence) == (verdict != claims.NOT_TESTABLE)
+
+
+def tracking_data(trained, shortfall, speeds=(0.0, 1.0, 2.0, 3.0, 4.0)):
+    """fixed-1.5hz seeds with trained/command_vx_max `trained` (NaN: not recorded) and
+    speed_shortfall `shortfall` at 2 m/s and 4 m/s (0 at the other sweep speeds)."""
+    values = {("fixed-1.5hz", metrics.TRAINED_SPEED): trained}
+    for v in speeds:
+        values["fixed-1.5hz", f"sweep/speed_shortfall@{v:g}"] = [
+            shortfall if v in (2.0, 4.0) else 0.0 for _ in trained]
+    return per_seed(values)
+
+
+@pytest.mark.parametrize(("trained", "shortfall", "speed", "verdict"), [
+    ([5.0, 5.0], 1.5, 4.0, claims.REPRODUCED),  # the paper's range: tested at 4 m/s
+    ([2.0, 2.0], 1.5, 2.0, claims.REPRODUCED),  # steer: tested at 2 m/s
+    ([2.0, 2.0], 0.1, 2.0, claims.NOT_REPRODUCED),
+    ([5.0, 2.0], 1.5, 2.0, claims.REPRODUCED),  # inside every seed's range
+    ([2.5, 2.5], 1.5, 2.0, claims.REPRODUCED),  # the highest sweep speed below 2.5 m/s
+])
+def test_tracking_claim_tests_the_highest_trained_sweep_speed(trained, shortfall, speed,
+                                                               verdict):
+    claim = claims.tracking_claim(tracking_data(trained, shortfall))
+    assert claim.metrics == (f"sweep/speed_shortfall@{speed:g}",)
+    assert claim.claim.startswith(f"Fixed 1.5 Hz fails to track {speed:g} m/s (")
+    assert ("the paper: 4 m/s" in claim.claim) == (speed != 4.0)
+    assert claim.judge(tracking_data(trained, shortfall))[1] == verdict
+
+
+@pytest.mark.parametrize(("data", "why"), [
+    (tracking_data([1.0, 1.0], 1.5, speeds=(0.0, 2.0, 4.0)), "no sweep speed in (0, 1] m/s"),
+    (tracking_data([2.0, np.nan], 1.5), "seed(s) 1: trained forward-command range not "
+                                        "recorded"),
+    (per_seed({}), "fixed-1.5hz sweep/speed_shortfall@4: not evaluated"),
+    (tracking_data([2.0], 1.5), "fixed-1.5hz sweep/speed_shortfall@2: 1 of 1 seed(s)"),
+])
+def test_tracking_claim_not_testable(data, why):
+    claim = claims.tracking_claim(data)
+    evidence, verdict = claim.judge(data)
+    assert verdict == claims.NOT_TESTABLE
+    assert why in evidence
+
+
+def test_step_length_speed_claim_needs_all_four_cpg_configurations():
+    metric = "sweep/step_length_speed_corr"
+    rising = {(c, metric): [0.8, 0.9] for c in claims.CPG_CONFIGURATIONS}
+    assert claims.STEP_LENGTH_SPEED_CLAIM.judge(per_seed(rising))[1] == claims.REPRODUCED
+    flat = {**rising, ("fixed-3hz", metric): [-0.2, -0.4]}
+    assert claims.STEP_LENGTH_SPEED_CLAIM.judge(per_seed(flat))[1] == claims.NOT_REPRODUCED
+    baseline = {**rising, ("baseline-phase-mlp", metric): [-1.0, -1.0]}
+    assert claims.STEP_LENGTH_SPEED_CLAIM.judge(per_seed(baseline))[1] == claims.REPRODUCED
 
 
 def test_robustness_claim_and_claims_table():
     scenarios = [f"robustness/success_rate@{s}" for s in
                  ("uneven_terrain", "perturbation", "stairs", "load")]
     passing = {(c, m): [1.0, 1.0, 0.9] for c in claims.CPG_CONFIGURATIONS for m in scenarios}
-    assert claims.CLAIMS[4].judge(per_seed(passing))[1] == claims.REPRODUCED
+    assert claims.ROBUSTNESS_CLAIM.judge(per_seed(passing))[1] == claims.REPRODUCED
     failing = {**passing, ("fixed-1.5hz", scenarios[2]): [0.0, 0.1, 0.0]}
-    assert claims.CLAIMS[4].judge(per_seed(failing))[1] == claims.NOT_REPRODUCED
+    assert claims.ROBUSTNESS_CLAIM.judge(per_seed(failing))[1] == claims.NOT_REPRODUCED
     table = claims.judge(per_seed(passing))
     assert table.columns.tolist() == list(CLAIMS_COLUMNS)
-    assert len(table) == len(claims.CLAIMS)
-    assert set(table["verdict"]) == {claims.REPRODUCED, claims.INCONCLUSIVE}
+    assert len(table) == len(claims.section_iv_claims(per_seed(passing))) == 6
+    assert set(table["verdict"]) == {claims.REPRODUCED, claims.NOT_TESTABLE}
 
 
 # ---------------------------------------------------------------- aggregate
 
 
-def write_eval(folder, configuration, seed, frequency_gain):
+def write_eval(folder, configuration, seed, frequency_gain, task=None):
+    """An evaluation folder; with `task`, a provenance.json recording the run's task."""
     write_table(folder, "velocity_sweep.csv", sweep_table(frequency_gain), configuration, seed)
+    if task:
+        (folder / "provenance.json").write_text(json.dumps(provenance_of(task)))
     trials = pd.DataFrame({"scenario": ["stairs", "load"], "trial": [0, 0],
                            "trial_seed": [0, 0], "success": [True, True],
                            "distance": [5.0, 6.0], "velocity_tracking_error": [0.1, 0.2]})
@@ -180,8 +267,10 @@ def write_eval(folder, configuration, seed, frequency_gain):
 
 
 def test_aggregate_writes_every_table(tmp_path):
-    folders = [write_eval(tmp_path / f"{c}{s}", c, s, 0.4 + 0.05 * s)
+    folders = [write_eval(tmp_path / f"{c}{s}", c, s, 0.4 + 0.05 * s, "steer")
                for c in ("adaptive-curve", "adaptive-free") for s in range(3)]
+    folders += [write_eval(tmp_path / f"fixed{s}", "fixed-1.5hz", s, 0.0, "steer")
+                for s in range(2)]
     written = aggregate(folders, tmp_path / "tables")
     assert sorted(p.name for p in written) == sorted([*AGGREGATE_TABLES, "provenance.json"])
     record = json.loads((tmp_path / "tables" / "provenance.json").read_text())
@@ -196,10 +285,16 @@ def test_aggregate_writes_every_table(tmp_path):
     assert group["strata"] == 2 and group["iqm"] == 1.0
     claims_table = pd.read_csv(tmp_path / "tables" / "claims.csv")
     assert claims_table.loc[0, "verdict"] == claims.REPRODUCED
-    assert (claims_table.loc[1:, "verdict"] == claims.INCONCLUSIVE).all()  # others missing
+    tracking = claims_table.loc[1]  # steer runs: tested at 2 m/s, where the shortfall is 0.2
+    assert tracking["claim"].startswith("Fixed 1.5 Hz fails to track 2 m/s")
+    assert tracking["metric"] == "sweep/speed_shortfall@2"
+    assert tracking["verdict"] == claims.NOT_REPRODUCED
+    assert (claims_table.loc[2:, "verdict"] == claims.NOT_TESTABLE).all()  # fixed-3hz missing
     md = (tmp_path / "tables" / "summary.md").read_text()
     assert "## adaptive-curve (n = 3 seeds: 0, 1, 2)" in md and "Power model" in md
-    assert "adaptive-free: 3" in (tmp_path / "tables" / "claims.md").read_text()
+    claims_md = (tmp_path / "tables" / "claims.md").read_text()
+    assert "adaptive-free: 3, fixed-1.5hz: 2" in claims_md
+    assert "both seeds agree" in claims_md
 
 
 def test_aggregate_rejects_bad_folders(tmp_path):

@@ -91,7 +91,7 @@ def test_aggregate_cli_on_evaluations(evaluated, tmp_path):
     for name in AGGREGATE_TABLES:
         assert (tmp_path / name).is_file()
     verdicts = pd.read_csv(tmp_path / "claims.csv")["verdict"]
-    assert (verdicts == "inconclusive").all()  # one seed of one configuration
+    assert (verdicts == "not testable at this budget").all()  # one seed of one configuration
 
 
 def corrupt_file(folder):

@@ -10,7 +10,6 @@ IV claims from these data (claims.py).
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -21,6 +20,7 @@ from mlpcpg.evaluation import claims, statistics
 from mlpcpg.evaluation.locomotion import POWER_MODEL
 from mlpcpg.evaluation.metrics import folder_metrics
 from mlpcpg.evaluation.schema import PER_SEED_COLUMNS, SUMMARY_COLUMNS
+from mlpcpg.evaluation.tables import read_provenance
 from mlpcpg.io import atomic_write_json, atomic_write_text
 from mlpcpg.provenance import now_iso, provenance
 
@@ -145,10 +145,6 @@ def aggregate(folders: Sequence[Path], out: Path) -> list[Path]:
         atomic_write_text(out / "claims.md", claims.markdown(verdicts, per_seed)),
         atomic_write_json(out / "provenance.json", {
             **provenance({"evals": [str(f) for f in folders]}, None, started),
-            "sources": {str(f): _read_json(Path(f) / "provenance.json") for f in folders},
+            "sources": {str(f): read_provenance(f) for f in folders},
         }),
     ]
-
-
-def _read_json(path: Path) -> dict | None:
-    return json.loads(path.read_text()) if path.is_file() else None

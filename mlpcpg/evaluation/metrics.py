@@ -11,13 +11,22 @@ commanded speed [m/s], a trajectory or a robustness scenario:
   on the measured speed over the commanded speeds > 0 without a fall (NaN below 3 speeds);
 * sweep/step_length_<hip|knee>_amplitude_corr: Spearman correlation over the same speeds
   between the touchdown step length and the mean hip-pitch (knee) CPG amplitude;
+* sweep/step_length_speed_corr: Spearman correlation over the same speeds between the measured
+  speed and the touchdown step length (Fig. 7A). A rank correlation, not a slope: the claim is
+  that step length rises with speed, not at what rate; it is unitless, so one threshold (0)
+  serves every configuration (a fixed-frequency policy's slope is ~1/f, set by its frequency);
+  and an odd speed counts by its rank, not its size. The touchdown step length, not
+  step_length_velocity (= measured speed / step frequency), which is built from the speed;
 * sweep/frequency_mismatch [Hz]: mean |measured step frequency - MLP frequency f| over the
   same speeds (how well f predicts the real gait frequency);
 * sweep/paper_start_<measured_speed|fell>@<v>: the same episodes started from the paper's
   initial CPG distribution, for a policy trained from another (rows with as_trained false);
 * trajectory/<column>@<curve> for tracking_error, path_completed, fall_time,
   velocity_tracking_error, fell;
-* robustness/<success_rate|distance|velocity_tracking_error>@<scenario>: means over trials.
+* robustness/<success_rate|distance|velocity_tracking_error>@<scenario>: means over trials;
+* trained/command_vx_max [m/s]: the top of the forward-command range the run trained on, from
+  the task in its recorded train config (provenance.json, config.checkpoint_provenance.config;
+  InitDistribution.preset); absent when the folder does not record it.
 """
 
 from __future__ import annotations
@@ -28,7 +37,8 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from mlpcpg.evaluation.tables import read_table
+from mlpcpg.envs.config import InitDistribution
+from mlpcpg.evaluation.tables import read_provenance, read_table
 
 SWEEP_COLUMNS = ("measured_speed", "cost_of_transport", "step_frequency", "frequency_feedback",
                  "step_length_velocity", "step_length_touchdown", "hip_amplitude",
@@ -37,6 +47,7 @@ TRAJECTORY_COLUMNS = ("tracking_error", "path_completed", "fall_time", "velocity
                       "fell")
 PAPER_START_COLUMNS = ("measured_speed", "fell")
 MIN_SPEEDS = 3  # commanded speeds needed for a slope or a correlation
+TRAINED_SPEED = "trained/command_vx_max"
 
 
 def speed_label(speed: float) -> str:
@@ -68,6 +79,8 @@ def sweep_metrics(sweep: pd.DataFrame) -> dict[str, float]:
     for joint in ("hip", "knee"):
         out[f"sweep/step_length_{joint}_amplitude_corr"] = _spearman(
             walking[f"{joint}_amplitude"], walking["step_length_touchdown"])
+    out["sweep/step_length_speed_corr"] = _spearman(walking["measured_speed"],
+                                                    walking["step_length_touchdown"])
     return out
 
 
@@ -106,6 +119,16 @@ def robustness_metrics(trials: pd.DataFrame) -> dict[str, float]:
     return out
 
 
+def trained_metrics(record: dict | None) -> dict[str, float]:
+    """trained/command_vx_max [m/s] of an evaluation's provenance record (see the module
+    docstring); empty when the record holds no train config with a task."""
+    run = ((record or {}).get("config", {}).get("checkpoint_provenance") or {}).get("config")
+    task = (run or {}).get("task")
+    if task is None:
+        return {}
+    return {TRAINED_SPEED: float(InitDistribution.preset(task).command_vx[1])}
+
+
 def folder_metrics(folder: Path) -> tuple[str, int, dict[str, float]]:
     """(configuration, training seed, metrics) of one evaluation folder. Raises ValueError
     for a missing folder, one with no evaluation tables, or mixed configurations/seeds."""
@@ -121,7 +144,7 @@ def folder_metrics(folder: Path) -> tuple[str, int, dict[str, float]]:
     ids = pd.concat([t[["configuration", "seed"]] for t in present.values()]).drop_duplicates()
     if len(ids) != 1:
         raise ValueError(f"{folder} mixes configurations/seeds: {ids.to_dict('records')}")
-    metrics: dict[str, float] = {}
+    metrics = trained_metrics(read_provenance(folder))
     if "velocity_sweep.csv" in present:
         metrics |= sweep_metrics(present["velocity_sweep.csv"])
     if "trajectory_summary.csv" in present:

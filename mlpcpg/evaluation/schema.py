@@ -9,6 +9,9 @@ Per trained run, `mlpcpg evaluate` writes these CSV files into one evaluation fo
 from __future__ import annotations
 
 ID_COLUMNS = ("configuration", "seed")
+#: Beside the tables: how the evaluation was made (evaluate.py), with the training run's
+#: provenance (its train config) under `config.checkpoint_provenance`.
+PROVENANCE = "provenance.json"
 
 #: File name -> columns (after ID_COLUMNS). `{leg}` expands to FL, FR, RL, RR.
 TABLES: dict[str, tuple[str, ...]] = {
@@ -83,7 +86,8 @@ AGGREGATE_TABLES = (
     "summary.csv",  # configuration, metric, n_seeds, iqm, iqm_ci_low, iqm_ci_high, mean, ...
     "summary.md",
     "per_seed.csv",  # configuration, seed, metric, value
-    "claims.csv",  # claim, evidence, verdict (reproduced | not reproduced | inconclusive)
+    "claims.csv",  # claim, evidence, verdict (reproduced | not reproduced | inconclusive |
+    #                not testable at this budget), configurations, metric, criterion
     "claims.md",
 )
 

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pandas as pd
 
-from mlpcpg.evaluation.schema import ID_COLUMNS, TABLES
+from mlpcpg.evaluation.schema import ID_COLUMNS, PROVENANCE, TABLES
 from mlpcpg.io import atomic_write_text
 
 
@@ -42,3 +43,9 @@ def read_table(folder: Path, name: str) -> pd.DataFrame | None:
     if missing:
         raise ValueError(f"{path} lacks the schema columns {missing}")
     return frame
+
+
+def read_provenance(folder: Path) -> dict | None:
+    """The provenance record of an evaluation folder, or None if it has none."""
+    path = Path(folder) / PROVENANCE
+    return json.loads(path.read_text()) if path.is_file() else None
