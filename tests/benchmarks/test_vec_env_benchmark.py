@@ -33,7 +33,7 @@ import pytest
 import torch
 
 from mlpcpg import robot
-from mlpcpg.envs.vec_env import JueyingVecEnv
+from mlpcpg.envs.vec_env import JueyingVecEnv, WorkerBlock
 from mlpcpg.train import make_env
 
 pytestmark = pytest.mark.benchmark
@@ -51,6 +51,12 @@ def _single_rate(env, steps: int) -> float:
         if terminated or truncated:
             env.reset()
     return steps / (time.perf_counter() - start)
+
+
+def _serve_timed_steps(envs, command: str, steps: int) -> float:
+    """A worker's one request, "run": step its one env `steps` times; reply: its rate."""
+    assert command == "run"
+    return _single_rate(envs[0], steps)
 
 
 def _vec_rate(vec: JueyingVecEnv, steps: int) -> float:
@@ -92,3 +98,41 @@ def test_vectorised_env_speed_on_two_workers(benchmark):
         "single_rounds": single_rates, "vec_rounds": vec_rates})
     print(f"\none env, one core: {one:.0f} env steps/s; {NUM_ENVS} envs on {WORKERS} workers: "
           f"{two:.0f} env steps/s; {two / one:.2f}x (target {TARGET}x)")
+
+
+@pytest.mark.skipif(len(os.sched_getaffinity(0)) < WORKERS, reason="needs 2 cores")
+def test_two_independent_envs_bound_the_vectorised_env(benchmark):
+    """The ceiling the vectorised env is measured against: two single envs in two processes
+    pinned to the two cores, stepping at the same time with no messages between steps, against
+    one of them alone (interleaved rounds, medians). Where two independent processes of ours
+    make less than 2x, the vectorised env's own cost is its ratio against this one."""
+    cores = sorted(os.sched_getaffinity(0))
+    blocks = [WorkerBlock(partial(make_env, "forward"), [0], w, _serve_timed_steps)
+              for w in range(WORKERS)]
+    try:
+        for w, block in enumerate(blocks):
+            os.sched_setaffinity(block.pid, {cores[w % len(cores)]})
+            block.recv()  # built and reset
+        alone, together = [], []
+
+        def interleaved_rounds() -> None:
+            for _ in range(ROUNDS):
+                blocks[0].send(("run", SINGLE_STEPS))
+                alone.append(blocks[0].recv())
+                for block in blocks:
+                    block.send(("run", SINGLE_STEPS))
+                together.append(sum(block.recv() for block in blocks))
+
+        blocks[0].send(("run", 20))
+        blocks[0].recv()  # warm-up
+        benchmark.pedantic(interleaved_rounds, rounds=1, iterations=1)
+    finally:
+        for block in blocks:
+            block.close()
+    one, two = statistics.median(alone), statistics.median(together)
+    benchmark.extra_info.update({
+        "single_env_steps_per_s": one, "two_processes_steps_per_s": two, "ceiling": two / one,
+        "load_average_1min": os.getloadavg()[0], "alone_rounds": alone,
+        "together_rounds": together})
+    print(f"\none env alone: {one:.0f} env steps/s; two independent envs on two cores: "
+          f"{two:.0f} env steps/s together; ceiling {two / one:.2f}x")
