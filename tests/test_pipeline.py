@@ -57,7 +57,7 @@ def expected_jobs(config: dict, grouped: bool = False) -> dict[str, int]:
     (the workstation profile's train_jobs, which Snakemake applies by itself: profiles/)."""
     runs = len(config["configurations"]) * len(config["seeds"])
     training = {"train_group": len(config["configurations"])} if grouped else {"train": runs}
-    return {**training, "evaluate": runs, "snapshots": 5, "video": 5, "aggregate": 1,
+    return {**training, "evaluate": runs, "snapshots": 5, "video": runs, "aggregate": 1,
             "figure": 8, "all": 1}
 
 

@@ -38,7 +38,7 @@ snapshots:  # Fig. 1 and 10
   height: 240
   speed: 1.0  # [m/s]
   seed: 0
-videos:  # rollout GIFs of the snapshot policy, one per scene (mlpcpg video)
+videos:  # rollout GIFs of every trained policy, one per scene (mlpcpg video)
   seconds: 10.0
   fps: 12.5  # 25 Hz / k
   width: 320

@@ -4,7 +4,7 @@ Path layout (results/ is git-ignored except results/reference/):
     results/runs/<configuration>/seed<seed>/    training run (policy.pt, metrics.csv, run.json)
     results/eval/<configuration>/seed<seed>/    evaluation tables of that run
     results/snapshots/                          robot snapshots for the figures
-    results/videos/                             rollout GIFs (+ JSON) of the snapshot policy
+    results/videos/<configuration>/seed<seed>/  rollout GIFs (+ JSON) of every policy, per scene
     results/tables/                             across-seed tables
     paper_figures/                              the figures
     results/logs/, results/benchmarks/          one log and one benchmark file per job
@@ -195,8 +195,13 @@ def figure_files():
 
 
 def video_files():
-    """A rollout GIF of the snapshot policy per scene: the `videos` target."""
-    return expand("results/videos/{scenario}.gif", scenario=SNAPSHOT_SCENARIOS)
+    """A rollout GIF of every trained policy in every scene: the `videos` target."""
+    return expand(
+        "results/videos/{configuration}/seed{seed}/{scenario}.gif",
+        configuration=config["configurations"],
+        seed=config["seeds"],
+        scenario=SNAPSHOT_SCENARIOS,
+    )
 
 
 def table_files():

@@ -1,28 +1,35 @@
 rule video:
-    """One episode of the snapshot policy in one scene (flat ground and the robustness scenes)
-    as an animated GIF, with a JSON sidecar: provenance, whether and when the robot fell."""
+    """One episode of one trained policy in every scene (flat ground and the robustness
+    scenes), each an animated GIF with a JSON sidecar: provenance, whether and when the robot
+    fell. One job per policy: the scenes share its start-up."""
     input:
-        policy=snapshot_policy(),
+        policy=RUN_FILES["policy"],
     output:
-        gif=report(
-            "results/videos/{scenario}.gif",
-            caption="../report/video.rst",
-            category="Videos",
-            labels={"scenario": "{scenario}"},
+        gifs=[
+            report(
+                f"results/videos/{{configuration}}/seed{{seed}}/{scenario}.gif",
+                caption="../report/video.rst",
+                category="Videos",
+                subcategory="{configuration}",
+                labels={"seed": "{seed}", "scenario": scenario},
+            )
+            for scenario in SNAPSHOT_SCENARIOS
+        ],
+        meta=expand(
+            "results/videos/{{configuration}}/seed{{seed}}/{scenario}.json",
+            scenario=SNAPSHOT_SCENARIOS,
         ),
-        meta="results/videos/{scenario}.json",
     params:
-        out=lambda wildcards, output: os.path.dirname(output.gif),
+        out=lambda wildcards, output: os.path.dirname(output.meta[0]),
+        scenarios=" ".join(SNAPSHOT_SCENARIOS),
         options=cli_options(config["videos"]),
     log:
-        "results/logs/videos/{scenario}.log",
+        "results/logs/videos/{configuration}/seed{seed}.log",
     benchmark:
-        "results/benchmarks/videos/{scenario}.tsv"
-    wildcard_constraints:
-        scenario="|".join(SNAPSHOT_SCENARIOS),
+        "results/benchmarks/videos/{configuration}/seed{seed}.tsv"
     threads: 1
     resources:
         mem_mb=1000,
     shell:
-        "mlpcpg video --checkpoint {input.policy} --scenario {wildcards.scenario}"
+        "mlpcpg video --checkpoint {input.policy} --scenario {params.scenarios}"
         " --out {params.out} {params.options} > {log} 2>&1"
