@@ -51,8 +51,9 @@ class TrainConfig:
     seed: int = option(0, "run seed", ge=0)
     steps: int = option(200_000, "environment steps (25 Hz)", ge=1)
     task: str = option("forward", "initial-state and goal distribution: paper (section "
-                       "III-H), forward (1 m/s straight ahead) or steer (commands drawn per "
-                       "episode; not from the paper)", choices=TASKS)
+                       "III-H), forward (1 m/s straight ahead), steer (commands drawn per "
+                       "episode) or turn (steer without lateral commands); the last two are "
+                       "not from the paper", choices=TASKS)
     command_resample_s: float = option(0.0, "draw a new command from the task's ranges every "
                                        "this many seconds within a training episode; 0: one "
                                        "per episode (not from the paper)", ge=0, unit="s")

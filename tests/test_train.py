@@ -188,7 +188,7 @@ def test_divergence_stops_with_the_step_and_keeps_the_checkpoint(tmp_path, monke
     ({"steps": True}, "train.steps must be an integer >= 1, got True"),
     ({"configuration": "fixed-4hz"},
      "train.configuration must be one of fixed-1.5hz, fixed-3hz, fixed-2hz, adaptive-curve"),
-    ({"task": "moon"}, "train.task must be one of paper, forward, steer, got 'moon'"),
+    ({"task": "moon"}, "train.task must be one of paper, forward, steer, turn, got 'moon'"),
     ({"seed": -1}, "train.seed must be an integer >= 0"),
     ({"cpg_init": "pace"}, "train.cpg_init must be one of zero, trot, got 'pace'"),
     ({"phase_features": "angle"},

@@ -70,7 +70,7 @@ def test_initial_amplitude_sets_the_untrained_target_amplitude():
     ({"cpg_start": "random"}, "train.cpg_start must be one of paper, locked"),
     ({"filters": "no"}, "train.filters must be true or false"),
     ({"learn_coupling": 1}, "train.learn_coupling must be true or false"),
-    ({"task": "turn"}, "train.task must be one of paper, forward, steer, got 'turn'"),
+    ({"task": "trot"}, "train.task must be one of paper, forward, steer, turn, got 'trot'"),
 ])
 def test_bad_campaign_options_are_refused(kwargs, message):
     with pytest.raises(ValueError, match=re.escape(message)):
@@ -84,6 +84,7 @@ def test_steer_task_draws_commands_in_its_ranges():
     assert (init.command_vx, init.command_vy, init.command_yaw_rate) == \
         ((0.0, 2.0), (-0.5, 0.5), (-1.0, 1.0))
     assert init.base_vx == (0.0, 0.0) and init.joint_std == 0.1
+    assert InitDistribution.preset("turn") == replace(init, command_vy=(0.0, 0.0))
 
 
 def test_yaw_rate_kernel_sets_the_yaw_reward_width_of_training_episodes_only():

@@ -9,7 +9,7 @@ from mlpcpg.contract import ACTION_REPEAT, PHYSICS_DT
 from mlpcpg.envs.rewards import YAW_RATE_KERNEL
 
 TERRAINS = ("flat", "bumps", "stairs")
-TASKS = ("paper", "forward", "steer")
+TASKS = ("paper", "forward", "steer", "turn")
 
 Range = tuple[float, float]
 
@@ -36,7 +36,9 @@ class InitDistribution:
         the short-budget reference runs on 2-core machines. `steer` (not from the paper): the
         same start, and a command drawn per episode from v_x in [0, 2] m/s, v_y in [-0.5, 0.5]
         m/s and yaw rate in [-1, 1] rad/s, so that a policy learns to steer (speed sweeps,
-        heading hold and trajectory following need it) on a budget a 2-core machine has."""
+        heading hold and trajectory following need it) on a budget a 2-core machine has.
+        `turn` (not from the paper): `steer` without lateral commands (v_y = 0), so that the
+        budget goes to speed and turning rate alone."""
         if task == "paper":
             return cls()
         if task == "forward":
@@ -45,10 +47,11 @@ class InitDistribution:
                 joint_std=0.1, command_vx=(1.0, 1.0), command_vy=(0.0, 0.0),
                 command_yaw_rate=(0.0, 0.0),
             )
-        if task == "steer":
+        if task in ("steer", "turn"):
             return cls(
                 base_vx=(0.0, 0.0), base_vy=(0.0, 0.0), base_yaw_rate=(0.0, 0.0),
-                joint_std=0.1, command_vx=(0.0, 2.0), command_vy=(-0.5, 0.5),
+                joint_std=0.1, command_vx=(0.0, 2.0),
+                command_vy=(-0.5, 0.5) if task == "steer" else (0.0, 0.0),
                 command_yaw_rate=(-1.0, 1.0),
             )
         raise ValueError(f"unknown task {task!r}; allowed: {', '.join(TASKS)}")
