@@ -21,6 +21,11 @@ bound is the cost of the vectorised env itself: at most about 10 % of one env's 
 (0.90x against the 1.0x those cores allowed two processes).
 On the idle machine (2026-12-16, load average 0.4): one env 519 env steps/s, 16 envs on 2
 workers 829 env steps/s, 1.60x: short of the 1.7x target.
+Again on the nearly idle machine (2026-12-16, 07:02, load average 3 from jobs just ended):
+one env 504 env steps/s, 16 envs on 2 workers 831, 1.65x; the ceiling of
+`test_two_independent_envs_bound_the_vectorised_env` in the same session: two independent
+envs on the two cores 951 env steps/s against 506 alone, 1.88x. The cores allow more than the
+target; the vectorised env itself costs about 12 % of that ceiling (1.65 / 1.88).
 """
 
 import os
