@@ -48,7 +48,7 @@ from mlpcpg.rl.group_collector import GroupCollector
 from mlpcpg.rl.replay import ReplayBuffer
 from mlpcpg.rl.sac import SAC
 from mlpcpg.run_folder import RunFolder
-from mlpcpg.seeds import SEED_PLAN, check_seed_plan, seed_networks, stream_generator, stream_seed
+from mlpcpg.seeds import SEED_PLAN, check_seed_plan, seed_networks, stream_generator
 from mlpcpg.train import DivergenceError, SACRun, check_finite_parameters
 from mlpcpg.train_config import TrainConfig, make_env
 
@@ -72,7 +72,7 @@ class GroupRun(SACRun):
     their published copy), its replay buffer and generators, and its log (mlpcpg.train.SACRun).
 
     Random streams: the run's own (mlpcpg.seeds), as in a single run: minibatches and update
-    noise from its `learner` generator, and the collector streams of `collector_generators`."""
+    noise from its `learner` generator, and the collector streams (mlpcpg.rl.group_collector)."""
 
     def __init__(self, config: TrainConfig, folder: GroupRunFolder, actor_spec: ActorSpec,
                  actor: torch.nn.Module, eval_env, progress: bool):
@@ -88,12 +88,6 @@ class GroupRun(SACRun):
         self.wall_time = 0.0
         self.next_checkpoint = config.checkpoint_interval
         self.best: dict | None = None
-
-    def collector_generators(self) -> tuple[torch.Generator, torch.Generator]:
-        """The generators of the initial CPG states and of the action noise, as a single run of
-        this seed has them (mlpcpg.rl.collector.for_run)."""
-        seed = self.config.seed
-        return stream_generator(seed, "cpg_start"), stream_generator(seed, "action_noise")
 
     def payload(self, learner: dict, collector: dict, group_size: int) -> dict:
         """The checkpoint payload: a single run's keys (mlpcpg.train.Trainer), with this run's
@@ -198,9 +192,8 @@ class GroupTrainer:
             run._session_start_step, run._session_start_time = run.step, run.wall_time
         self.collector = GroupCollector(
             partial(make_env, cfg.task, **cfg.training_env_overrides()),
-            [run.actor for run in runs], [stream_seed(seed, "env") for seed in self.seeds],
-            [run.collector_generators() for run in runs],
-            cfg.env_workers, concurrent=cfg.collector == "process")
+            [run.actor for run in runs], self.seeds, cfg.env_workers,
+            concurrent=cfg.collector == "process")
         try:
             if self._collector_states is not None:
                 self.collector.set_state(self._collector_states)

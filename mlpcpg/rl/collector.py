@@ -69,6 +69,7 @@ class Collector:
                  noise_generator: torch.Generator, env_seed: int | None):
         self.env, self.actor, self.generator = env, actor, generator
         self.noise_generator = noise_generator
+        self.env_seed = env_seed  # where another process steps the env, it seeds it with this
         self._reset_seed = env_seed
         self._obs: np.ndarray | None = None
         self._state: torch.Tensor | None = None

@@ -9,9 +9,9 @@ mlpcpg.rl.collector.ProcessCollector: transition t of a run is collected with th
 after the updates of step t - 1, which saw the data up to transition t - 2. How the envs are
 spread over workers does not change any number.
 
-Random streams of run k: its environment's `np_random`, seeded with `seeds[k]` at the first
-reset, and the generators of its initial CPG states and action noise, which the caller
-chooses (mlpcpg.group_train: the streams of a single run of the same seed, mlpcpg.seeds).
+Random streams of run k: the collector streams of a single run of its seed (mlpcpg.rl.collector
+.for_run, mlpcpg.seeds): its environment's `np_random`, seeded with the run's `env` stream at
+the first reset, and the generators of its initial CPG states and action noise.
 
 Checkpoints may fall inside the runs' episodes: each run's state holds its running episode's
 start (the seed, or its environment's random state before that reset) and its actions so far,
@@ -26,12 +26,11 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
-import torch
 from torch import nn
 
 from mlpcpg.envs.jueying import JueyingEnv
 from mlpcpg.envs.vec_env import LocalBlock, WorkerBlock
-from mlpcpg.rl.collector import Collector, Transition
+from mlpcpg.rl.collector import Transition, for_run
 
 #: One env step as a worker returns it: next observation, reward, terminated, truncated, the
 #: reward terms, and for an episode that ended, (first observation of the next episode, the
@@ -76,16 +75,15 @@ def serve(envs: Sequence[JueyingEnv], command: str, argument: Any) -> Any:
 
 
 class GroupCollector:
-    """The K runs' collection (module docstring). `actors[k]` acts for run k, whose env is
-    seeded with `seeds[k]`, drawing initial CPG states and action noise from `generators[k]`
-    (a pair); `make_env` is a picklable callable building one environment."""
+    """The K runs' collection (module docstring). `actors[k]` acts for run k, of seed
+    `run_seeds[k]`; `make_env` is a picklable callable building one environment."""
 
     def __init__(self, make_env: Callable[[], JueyingEnv], actors: Sequence[nn.Module],
-                 seeds: Sequence[int], generators: Sequence[tuple[torch.Generator, ...]],
-                 workers: int, concurrent: bool):
+                 run_seeds: Sequence[int], workers: int, concurrent: bool):
         self.concurrent = concurrent
-        self.collectors = [Collector(None, actor, states, noise, None)
-                           for actor, (states, noise) in zip(actors, generators, strict=True)]
+        self.collectors = [for_run(None, actor, seed)
+                           for actor, seed in zip(actors, run_seeds, strict=True)]
+        seeds = [collector.env_seed for collector in self.collectors]
         blocks = np.array_split(np.arange(len(seeds)), max(workers, 1))
         self._sizes = [len(block) for block in blocks]
         block_seeds = [[int(seeds[i]) for i in block] for block in blocks]
