@@ -26,9 +26,9 @@ committed policy's checks reproduce:
 * 1000 s + k: robustness trial k of an evaluation with seed s.
 
 The RNG states of the training streams are saved in every checkpoint, so `--resume` continues
-each stream where it stopped. Seed plan 1 (up to commit 5abc02c: offsets from the run seed,
+each stream where it stopped. Seed plan 1 (before commit 889f44b: offsets from the run seed,
 one generator shared by minibatch sampling and initial CPG states) wrote the committed runs of
-`results/reference/`; they reproduce at their recorded commits.
+`results/reference/` up to commit 5abc02c; they reproduce at their recorded commits.
 """
 
 from __future__ import annotations
