@@ -63,6 +63,7 @@ from mlpcpg.policies.mlp_cpg_settings import (
     check_initial_amplitude,
 )
 from mlpcpg.robot import CPG_OFFSET_PER_LEG
+from mlpcpg.symmetry import leg_swap
 
 N_OSC = N_JOINTS  # one oscillator per joint
 MAX_FREQUENCY = 3.0  # [Hz]
@@ -113,6 +114,12 @@ class MLPCPGActor(nn.Module):
 
     state_dim = 2 * N_OSC
     OUTPUT_GROUPS = OUTPUT_GROUPS
+    #: Left-right mirror image of a CPG state (mlpcpg.symmetry; not from the paper): every
+    #: oscillator takes its mirror joint's r and theta, phases unshifted. The trot pattern then
+    #: maps onto itself shifted by pi as a whole, so the trot prior's coupling term is unchanged.
+    #: A hip roll's oscillation r cos(theta) is not negated as its joint is; it is small unless
+    #: the roll's kappa is trained away from 0 (eta = 0), and its setpoint chi mirrors exactly.
+    state_mirror = leg_swap(len(AMPLITUDE_PER_LEG)) + leg_swap(len(AMPLITUDE_PER_LEG))
 
     def __init__(self, obs_dim: int, fixed_frequency: float | None = None, hidden: int = 256,
                  cpg_init: str = "zero", phase_features: str = "wrapped",

@@ -27,6 +27,7 @@ from mlpcpg.rl.critic import TwinQ
 from mlpcpg.rl.frequency import reference_frequency
 from mlpcpg.rl.optim import FusedAdamW
 from mlpcpg.rl.sac_settings import SACConfig
+from mlpcpg.symmetry import SignedPermutation, action_mirror, observation_mirror
 
 #: A bounded output within this fraction of its range from a bound counts as saturated.
 SATURATION_MARGIN = 0.05
@@ -50,6 +51,7 @@ class SAC(nn.Module):
         self.perturbed_dims = min(perturbed_dims, obs_dim)
         self.command_slice = command_slice or PLANAR_COMMAND
         self.scores_next_state = config.next_cpg_state == "action"
+        self.mirrors = self._transition_mirrors(actor) if config.mirror_probability > 0 else None
         state_feature_dim = self.actor.state_features(self.actor.initial_state(1)).shape[-1]
         self.critic = TwinQ(obs_dim + state_feature_dim * (1 + self.scores_next_state)
                             + action_dim, config.critic_hidden)
@@ -75,6 +77,25 @@ class SAC(nn.Module):
         self._online = list(self.critic.parameters())
         self._target = list(self.target_critic.parameters())
 
+    @staticmethod
+    def _transition_mirrors(actor: nn.Module) -> dict[str, SignedPermutation]:
+        """The left-right mirror of each batch field that has one (mlpcpg.symmetry)."""
+        state_mirror = getattr(actor, "state_mirror", None)
+        if state_mirror is None:
+            raise ValueError("sac.mirror_probability > 0 needs an actor whose recurrent state "
+                             f"has a mirror image (MLP-CPG); {type(actor).__name__} has none")
+        obs = observation_mirror()
+        return {"obs": obs, "next_obs": obs, "state": state_mirror, "next_state": state_mirror,
+                "action": action_mirror()}
+
+    def _mirrored(self, batch: dict[str, torch.Tensor], mask: torch.Tensor
+                  ) -> dict[str, torch.Tensor]:
+        """`batch` with the transitions where `mask` (the batch's leading shape) is true
+        replaced by their mirror images; the reward and done flag are mirror-invariant."""
+        where = mask.unsqueeze(-1)
+        return {key: torch.where(where, self.mirrors[key](value), value)
+                if key in self.mirrors else value for key, value in batch.items()}
+
     def critic_features(self, obs: torch.Tensor, state: torch.Tensor) -> torch.Tensor:
         """The critics' view of (s, CPG state); the action is appended to it."""
         return torch.cat([obs * self.actor.obs_scale, self.actor.state_features(state)], dim=-1)
@@ -85,13 +106,18 @@ class SAC(nn.Module):
         `next_action` at s', (B, action_dim) each, and `perturbation`, delta times a draw on the
         perturbed entries of the observation and zero elsewhere, (B, obs_dim). Drawn in the order
         the update used them when it drew them itself (from torch's global generator unless
-        `generator` is given)."""
+        `generator` is given). With `mirror_probability` > 0, then `mirror`, (B,) booleans:
+        which transitions the update mirrors."""
         action = torch.randn(batch_size, self.action_dim, generator=generator)
         perturbation = torch.zeros(batch_size, self.obs_dim)
         perturbation[:, : self.perturbed_dims] = self.config.spatial_noise_std * torch.randn(
             batch_size, self.perturbed_dims, generator=generator)
         next_action = torch.randn(batch_size, self.action_dim, generator=generator)
-        return {"action": action, "perturbation": perturbation, "next_action": next_action}
+        noise = {"action": action, "perturbation": perturbation, "next_action": next_action}
+        if self.mirrors is not None:
+            noise["mirror"] = torch.rand(batch_size, generator=generator) \
+                < self.config.mirror_probability
+        return noise
 
     def update(self, batch: dict[str, torch.Tensor],
                noise: dict[str, torch.Tensor] | None = None) -> dict[str, torch.Tensor]:
@@ -99,11 +125,13 @@ class SAC(nn.Module):
         (K,) for K stacked runs. Batch fields are (B, ...) or (K, B, ...); `noise` is
         `draw_noise`'s (stacked likewise), drawn from torch's global generator if not given."""
         cfg = self.config
+        if noise is None:
+            noise = self.draw_noise(batch["obs"].shape[-2])
+        if self.mirrors is not None:
+            batch = self._mirrored(batch, noise["mirror"])
         obs, state, action, next_obs = batch["obs"], batch["state"], batch["action"], \
             batch["next_obs"]
         n = obs.shape[-2]
-        if noise is None:
-            noise = self.draw_noise(n)
         alpha = self.log_alpha.exp().detach()
         alpha_ = alpha.unsqueeze(-1)  # broadcasts over the batch axis
 

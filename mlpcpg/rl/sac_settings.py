@@ -45,6 +45,12 @@ class SACConfig:
     next_cpg_state: str = option("stored", "next CPG state for the critics: stored (made by the "
                                  "acting policy, the paper), recomputed (by the current actor) "
                                  "or action (scored with the action)", choices=NEXT_CPG_STATES)
+    # not from the paper: left-right symmetry as data augmentation (mlpcpg.symmetry). Each
+    # sampled transition is replaced by its mirror image with this probability, so the batch
+    # size and the cost of an update stay the same; the reward is mirror-invariant.
+    mirror_probability: float = option(0.0, "probability that a sampled transition is replaced "
+                                       "by its left-right mirror image (not from the paper; "
+                                       "MLP-CPG actors only)", ge=0, le=1)
 
     def __post_init__(self) -> None:
         validate(self, "sac")

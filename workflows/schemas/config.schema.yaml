@@ -284,6 +284,14 @@ properties:
           next CPG state for the critics: stored (made by the acting policy, the paper),
           recomputed (by the current actor) or action (scored with the action)
           (`--next-cpg-state`)
+      mirror_probability:
+        type: number
+        minimum: 0
+        maximum: 1
+        default: 0.0
+        description: >
+          probability that a sampled transition is replaced by its left-right mirror image
+          (not from the paper; MLP-CPG actors only) (`--mirror-probability`)
       ppo:
         description: >
           PPO settings (with algo ppo): every PPOConfig field (mlpcpg/rl/ppo_settings.py),

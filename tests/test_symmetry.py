@@ -1,0 +1,133 @@
+"""Left-right mirror symmetry: the maps against the simulator, the CPG and one SAC update."""
+
+import copy
+import re
+
+import numpy as np
+import pytest
+import torch
+
+from mlpcpg.contract import OBS_DIM
+from mlpcpg.cpg import hopf_step, wrap_phase
+from mlpcpg.envs.config import InitDistribution
+from mlpcpg.envs.jueying import JueyingEnv
+from mlpcpg.policies.mlp_cpg import MLPCPGActor, trot_phases, trot_prior
+from mlpcpg.rl.sac import SAC, SACConfig
+from mlpcpg.robot import CPG_OFFSET_PER_LEG
+from mlpcpg.symmetry import action_mirror, joint_mirror, observation_mirror
+from mlpcpg.train_config import TrainConfig
+
+
+def test_joint_mirror_exchanges_left_and_right_and_negates_the_hip_roll():
+    q = torch.arange(12.0) + 1  # FL roll, pitch, knee, FR ..., RL ..., RR ...
+    assert joint_mirror()(q).tolist() == [-4, 5, 6, -1, 2, 3, -10, 11, 12, -7, 8, 9]
+
+
+@pytest.mark.parametrize("mirror", [observation_mirror(), action_mirror(),
+                                    MLPCPGActor.state_mirror])
+def test_every_mirror_is_an_involution(mirror):
+    x = torch.randn(5, len(mirror.index))
+    assert torch.equal(mirror(mirror(x)), x)
+
+
+def test_a_mirrored_world_steps_as_the_mirror_image_of_the_world():
+    """Two robots, one started and driven as the mirror image of the other (joint angles,
+    command and every action mirrored), see mirrored observations and earn equal rewards."""
+    rng = np.random.default_rng(3)
+    at_rest = InitDistribution.preset("steer")  # the base starts at rest
+    world, mirror_world = JueyingEnv(init=at_rest), JueyingEnv(init=at_rest)
+    obs_mirror, act_mirror = observation_mirror(), action_mirror()
+    q0 = world.nominal_q + rng.normal(0.0, 0.1, 12)
+    command = np.array([1.0, 0.3, 0.5])
+    obs, _ = world.reset(seed=0, options={"joint_angles": q0, "command": command})
+    mirrored_command = obs_mirror(torch.tensor(obs, dtype=torch.float64)).numpy()[-3:]
+    np.testing.assert_allclose(mirrored_command, [1.0, -0.3, -0.5], rtol=1e-6)
+    mirrored_q0 = joint_mirror()(torch.tensor(q0)).numpy()
+    mirror_obs, _ = mirror_world.reset(seed=0, options={"joint_angles": mirrored_q0,
+                                                        "command": mirrored_command})
+    np.testing.assert_allclose(mirror_obs, obs_mirror(torch.tensor(obs)).numpy(), atol=1e-6)
+    for _ in range(8):
+        action = np.tanh(np.tile(CPG_OFFSET_PER_LEG, 4) + rng.normal(0.0, 0.2, 12))
+        obs, reward, *_ = world.step(action)
+        mirror_obs, mirror_reward, *_ = mirror_world.step(
+            act_mirror(torch.tensor(action)).numpy())
+        np.testing.assert_allclose(mirror_obs, obs_mirror(torch.tensor(obs)).numpy(),
+                                   atol=1e-3)  # measured: within 6e-4 over 25 steps
+        assert mirror_reward == pytest.approx(reward, abs=1e-4)
+    world.close()
+    mirror_world.close()
+
+
+def test_the_trot_prior_cpg_steps_as_its_mirror_image():
+    """Under the trot prior, eq. 1-2 from a mirrored state with mirrored feedback (legs
+    exchanged) reach the mirrored next state: the state mirror keeps the coupling's pattern."""
+    coupling, phase_bias = trot_prior()
+    generator = torch.Generator().manual_seed(0)
+    r = torch.rand(4, 12, generator=generator)
+    theta = wrap_phase(trot_phases() + torch.randn(4, 12, generator=generator))
+    f = torch.full((4, 1), 2.0)
+    kappa, xi, chi = (torch.randn(4, 12, generator=generator) * 0.3 for _ in range(3))
+    constants = MLPCPGActor(OBS_DIM).constants
+    amplitude, offset = torch.tensor((0.0, 0.8, 0.8) * 4), torch.tensor(CPG_OFFSET_PER_LEG * 4)
+    swap = MLPCPGActor.state_mirror
+    r1, theta1, _ = hopf_step(r, theta, f, kappa, xi, chi, coupling, phase_bias, amplitude,
+                              offset, constants)
+    legs = lambda x: swap(torch.cat([x, x], -1))[..., :12]  # noqa: E731 (per-oscillator swap)
+    mr, mtheta = swap(torch.cat([r, theta], -1)).split(12, -1)
+    r2, theta2, _ = hopf_step(mr, mtheta, f, legs(kappa), legs(xi), legs(chi), coupling,
+                              phase_bias, amplitude, offset, constants)
+    expected = swap(torch.cat([r1, wrap_phase(theta1)], -1))
+    torch.testing.assert_close(torch.cat([r2, wrap_phase(theta2)], -1), expected)
+
+
+def _batch(n: int = 16) -> dict[str, torch.Tensor]:
+    generator = torch.Generator().manual_seed(1)
+    actor = MLPCPGActor(OBS_DIM, cpg_init="trot")
+    state = actor.initial_state(n, generator)
+    return {"obs": torch.randn(n, OBS_DIM, generator=generator), "state": state,
+            "action": torch.rand(n, 12, generator=generator) * 2 - 1,
+            "reward": torch.rand(n, generator=generator),
+            "next_obs": torch.randn(n, OBS_DIM, generator=generator),
+            "next_state": actor.initial_state(n, generator),
+            "done": torch.zeros(n)}
+
+
+def test_an_update_with_every_transition_mirrored_is_the_update_on_the_mirrored_batch():
+    torch.manual_seed(0)
+    mirroring = SAC(MLPCPGActor(OBS_DIM, cpg_init="trot"), OBS_DIM, 12,
+                    SACConfig(mirror_probability=1.0))
+    plain = copy.deepcopy(mirroring)
+    plain.config, plain.mirrors = SACConfig(), None
+    batch = _batch()
+    noise = mirroring.draw_noise(16, torch.Generator().manual_seed(2))
+    assert noise["mirror"].all()
+    plain_noise = plain.draw_noise(16, torch.Generator().manual_seed(2))
+    assert set(plain_noise) == {"action", "perturbation", "next_action"}
+    for key, value in plain_noise.items():  # the mirror draw comes after the others
+        assert torch.equal(value, noise[key])
+    mirrored = {key: mirroring.mirrors[key](value) if key in mirroring.mirrors else value
+                for key, value in batch.items()}
+    mirroring.update(batch, noise)
+    plain.update(mirrored, plain_noise)
+    for a, b in zip(mirroring.parameters(), plain.parameters(), strict=True):
+        torch.testing.assert_close(a, b)
+
+
+def test_half_the_transitions_are_mirrored_at_probability_one_half():
+    sac = SAC(MLPCPGActor(OBS_DIM), OBS_DIM, 12, SACConfig(mirror_probability=0.5))
+    mask = sac.draw_noise(4000, torch.Generator().manual_seed(0))["mirror"]
+    assert 0.47 < mask.float().mean() < 0.53
+    batch = _batch()
+    mask = torch.arange(16) % 2 == 0
+    mixed = sac._mirrored(batch, mask)
+    assert torch.equal(mixed["obs"][1], batch["obs"][1])
+    assert torch.equal(mixed["obs"][0], observation_mirror()(batch["obs"][0]))
+    assert torch.equal(mixed["reward"], batch["reward"])
+
+
+def test_the_baseline_has_no_mirrored_clock_and_is_refused_before_training():
+    with pytest.raises(ValueError, match=re.escape(
+            "sac.mirror_probability > 0 needs an MLP-CPG configuration")):
+        TrainConfig(configuration="baseline-phase-mlp", sac=SACConfig(mirror_probability=0.5))
+    with pytest.raises(ValueError, match=re.escape("sac.mirror_probability must be")):
+        SACConfig(mirror_probability=1.5)
