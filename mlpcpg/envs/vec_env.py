@@ -2,9 +2,11 @@
 
 The N environments are split into `workers` contiguous blocks, one block per process, so that
 each core steps several worlds per message (one env step is about 1.8 ms of physics; a message
-costs tens of microseconds). `step` sends every worker its block of actions first and then
-gathers the results, so the workers step their worlds at the same time. `workers=0` steps all
-environments in the calling process (same results, for tests and debugging).
+costs tens of microseconds). `step` writes every worker's block of actions into memory it shares
+with that worker (`StepArrays`) and signals all workers before it gathers their results, so the
+workers step their worlds at the same time and no step's arrays are pickled (that took about a
+fifth of the caller's 1.4 ms per step of 16 envs). `workers=0` steps all environments in the
+calling process (same results, for tests and debugging).
 
 Contract (rsl_rl.env.VecEnv, rsl-rl-lib 5.5):
 * observations: a TensorDict with one group, "policy", (N, 36) float32 (see envs/jueying.py);
@@ -38,12 +40,20 @@ from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
 from mlpcpg.child_process import stop_child
+from mlpcpg.contract import OBS_DIM
 from mlpcpg.envs.jueying import N_JOINTS, JueyingEnv
 from mlpcpg.envs.rewards import REWARD_TERMS
 
 #: The extras["log"] keys of the reward terms, in the order the workers send them.
 REWARD_KEYS = tuple(f"reward/{name}" for name in REWARD_TERMS)
 OBS_GROUP = "policy"
+#: Columns of a block's step reply (`_step_envs`).
+OBS_COLUMNS = slice(0, OBS_DIM)
+REWARD_COLUMN, TERMINATED_COLUMN, TRUNCATED_COLUMN = OBS_DIM, OBS_DIM + 1, OBS_DIM + 2
+TERM_COLUMNS = slice(OBS_DIM + 3, OBS_DIM + 3 + len(REWARD_KEYS))
+STEP_COLUMNS = TERM_COLUMNS.stop
+STEP = "step-shared"  # a request name of its own: servers may have a "step" too
+STEP_MESSAGE = (STEP, None)
 
 EnvFactory = Callable[[], JueyingEnv]
 #: Carries out one request (command, argument) on a block of environments; returns the reply.
@@ -54,30 +64,25 @@ def _reset_envs(envs: Sequence[JueyingEnv], seeds: Sequence[int | None]) -> np.n
     return np.stack([env.reset(seed=seed)[0] for env, seed in zip(envs, seeds, strict=True)])
 
 
-def _step_envs(envs: Sequence[JueyingEnv], actions: np.ndarray,
-               time_limit: np.ndarray) -> tuple[np.ndarray, ...]:
+def _step_envs(envs: Sequence[JueyingEnv], actions: np.ndarray, time_limit: np.ndarray,
+               rows: np.ndarray) -> None:
     """Step a block of environments once, resetting those whose episode ended.
 
-    Returns obs (k, 36) (the next episode's first one where an episode ended), reward (k,),
-    terminated (k,), truncated (k,) (by the time limit, not terminated) and the weighted
-    reward terms (k, len(REWARD_KEYS))."""
-    k = len(envs)
-    obs = np.empty((k, envs[0].observation_space.shape[0]), dtype=np.float32)
-    reward, terms = np.empty(k), np.empty((k, len(REWARD_KEYS)))
-    terminated, truncated = np.zeros(k, dtype=bool), np.zeros(k, dtype=bool)
+    Writes one row per env into `rows` (k, STEP_COLUMNS): the observation (the next episode's
+    first where an episode ended), the reward, terminated and truncated (by the time limit, not
+    terminated) as 0 / 1, and the weighted reward terms."""
     for i, env in enumerate(envs):
-        obs[i], reward[i], term, trunc, info = env.step(actions[i])
-        terms[i] = [info[key] for key in REWARD_KEYS]
-        terminated[i], truncated[i] = term, (trunc or time_limit[i]) and not term
-        if term or trunc or time_limit[i]:
-            obs[i] = env.reset()[0]
-    return obs, reward, terminated, truncated, terms
+        obs, reward, term, trunc, info = env.step(actions[i])
+        ended = term or trunc or time_limit[i]
+        rows[i, OBS_COLUMNS] = env.reset()[0] if ended else obs
+        rows[i, REWARD_COLUMN] = reward
+        rows[i, TERMINATED_COLUMN] = term
+        rows[i, TRUNCATED_COLUMN] = ended and not term
+        rows[i, TERM_COLUMNS] = [info[key] for key in REWARD_KEYS]
 
 
 def _serve(envs: Sequence[JueyingEnv], command: str, argument: Any) -> Any:
-    """Carry out one request on a block of environments; returns the reply."""
-    if command == "step":  # argument: (actions, time_limit)
-        return _step_envs(envs, *argument)
+    """Carry out one request other than a step on a block of environments; returns the reply."""
     if command == "reset":  # argument: np_random states to restore, or None
         if argument is not None:
             for env, state in zip(envs, argument, strict=True):
@@ -88,7 +93,35 @@ def _serve(envs: Sequence[JueyingEnv], command: str, argument: Any) -> Any:
     raise ValueError(f"unknown vec-env request {command!r}")
 
 
-def _worker_main(connection, make_env: EnvFactory, seeds: list[int], serve: Server) -> None:
+class StepArrays:
+    """A block's step input, (k, N_JOINTS + 1): the actions and the time-limit flag, and its
+    output, (k, STEP_COLUMNS) (`_step_envs`), in memory that a worker process can share, so
+    that a step's arrays are never pickled: the messages only say "step" and "done"."""
+
+    def __init__(self, envs: int, context=None):
+        shared = (context or multiprocessing.get_context("spawn")).RawArray
+        self.buffers = (shared("d", envs * (N_JOINTS + 1)), shared("d", envs * STEP_COLUMNS))
+        self.attach()
+
+    def attach(self) -> None:
+        """The numpy views of the buffers (again in the worker, after unpickling)."""
+        inputs, self.rows = (np.frombuffer(buffer).reshape(-1, width) for buffer, width in
+                             zip(self.buffers, (N_JOINTS + 1, STEP_COLUMNS), strict=True))
+        self.actions, self.time_limit = inputs[:, :N_JOINTS], inputs[:, N_JOINTS]
+
+    def __getstate__(self) -> dict:
+        return {"buffers": self.buffers}
+
+    def __setstate__(self, state: dict) -> None:
+        self.buffers = state["buffers"]
+        self.attach()
+
+    def step(self, envs: Sequence[JueyingEnv]) -> None:
+        _step_envs(envs, self.actions, self.time_limit, self.rows)
+
+
+def _worker_main(connection, make_env: EnvFactory, seeds: list[int], serve: Server,
+                 arrays: StepArrays) -> None:
     """A worker process: owns one block of environments and serves requests on it."""
     envs = [make_env() for _ in seeds]
     try:
@@ -97,7 +130,11 @@ def _worker_main(connection, make_env: EnvFactory, seeds: list[int], serve: Serv
             command, argument = connection.recv()
             if command == "close":
                 return
-            connection.send(serve(envs, command, argument))
+            if command == STEP:  # the arrays are in shared memory
+                arrays.step(envs)
+                connection.send(None)
+            else:
+                connection.send(serve(envs, command, argument))
     except (EOFError, KeyboardInterrupt):  # the parent is gone
         return
     finally:
@@ -109,10 +146,12 @@ class LocalBlock:
     """A block of environments in the calling process, with the worker's interface.
 
     Every block answers first with (EnvConfig, first observations after a reset with `seeds`),
-    then one reply per request `send`s it, from `serve` (default: the VecEnv's requests)."""
+    then one reply per request `send`s it, from `serve` (default: the VecEnv's requests).
+    `send_step` and `recv_step` step the block through its `StepArrays`."""
 
     def __init__(self, make_env: EnvFactory, seeds: list[int], serve: Server = _serve):
         self.envs, self._serve = [make_env() for _ in seeds], serve
+        self.arrays = StepArrays(len(seeds))
         self._reply: Any = (self.envs[0].config, _reset_envs(self.envs, seeds))
 
     def send(self, message: tuple[str, Any]) -> None:
@@ -120,6 +159,14 @@ class LocalBlock:
 
     def recv(self) -> Any:
         return self._reply
+
+    def send_step(self, actions: np.ndarray, time_limit: np.ndarray) -> None:
+        self.arrays.actions[:], self.arrays.time_limit[:] = actions, time_limit
+        self.arrays.step(self.envs)
+
+    def recv_step(self) -> np.ndarray:
+        """The step's rows (`_step_envs`), valid until the next step."""
+        return self.arrays.rows
 
     def close(self) -> None:
         for env in self.envs:
@@ -133,9 +180,10 @@ class WorkerBlock:
     def __init__(self, make_env: EnvFactory, seeds: list[int], index: int,
                  serve: Server = _serve):
         context = multiprocessing.get_context("spawn")
+        self.arrays = StepArrays(len(seeds), context)
         self._connection, child_end = context.Pipe()
         self._process = context.Process(target=_worker_main,
-                                        args=(child_end, make_env, seeds, serve),
+                                        args=(child_end, make_env, seeds, serve, self.arrays),
                                         daemon=True, name=f"mlpcpg-vec-env-{index}")
         self._process.start()
         child_end.close()
@@ -154,6 +202,15 @@ class WorkerBlock:
             self._process.join(timeout=5)
             raise RuntimeError(f"vec-env worker {self._process.name} exited (exit code "
                                f"{self._process.exitcode}); see its error above") from e
+
+    def send_step(self, actions: np.ndarray, time_limit: np.ndarray) -> None:
+        self.arrays.actions[:], self.arrays.time_limit[:] = actions, time_limit
+        self.send(STEP_MESSAGE)
+
+    def recv_step(self) -> np.ndarray:
+        """The step's rows (`_step_envs`), valid until the next step."""
+        self.recv()
+        return self.arrays.rows
 
     def close(self) -> None:
         stop_child(self._process, self._connection)
@@ -208,23 +265,22 @@ class JueyingVecEnv(VecEnv):
         time_limit = (self.episode_length_buf + 1 >= self.max_episode_length).numpy()
         start = 0
         for block, size in zip(self._blocks, self._sizes, strict=True):
-            block.send(("step", (actions[start:start + size], time_limit[start:start + size])))
+            block.send_step(actions[start:start + size], time_limit[start:start + size])
             start += size
-        obs, reward, terminated, truncated, terms = (
-            np.concatenate(parts) for parts in zip(*(block.recv() for block in self._blocks),
-                                                   strict=True))
-        self._obs = torch.from_numpy(obs)
-        rewards = torch.from_numpy(reward)
-        dones = torch.from_numpy(terminated | truncated)
+        rows = torch.from_numpy(np.concatenate([block.recv_step() for block in self._blocks]))
+        self._obs = rows[:, OBS_COLUMNS].float()
+        rewards = rows[:, REWARD_COLUMN]
+        truncated = rows[:, TRUNCATED_COLUMN].bool()
+        dones = rows[:, TERMINATED_COLUMN].bool() | truncated
         self.episode_length_buf += 1
         self._return += rewards
-        log = {key: torch.from_numpy(terms[:, j]).float() for j, key in enumerate(REWARD_KEYS)}
+        log = dict(zip(REWARD_KEYS, rows[:, TERM_COLUMNS].float().unbind(1), strict=True))
         if dones.any():
             log["train/episode_return"] = self._return[dones].float()
             log["train/episode_length"] = self.episode_length_buf[dones].float()
             self._return[dones] = 0.0
             self.episode_length_buf[dones] = 0
-        extras = {"time_outs": torch.from_numpy(truncated), "log": log}
+        extras = {"time_outs": truncated, "log": log}
         return self.get_observations(), rewards.float(), dones.long(), extras
 
     def reset(self, rng_states: list[dict] | None = None) -> TensorDict:
