@@ -1,4 +1,5 @@
-"""MLP-CPG replication pipeline: train -> evaluate -> snapshots, videos -> tables -> figures.
+"""MLP-CPG replication pipeline: train -> evaluate, walk checks -> snapshots, videos -> tables
+-> figures.
 
     snakemake --cores 2 figures                                      # full experiment
     snakemake --cores 2 figures --configfile workflows/config/smoke.yaml   # minutes
@@ -26,6 +27,7 @@ include: "workflows/rules/train.smk"
 include: "workflows/rules/evaluate.smk"
 include: "workflows/rules/snapshots.smk"
 include: "workflows/rules/videos.smk"
+include: "workflows/rules/walk_checks.smk"
 include: "workflows/rules/aggregate.smk"
 include: "workflows/rules/figures.smk"
 
@@ -35,21 +37,24 @@ rule all:
     input:
         figure_files(),
         table_files(),
+        walk_check_tables(),
         video_files(),
 
 
 rule figures:
-    """The figures, the across-seed tables they summarise and the videos, so that `--report`
-    works after it (the report shows all three)."""
+    """The figures, the across-seed tables they summarise, the walk checks and the videos, so
+    that `--report` works after it (the report shows them all)."""
     input:
         figure_files(),
         table_files(),
+        walk_check_tables(),
         video_files(),
 
 
 rule tables:
     input:
         table_files(),
+        walk_check_tables(),
 
 
 rule videos:

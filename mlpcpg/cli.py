@@ -106,7 +106,8 @@ def _run_walk_check(args: argparse.Namespace) -> None:
                "mean_distance_m": float(table["distance_m"].mean()),
                "mean_yaw_rate": float(table["yaw_rate"].mean()),
                "heading_hold": args.heading_hold, "commanded_yaw_rate": args.yaw_rate,
-               "checkpoint_step": payload.get("progress", {}).get("step")}
+               "checkpoint_step": payload.get("progress", {}).get("step"),
+               "configuration": trained.configuration, "run_seed": trained.seed}
     mode = "with heading hold" if args.heading_hold else f"yaw rate {args.yaw_rate:g} rad/s"
     print(f"walked {summary['walked']} of {args.episodes} episodes ({mode}; "
           f">= {7.0 * args.speed:.1f} m along the initial heading without falling)")
@@ -122,6 +123,22 @@ def _run_walk_check(args: argparse.Namespace) -> None:
                          args.seed),
             "summary": summary, "episodes": table.to_dict(orient="records"),
         })
+
+
+def _add_walk_check_table(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("walk-check-table", help="the walk checks of many policies as one table "
+                       "(Markdown and CSV)")
+    p.add_argument("--checks", type=Path, nargs="+", required=True,
+                   help="walk-check JSON files, each named after its mode: "
+                        "plain, heading_hold, yaw+0.5 or yaw-0.5 .json")
+    p.add_argument("--out", type=Path, required=True, help="Markdown file (CSV beside it)")
+
+
+def _run_walk_check_table(args: argparse.Namespace) -> None:
+    from mlpcpg.evaluation.walk_checks import write_walk_check_table
+
+    for path in write_walk_check_table(args.checks, args.out):
+        print(f"wrote {path}")
 
 
 def _add_status(sub: argparse._SubParsersAction) -> None:
@@ -158,6 +175,7 @@ def main(argv: list[str] | None = None) -> int:
     sub = parser.add_subparsers(dest="command", required=True)
     _add_train(sub)
     _add_walk_check(sub)
+    _add_walk_check_table(sub)
     _add_export(sub)
     _add_status(sub)
     evaluation_cli.add_subcommands(sub)
@@ -168,6 +186,8 @@ def main(argv: list[str] | None = None) -> int:
             _run_train(args)
         elif args.command == "walk-check":
             _run_walk_check(args)
+        elif args.command == "walk-check-table":
+            _run_walk_check_table(args)
         elif args.command == "status":
             _run_status(args)
         elif args.command == "export-policy":

@@ -12,6 +12,7 @@ import sys
 import time
 from pathlib import Path
 
+import pandas as pd
 import pytest
 import yaml
 
@@ -57,8 +58,8 @@ def expected_jobs(config: dict, grouped: bool = False) -> dict[str, int]:
     (the workstation profile's train_jobs, which Snakemake applies by itself: profiles/)."""
     runs = len(config["configurations"]) * len(config["seeds"])
     training = {"train_group": len(config["configurations"])} if grouped else {"train": runs}
-    return {**training, "evaluate": runs, "snapshots": 5, "video": runs, "aggregate": 1,
-            "figure": 8, "all": 1}
+    return {**training, "evaluate": runs, "snapshots": 5, "video": runs, "walk_check": runs,
+            "aggregate": 1, "walk_check_table": 1, "figure": 8, "all": 1}
 
 
 @pytest.mark.parametrize("configfile", [None, SMOKE, WALKING], ids=["default", "smoke", "walking"])
@@ -273,6 +274,9 @@ def test_smoke_pipeline_end_to_end(tmp_path):
     figures = list((tmp_path / "paper_figures").glob("*.png"))
     assert figures
     assert (tmp_path / "results" / "tables" / "summary.csv").is_file()
+    walk_checks = pd.read_csv(tmp_path / "results" / "tables" / "walk_checks.csv")
+    config = {**yaml.safe_load(DEFAULT.read_text()), **yaml.safe_load(SMOKE.read_text())}
+    assert len(walk_checks) == len(config["configurations"]) * len(config["seeds"])
     again = snakemake(tmp_path, "figures", "tables", "-n", "--configfile", str(SMOKE))
     assert "Nothing to be done" in again.stdout + again.stderr
     report = snakemake(tmp_path, "--configfile", str(SMOKE), "--report",

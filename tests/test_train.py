@@ -17,6 +17,7 @@ import torch
 
 from mlpcpg.checkpoint import CheckpointError, load_checkpoint, load_policy, save_checkpoint
 from mlpcpg.cli import main
+from mlpcpg.evaluation.walk_checks import WALK_CHECK_MODES
 from mlpcpg.figures.tables import run_identity
 from mlpcpg.rl.sac import SACConfig
 from mlpcpg.train import DivergenceError, TrainConfig, Trainer, train
@@ -344,6 +345,33 @@ def test_walk_check_cli(tiny_run, tmp_path, capsys):
     assert "walked" in capsys.readouterr().out
     assert main(["walk-check", "--checkpoint", str(tmp_path / "none.pt")]) == 2
     assert "checkpoint not found" in capsys.readouterr().err
+
+
+def test_walk_checks_of_every_mode_make_one_table(tiny_run, tmp_path, capsys):
+    paths = []
+    for mode, flags in WALK_CHECK_MODES.items():
+        paths.append(tmp_path / f"{mode}.json")
+        assert main(["walk-check", "--checkpoint", str(tiny_run / "policy.pt"), "--episodes",
+                     "1", *flags.split(), "--out", str(paths[-1])]) == 0
+    assert main(["walk-check-table", "--checks", *map(str, paths),
+                 "--out", str(tmp_path / "tables" / "walk_checks.md")]) == 0
+    table = pd.read_csv(tmp_path / "tables" / "walk_checks.csv")
+    assert (table["configuration"].tolist(), table["seed"].tolist()) == (
+        [TINY.configuration], [TINY.seed])
+    yaw = json.loads(paths[2].read_text())["summary"]
+    assert yaw["commanded_yaw_rate"] == 0.5
+    assert table["yaw+0.5_mean_yaw_rate"].item() == pytest.approx(yaw["mean_yaw_rate"])
+    assert table["yaw+0.5_tracked"].item() == yaw["tracked_yaw_rate"]
+    markdown = (tmp_path / "tables" / "walk_checks.md").read_text()
+    assert "| configuration | seed | step | plain | heading hold | yaw +0.5 rad/s |" in markdown
+    assert f"{yaw['tracked_yaw_rate']}/1 tracked, mean {yaw['mean_yaw_rate']:+.2f} rad/s" \
+        in markdown
+    renamed = tmp_path / "check.json"
+    renamed.write_text(paths[0].read_text())
+    capsys.readouterr()
+    assert main(["walk-check-table", "--checks", str(renamed), "--out",
+                 str(tmp_path / "t.md")]) == 2
+    assert "must be one of plain.json" in capsys.readouterr().err
 
 
 def test_a_policy_is_rebuilt_with_its_architecture_options(tmp_path):

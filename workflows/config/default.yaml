@@ -45,5 +45,8 @@ videos:  # rollout GIFs of every trained policy, one per scene (mlpcpg video)
   height: 240
   speed: 1.0  # [m/s]
   seed: 0
+walk_check:  # does each policy walk, hold its heading and turn (mlpcpg walk-check)
+  episodes: 10  # of 10 s, per mode
+  speed: 1.0  # [m/s]
 figures:
   seed: null  # one-run panels: lowest seed

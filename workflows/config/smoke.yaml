@@ -30,3 +30,5 @@ videos:
   seconds: 2.0
   width: 64
   height: 48
+walk_check:
+  episodes: 1

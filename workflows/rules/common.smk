@@ -5,6 +5,7 @@ Path layout (results/ is git-ignored except results/reference/):
     results/eval/<configuration>/seed<seed>/    evaluation tables of that run
     results/snapshots/                          robot snapshots for the figures
     results/videos/<configuration>/seed<seed>/  rollout GIFs (+ JSON) of every policy, per scene
+    results/walk_checks/<configuration>/seed<seed>/  walk checks of every policy, per mode
     results/tables/                             across-seed tables
     paper_figures/                              the figures
     results/logs/, results/benchmarks/          one log and one benchmark file per job
@@ -17,6 +18,7 @@ import sys
 from pathlib import Path
 
 from mlpcpg.evaluation.schema import AGGREGATE_TABLES, TABLES
+from mlpcpg.evaluation.walk_checks import WALK_CHECK_MODES
 from mlpcpg.figures.catalog import FIGURE_CATALOG, SCENARIOS
 
 # Jobs call the `mlpcpg` console script next to the interpreter that runs Snakemake (the
@@ -207,3 +209,27 @@ def video_files():
 def table_files():
     """Every across-seed table: the `tables` target."""
     return expand("results/tables/{name}", name=AGGREGATE_TABLES)
+
+
+def walk_check_commands(wildcards, input, output):
+    """The `mlpcpg walk-check` command of every mode (WALK_CHECK_MODES), in output order."""
+    options = cli_options(config["walk_check"])
+    return " && ".join(
+        f"mlpcpg walk-check --checkpoint {input.policy} {flags} {options} --out {path}"
+        for flags, path in zip(WALK_CHECK_MODES.values(), output.checks, strict=True)
+    )
+
+
+def walk_check_files():
+    """The walk checks of every trained policy in every mode."""
+    return expand(
+        "results/walk_checks/{configuration}/seed{seed}/{mode}.json",
+        configuration=config["configurations"],
+        seed=config["seeds"],
+        mode=WALK_CHECK_MODES,
+    )
+
+
+def walk_check_tables():
+    """The walk-check table: part of the `tables` target."""
+    return ["results/tables/walk_checks.md", "results/tables/walk_checks.csv"]

@@ -461,9 +461,8 @@ properties:
       seed: {type: integer, minimum: 0, default: 0, description: initial-state seed}
   videos:
     description: >
-      Rollout videos of the snapshot policy (`snapshots.configuration`, `snapshots.run_seed`),
-      one `mlpcpg video --<key-with-dashes>` option per key
-      (mlpcpg.figures.video_settings.VideoSettings).
+      Rollout videos of every trained policy, one per scene, one `mlpcpg video
+      --<key-with-dashes>` option per key (mlpcpg.figures.video_settings.VideoSettings).
     type: object
     additionalProperties: false
     default: {}
@@ -480,6 +479,17 @@ properties:
       height: {type: integer, minimum: 16, default: 240, description: "[px]"}
       speed: {type: number, minimum: 0, default: 1.0, description: "[m/s] forward command"}
       seed: {type: integer, minimum: 0, default: 0, description: initial-state seed}
+  walk_check:
+    description: >
+      The walk checks of every trained policy (plain, heading hold, yaw rates +-0.5 rad/s;
+      mlpcpg.evaluation.walk_checks), one `mlpcpg walk-check --<key>` option per key.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      episodes: {type: integer, minimum: 1, default: 10, description: episodes of 10 s per mode}
+      speed:
+        {type: number, exclusiveMinimum: 0, default: 1.0, description: "[m/s] forward command"}
   figures:
     description: Settings of `mlpcpg figures`.
     type: object

@@ -1,0 +1,87 @@
+"""The walk checks of trained policies as one table: does each policy walk, hold its heading
+and turn when asked (the acceptance check of the walking issue, `mlpcpg walk-check`).
+
+Every policy is checked in the four `WALK_CHECK_MODES`, each 10 episodes of 10 s at 1 m/s by
+default: plain (yaw-rate command 0), with heading hold (the yaw-rate command from the heading
+error, a bounded P law), and at constant yaw-rate commands of +0.5 and -0.5 rad/s. An episode
+walked when the robot covered at least 7 m along its initial heading without falling; a yaw
+rate was tracked when the episode's mean measured yaw rate is within 0.2 rad/s of the command.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from pathlib import Path
+
+import pandas as pd
+
+from mlpcpg.io import atomic_write_text
+
+#: Mode name (the file stem of its JSON) -> its `mlpcpg walk-check` options.
+WALK_CHECK_MODES: dict[str, str] = {
+    "plain": "",
+    "heading_hold": "--heading-hold",
+    "yaw+0.5": "--yaw-rate 0.5",
+    "yaw-0.5": "--yaw-rate -0.5",
+}
+
+MODE_TITLES = {"plain": "plain", "heading_hold": "heading hold", "yaw+0.5": "yaw +0.5 rad/s",
+               "yaw-0.5": "yaw -0.5 rad/s"}
+
+
+def _cell(summary: dict) -> str:
+    """One mode's result: walked (and for a yaw-rate command, tracked and the mean yaw rate)."""
+    text = f"{summary['walked']}/{summary['episodes']}"
+    if not summary["heading_hold"] and summary["commanded_yaw_rate"] != 0.0:
+        text = (f"{summary['tracked_yaw_rate']}/{summary['episodes']} tracked, mean "
+                f"{summary['mean_yaw_rate']:+.2f} rad/s")
+    return text
+
+
+def walk_check_table(paths: Sequence[Path]) -> pd.DataFrame:
+    """One row per policy (configuration, seed), one column per mode found in `paths` (the
+    JSON files `mlpcpg walk-check --out` writes, named <mode>.json)."""
+    rows: dict[tuple[str, int], dict] = {}
+    for path in paths:
+        mode = Path(path).stem
+        if mode not in WALK_CHECK_MODES:
+            raise ValueError(f"walk check {path}: the file name must be one of "
+                             f"{', '.join(f'{m}.json' for m in WALK_CHECK_MODES)}")
+        summary = json.loads(Path(path).read_text())["summary"]
+        key = (summary["configuration"], summary["run_seed"])
+        row = rows.setdefault(key, {"configuration": key[0], "seed": key[1],
+                                    "step": summary["checkpoint_step"]})
+        row[mode] = _cell(summary)
+        row[f"{mode}_walked"] = summary["walked"]
+        row[f"{mode}_mean_yaw_rate"] = summary["mean_yaw_rate"]
+        if "tracked_yaw_rate" in summary:
+            row[f"{mode}_tracked"] = summary["tracked_yaw_rate"]
+    if not rows:
+        raise ValueError("no walk checks given")
+    return pd.DataFrame(sorted(rows.values(), key=lambda r: (r["configuration"], r["seed"])))
+
+
+def walk_check_markdown(table: pd.DataFrame) -> str:
+    """walk_checks.md: one readable cell per mode and policy."""
+    modes = [mode for mode in WALK_CHECK_MODES if mode in table]
+    lines = ["# Walk checks", "",
+             "Walked: at least 7 m along the initial heading per 1 m/s of commanded speed in a "
+             "10 s episode, without falling. Tracked: the episode's mean measured yaw rate "
+             "within 0.2 rad/s of the command (`mlpcpg walk-check`).", "",
+             "| configuration | seed | step | " + " | ".join(MODE_TITLES[m] for m in modes)
+             + " |", "|---" * (3 + len(modes)) + "|"]
+    lines += ["| " + " | ".join(str(row[key]) for key in ("configuration", "seed", "step",
+                                                            *modes)) + " |"
+              for _, row in table.iterrows()]
+    return "\n".join(lines) + "\n"
+
+
+def write_walk_check_table(paths: Sequence[Path], out: Path) -> list[Path]:
+    """`walk_check_table` as `out` (walk_check_markdown) and beside it as CSV (every number);
+    returns both paths."""
+    table = walk_check_table(paths)
+    modes = [mode for mode in WALK_CHECK_MODES if mode in table]
+    return [atomic_write_text(out, walk_check_markdown(table)),
+            atomic_write_text(out.with_suffix(".csv"),
+                              table.drop(columns=modes).to_csv(index=False))]
