@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -21,6 +22,7 @@ from mlpcpg.figures.gait import figure_8
 from mlpcpg.figures.make import FIGURES, FigureInputs, make_all_figures
 from mlpcpg.figures.snapshots import record_snapshots
 from mlpcpg.figures.tables import seed_statistics, table_columns
+from mlpcpg.figures.trainers import learning_curve, run_label
 from mlpcpg.train import TrainConfig
 
 SEEDS = (0, 1)
@@ -297,3 +299,19 @@ def test_cli_figures_error_names_the_file(pipeline, tmp_path, capsys):
                  "--only", "7"]) == 2
     assert "nowhere/velocity_sweep.csv" in capsys.readouterr().err
 
+
+
+def test_trainer_comparison_draws_the_committed_sac_and_ppo_runs(tmp_path):
+    walking = Path(__file__).parents[1] / "results" / "reference" / "walking"
+    sac, ppo = walking / "adaptive-curve-steer-seed0", walking / "ppo-adaptive-curve-steer-seed0"
+    curve = learning_curve(ppo)
+    timing = pd.read_csv(ppo / "timing.csv")
+    first = curve.iloc[0]
+    assert first["wall_time_h"] * 3600 == pytest.approx(
+        np.interp(first["step"], timing["step"], timing["wall_time_s"]))
+    assert run_label(sac) == "SAC adaptive-curve seed 0"
+    assert run_label(ppo) == "PPO adaptive-curve seed 0"
+    assert main(["trainer-comparison", "--runs", str(sac), str(ppo), "--out",
+                 str(tmp_path)]) == 0
+    for suffix in ("png", "pdf"):
+        assert (tmp_path / f"trainer_comparison.{suffix}").stat().st_size > 10_000

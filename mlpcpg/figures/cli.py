@@ -1,4 +1,5 @@
-"""Command line of the figures: `mlpcpg figures`, `mlpcpg snapshots` and `mlpcpg video`."""
+"""Command line of the figures: `mlpcpg figures`, `mlpcpg snapshots`, `mlpcpg video` and
+`mlpcpg trainer-comparison`."""
 
 from __future__ import annotations
 
@@ -11,8 +12,8 @@ from mlpcpg.options import add_arguments, from_arguments
 
 
 def add_subcommands(sub: argparse._SubParsersAction) -> None:
-    """Register `figures`, `snapshots` and `video`; each sets `handler` to the function that
-    runs it."""
+    """Register `figures`, `snapshots`, `video` and `trainer-comparison`; each sets `handler`
+    to the function that runs it."""
     from mlpcpg.figures.catalog import FIGURE_CATALOG as FIGURES
     from mlpcpg.figures.catalog import SCENARIOS
 
@@ -62,6 +63,14 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     add_arguments(p, VideoSettings)
     p.set_defaults(handler=_run_video)
 
+    p = sub.add_parser("trainer-comparison", help="learning curves of training runs against "
+                       "environment steps and against wall time (e.g. SAC against PPO)")
+    p.add_argument("--runs", type=Path, nargs="+", required=True, metavar="DIR",
+                   help="run folders (metrics.csv, timing.csv, run.json)")
+    p.add_argument("--out", type=Path, required=True, help="output folder")
+    p.add_argument("--name", default="trainer_comparison", help="file stem (PNG and PDF)")
+    p.set_defaults(handler=_run_trainer_comparison)
+
 
 def _run_figures(args: argparse.Namespace) -> None:
     from mlpcpg.figures.make import FigureInputs, make_all_figures
@@ -72,6 +81,13 @@ def _run_figures(args: argparse.Namespace) -> None:
     for figure, why in report.skipped.items():
         print(f"mlpcpg figures: skipped Fig. {figure}: {why}", file=sys.stderr)
     for path in report.written:
+        print(path)
+
+
+def _run_trainer_comparison(args: argparse.Namespace) -> None:
+    from mlpcpg.figures.trainers import trainer_comparison
+
+    for path in trainer_comparison(args.runs, args.out, args.name):
         print(path)
 
 
