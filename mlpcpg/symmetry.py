@@ -74,14 +74,15 @@ def joint_mirror() -> SignedPermutation:
                     tuple(-1.0 if kind == "hip_roll" else 1.0 for kind in JOINTS_PER_LEG))
 
 
-def _vector(*signs: float) -> SignedPermutation:
+def _signs(*signs: float) -> SignedPermutation:
+    """Every entry kept in place, times its sign (a vector's or a pseudo-vector's mirror)."""
     return SignedPermutation(tuple(range(len(signs))), signs)
 
 
 def observation_mirror() -> SignedPermutation:
     """The observation of `mlpcpg.contract` (module docstring)."""
-    return (_vector(1.0, -1.0, 1.0) + _vector(-1.0, 1.0, -1.0) + _vector(1.0, -1.0, 1.0)
-            + joint_mirror() + joint_mirror() + _vector(1.0, -1.0, -1.0))
+    return (_signs(1.0, -1.0, 1.0) + _signs(-1.0, 1.0, -1.0) + _signs(1.0, -1.0, 1.0)
+            + joint_mirror() + joint_mirror() + _signs(1.0, -1.0, -1.0))
 
 
 def action_mirror() -> SignedPermutation:
