@@ -71,8 +71,10 @@ class TrainConfig:
                                        "passed since the last checkpoint (a machine fact: may "
                                        "change on resume)", gt=0, unit="s")
     threads: int = option(1, "torch threads (a machine fact: may change on resume)", ge=1)
-    cpg_init: str = option("zero", "MLP-CPG initial coupling and phase bias: zero or a trot "
-                           "prior (not from the paper)", choices=CPG_INITS)
+    cpg_init: str = option("zero", "MLP-CPG initial coupling and phase bias: zero, a trot "
+                           "prior, or mirror-trot, the trot prior with the right hip rolls "
+                           "half a cycle on (the last two not from the paper)",
+                           choices=CPG_INITS)
     phase_features: str = option("wrapped", "how the MLP-CPG networks see the phases: wrapped "
                                  "(theta mod 2 pi, the paper) or sincos", choices=PHASE_FEATURES)
     xi_bound: float = option(XI_BOUND, "bound of the MLP-CPG phase feedback xi", gt=0,

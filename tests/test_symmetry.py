@@ -1,6 +1,7 @@
 """Left-right mirror symmetry: the maps against the simulator, the CPG and one SAC update."""
 
 import copy
+import math
 import re
 
 import numpy as np
@@ -11,10 +12,10 @@ from mlpcpg.contract import OBS_DIM
 from mlpcpg.cpg import hopf_step, wrap_phase
 from mlpcpg.envs.config import InitDistribution
 from mlpcpg.envs.jueying import JueyingEnv
-from mlpcpg.policies.mlp_cpg import MLPCPGActor, trot_phases, trot_prior
+from mlpcpg.policies.mlp_cpg import MLPCPGActor, trot_phases
 from mlpcpg.rl.sac import SAC, SACConfig
 from mlpcpg.robot import CPG_OFFSET_PER_LEG
-from mlpcpg.symmetry import action_mirror, joint_mirror, observation_mirror
+from mlpcpg.symmetry import action_mirror, joint_mirror, leg_swap, observation_mirror
 from mlpcpg.train_config import TrainConfig
 
 
@@ -23,11 +24,22 @@ def test_joint_mirror_exchanges_left_and_right_and_negates_the_hip_roll():
     assert joint_mirror()(q).tolist() == [-4, 5, 6, -1, 2, 3, -10, 11, 12, -7, 8, 9]
 
 
-@pytest.mark.parametrize("mirror", [observation_mirror(), action_mirror(),
-                                    MLPCPGActor.state_mirror])
+@pytest.mark.parametrize("mirror", [observation_mirror(), action_mirror()])
 def test_every_mirror_is_an_involution(mirror):
     x = torch.randn(5, len(mirror.index))
     assert torch.equal(mirror(mirror(x)), x)
+
+
+def test_the_cpg_state_mirror_is_an_involution_that_shifts_the_hip_roll_phases():
+    actor = MLPCPGActor(OBS_DIM)
+    state = actor.initial_state(5, torch.Generator().manual_seed(0))
+    mirrored = actor.mirror_state(state)
+    torch.testing.assert_close(actor.mirror_state(mirrored), state)
+    fl_roll, fr_roll, fr_knee = 0, 3, 5  # oscillator indices; theta follows r (12)
+    assert torch.equal(mirrored[:, fl_roll], state[:, fr_roll])
+    torch.testing.assert_close(mirrored[:, 12 + fl_roll],
+                               wrap_phase(state[:, 12 + fr_roll] + math.pi))
+    assert torch.equal(mirrored[:, 12 + 2], state[:, 12 + fr_knee])
 
 
 def test_a_mirrored_world_steps_as_the_mirror_image_of_the_world():
@@ -58,26 +70,40 @@ def test_a_mirrored_world_steps_as_the_mirror_image_of_the_world():
     mirror_world.close()
 
 
-def test_the_trot_prior_cpg_steps_as_its_mirror_image():
-    """Under the trot prior, eq. 1-2 from a mirrored state with mirrored feedback (legs
-    exchanged) reach the mirrored next state: the state mirror keeps the coupling's pattern."""
-    coupling, phase_bias = trot_prior()
+def test_the_mirror_trot_cpg_steps_as_its_mirror_image():
+    """Under the mirror-trot prior, eq. 1-2 from the mirrored state with mirrored feedback
+    (per oscillator exchanged, chi as the joints) reach the mirrored next state, and psi is the
+    mirror image of psi as the action is; the trot pattern maps onto itself shifted by pi."""
+    actor = MLPCPGActor(OBS_DIM, cpg_init="mirror-trot")
+    pattern = torch.cat([torch.ones(12), trot_phases(mirror_symmetric=True)])
+    shifted = actor.mirror_state(pattern[None])[0, 12:] - pattern[12:]
+    torch.testing.assert_close(wrap_phase(shifted), torch.full((12,), math.pi))
     generator = torch.Generator().manual_seed(0)
-    r = torch.rand(4, 12, generator=generator)
-    theta = wrap_phase(trot_phases() + torch.randn(4, 12, generator=generator))
+    state = torch.cat([torch.rand(4, 12, generator=generator),
+                       wrap_phase(pattern[12:] + torch.randn(4, 12, generator=generator))], -1)
     f = torch.full((4, 1), 2.0)
     kappa, xi, chi = (torch.randn(4, 12, generator=generator) * 0.3 for _ in range(3))
-    constants = MLPCPGActor(OBS_DIM).constants
-    amplitude, offset = torch.tensor((0.0, 0.8, 0.8) * 4), torch.tensor(CPG_OFFSET_PER_LEG * 4)
-    swap = MLPCPGActor.state_mirror
-    r1, theta1, _ = hopf_step(r, theta, f, kappa, xi, chi, coupling, phase_bias, amplitude,
-                              offset, constants)
-    legs = lambda x: swap(torch.cat([x, x], -1))[..., :12]  # noqa: E731 (per-oscillator swap)
-    mr, mtheta = swap(torch.cat([r, theta], -1)).split(12, -1)
-    r2, theta2, _ = hopf_step(mr, mtheta, f, legs(kappa), legs(xi), legs(chi), coupling,
-                              phase_bias, amplitude, offset, constants)
-    expected = swap(torch.cat([r1, wrap_phase(theta1)], -1))
-    torch.testing.assert_close(torch.cat([r2, wrap_phase(theta2)], -1), expected)
+    per_oscillator = leg_swap(3)
+
+    def step(state, kappa, xi, chi):
+        r, theta = state.split(12, -1)
+        r1, theta1, psi = hopf_step(r, theta, f, kappa, xi, chi, actor.coupling,
+                                    actor.phase_bias, actor.amplitude, actor.offset,
+                                    actor.constants)
+        return torch.cat([r1, wrap_phase(theta1)], -1), psi
+
+    next_state, psi = step(state, kappa, xi, chi)
+    mirror_next, mirror_psi = step(actor.mirror_state(state), per_oscillator(kappa),
+                                   per_oscillator(xi), joint_mirror()(chi))
+    torch.testing.assert_close(mirror_next, actor.mirror_state(next_state))
+    torch.testing.assert_close(mirror_psi, action_mirror()(psi))
+
+
+def test_the_plain_trot_prior_is_not_its_own_mirror_image():
+    actor = MLPCPGActor(OBS_DIM, cpg_init="trot")
+    pattern = torch.cat([torch.ones(12), trot_phases()])
+    shifted = wrap_phase(actor.mirror_state(pattern[None])[0, 12:] - pattern[12:])
+    assert not torch.allclose(shifted, shifted[:1].expand(12))  # not one common shift
 
 
 def _batch(n: int = 16) -> dict[str, torch.Tensor]:

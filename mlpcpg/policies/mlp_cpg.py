@@ -26,14 +26,22 @@ Initial coupling and phase bias (the paper learns both and leaves their start op
   the diagonal pairs (FL, RR) and (FR, RL) in anti-phase, with each knee's phase pi/2 ahead of
   its hip pitch. From random initial phases the network locks within about 1 s (the pull on one
   oscillator is at most 11 x 0.3 = 3.3 rad/s, below the xi bound, so the MLP can override it).
+* `mirror-trot` (not from the paper): the trot prior with each right leg's hip-roll oscillator
+  half a cycle from its place in `trot`. A trot is its own left-right mirror image half a cycle
+  later; in `trot` the hip rolls are not (FL and FR roll in anti-phase, so their mirror image
+  rolls the other way for the same swing), and policies that swing the hip rolls (trained ones
+  reach r = 0.2-0.8) then learn a gait whose mirror image is not theirs. `mirror-trot` is mapped
+  onto itself by `mirror_state` (shifted by pi as a whole), so eq. 1-2 and psi commute with the
+  mirror (tests/test_symmetry.py).
 With `learn_coupling=False` (not from the paper) eps and phi stay at their initial values
 (buffers, not parameters).
 
 Initial CPG state of an episode (`cpg_start`):
 * `paper` (section III-H): r ~ U(0, pi/4) and theta ~ U(0, 2 pi) for each oscillator;
 * `locked` (not from the paper): r as in the paper, theta on the trot pattern of the prior
-  above, shifted by one common phase ~ U(0, 2 pi), plus N(0, 0.1 rad) noise per oscillator:
-  the legs start coordinated instead of at random relative phases.
+  above (`mirror-trot`'s with that prior, `trot`'s otherwise), shifted by one common phase
+  ~ U(0, 2 pi), plus N(0, 0.1 rad) noise per oscillator: the legs start coordinated instead
+  of at random relative phases.
 """
 
 from __future__ import annotations
@@ -43,7 +51,7 @@ import math
 import torch
 from torch import nn
 
-from mlpcpg.contract import N_JOINTS, POLICY_DT
+from mlpcpg.contract import LEGS, N_JOINTS, POLICY_DT
 from mlpcpg.cpg import CPGConstants, hopf_step, wrap_phase
 from mlpcpg.policies.base import (
     LOG_STD_MAX,
@@ -66,6 +74,8 @@ from mlpcpg.robot import CPG_OFFSET_PER_LEG
 from mlpcpg.symmetry import leg_swap
 
 N_OSC = N_JOINTS  # one oscillator per joint
+#: The state's r and theta, each joint's taking its mirror joint's place (mirror_state).
+STATE_SWAP = leg_swap(len(AMPLITUDE_PER_LEG)) + leg_swap(len(AMPLITUDE_PER_LEG))
 MAX_FREQUENCY = 3.0  # [Hz]
 CHI_BOUND = 1.0
 LOCKED_START_NOISE = 0.1  # [rad] std of the per-oscillator phase noise of the locked start
@@ -77,18 +87,23 @@ OUTPUT_GROUPS = (("frequency", 1), ("kappa", N_OSC), ("xi", N_OSC), ("chi", N_OS
                  ("log_std", N_OSC))
 
 
-def trot_phases() -> torch.Tensor:
-    """The trot pattern theta* [rad] of the 12 oscillators (legs FL, FR, RL, RR)."""
-    return torch.tensor([leg + joint for leg in TROT_LEG_PHASE for joint in TROT_JOINT_PHASE])
+def trot_phases(mirror_symmetric: bool = False) -> torch.Tensor:
+    """The trot pattern theta* [rad] of the 12 oscillators (legs FL, FR, RL, RR); with
+    `mirror_symmetric`, each right leg's hip roll shifted by pi (`mirror-trot`)."""
+    return torch.tensor([leg + joint + (math.pi if mirror_symmetric and kind == 0
+                                        and name.endswith("R") else 0.0)
+                         for name, leg in zip(LEGS, TROT_LEG_PHASE, strict=True)
+                         for kind, joint in enumerate(TROT_JOINT_PHASE)])
 
 
-def trot_prior() -> tuple[torch.Tensor, torch.Tensor]:
-    """(eps, phi), each (12, 12): phi_ij = theta*_j - theta*_i for the trot phases theta*.
+def trot_prior(mirror_symmetric: bool = False) -> tuple[torch.Tensor, torch.Tensor]:
+    """(eps, phi), each (12, 12): phi_ij = theta*_j - theta*_i for the trot phases theta*
+    (`trot_phases(mirror_symmetric)`).
 
     With these, eq. 1's coupling term vanishes exactly on the trot pattern and pulls every
     other phase configuration toward it.
     """
-    target = trot_phases()
+    target = trot_phases(mirror_symmetric)
     phase_bias = target.unsqueeze(0) - target.unsqueeze(1)
     coupling = torch.full((N_OSC, N_OSC), TROT_COUPLING).fill_diagonal_(0.0)
     return coupling, phase_bias
@@ -114,12 +129,6 @@ class MLPCPGActor(nn.Module):
 
     state_dim = 2 * N_OSC
     OUTPUT_GROUPS = OUTPUT_GROUPS
-    #: Left-right mirror image of a CPG state (mlpcpg.symmetry; not from the paper): every
-    #: oscillator takes its mirror joint's r and theta, phases unshifted. The trot pattern then
-    #: maps onto itself shifted by pi as a whole, so the trot prior's coupling term is unchanged.
-    #: A hip roll's oscillation r cos(theta) is not negated as its joint is; it is small unless
-    #: the roll's kappa is trained away from 0 (eta = 0), and its setpoint chi mirrors exactly.
-    state_mirror = leg_swap(len(AMPLITUDE_PER_LEG)) + leg_swap(len(AMPLITUDE_PER_LEG))
 
     def __init__(self, obs_dim: int, fixed_frequency: float | None = None, hidden: int = 256,
                  cpg_init: str = "zero", phase_features: str = "wrapped",
@@ -152,8 +161,13 @@ class MLPCPGActor(nn.Module):
             low, high = KAPPA_RANGE
             kappa = torch.tensor((0.0, initial_amplitude - eta, initial_amplitude - eta) * 4)
             last.bias[1 : 1 + N_OSC] = torch.atanh((2 * kappa - low - high) / (high - low))
-        coupling, phase_bias = (trot_prior() if cpg_init == "trot"
+        coupling, phase_bias = (trot_prior(cpg_init == "mirror-trot") if cpg_init != "zero"
                                 else (torch.zeros(N_OSC, N_OSC), torch.zeros(N_OSC, N_OSC)))
+        self.register_buffer("start_pattern", trot_phases(cpg_init == "mirror-trot"),
+                             persistent=False)  # theta* of the locked start
+        self.register_buffer("mirror_phase_shift", torch.tensor(
+            [math.pi if kind == 0 else 0.0 for _ in LEGS for kind in range(3)]),
+            persistent=False)
         if learn_coupling:
             self.coupling = nn.Parameter(coupling)  # eps_ij [rad/s]
             self.phase_bias = nn.Parameter(phase_bias)  # phi_ij [rad]
@@ -191,8 +205,16 @@ class MLPCPGActor(nn.Module):
         r, theta = u[:, :N_OSC] * math.pi / 4, u[:, N_OSC:] * 2 * math.pi
         if self.cpg_start == "locked":
             noise = torch.randn(batch, N_OSC, generator=generator) * LOCKED_START_NOISE
-            theta = wrap_phase(trot_phases() + theta[:, :1] + noise)
+            theta = wrap_phase(self.start_pattern + theta[:, :1] + noise)
         return torch.cat([r, theta], dim=-1)
+
+    def mirror_state(self, state: torch.Tensor) -> torch.Tensor:
+        """Left-right mirror image of CPG states (mlpcpg.symmetry; not from the paper): every
+        oscillator takes its mirror joint's r and theta, and a hip roll's theta is shifted by pi,
+        so that its oscillation r cos(theta), like its joint, changes sign: psi then mirrors as
+        the action does. Under the `mirror-trot` prior eq. 1-2 commute with this map."""
+        r, theta = STATE_SWAP(state).split(N_OSC, dim=-1)
+        return torch.cat([r, wrap_phase(theta + self.mirror_phase_shift)], dim=-1)
 
     def feedback_terms(self, obs: torch.Tensor, state: torch.Tensor) -> dict[str, torch.Tensor]:
         """The MLP's bounded outputs f [Hz], kappa, xi [rad/s], chi and log sigma."""

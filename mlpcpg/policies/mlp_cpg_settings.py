@@ -12,7 +12,7 @@ INITIAL_AMPLITUDE = 0.2  # hip pitch and knee target amplitude eta + kappa at in
 #: Open interval of initial amplitudes: eta (0.8) plus the kappa range.
 INITIAL_AMPLITUDE_RANGE = (AMPLITUDE_PER_LEG[1] + KAPPA_RANGE[0],
                            AMPLITUDE_PER_LEG[1] + KAPPA_RANGE[1])
-CPG_INITS = ("zero", "trot")  # initial coupling and phase bias
+CPG_INITS = ("zero", "trot", "mirror-trot")  # initial coupling and phase bias
 CPG_STARTS = ("paper", "locked")  # initial CPG state of an episode
 PHASE_FEATURES = ("wrapped", "sincos")  # how the networks see the phases
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import copy
 import math
+from collections.abc import Callable
 
 import torch
 from torch import nn
@@ -27,7 +28,7 @@ from mlpcpg.rl.critic import TwinQ
 from mlpcpg.rl.frequency import reference_frequency
 from mlpcpg.rl.optim import FusedAdamW
 from mlpcpg.rl.sac_settings import SACConfig
-from mlpcpg.symmetry import SignedPermutation, action_mirror, observation_mirror
+from mlpcpg.symmetry import action_mirror, observation_mirror
 
 #: A bounded output within this fraction of its range from a bound counts as saturated.
 SATURATION_MARGIN = 0.05
@@ -78,9 +79,9 @@ class SAC(nn.Module):
         self._target = list(self.target_critic.parameters())
 
     @staticmethod
-    def _transition_mirrors(actor: nn.Module) -> dict[str, SignedPermutation]:
+    def _transition_mirrors(actor: nn.Module) -> dict[str, Callable]:
         """The left-right mirror of each batch field that has one (mlpcpg.symmetry)."""
-        state_mirror = getattr(actor, "state_mirror", None)
+        state_mirror = getattr(actor, "mirror_state", None)
         if state_mirror is None:
             raise ValueError("sac.mirror_probability > 0 needs an actor whose recurrent state "
                              f"has a mirror image (MLP-CPG); {type(actor).__name__} has none")

@@ -121,11 +121,12 @@ properties:
           machine fact: may change on resume) (`--checkpoint-seconds`)
       cpg_init:
         type: string
-        enum: [zero, trot]
+        enum: [zero, trot, mirror-trot]
         default: zero
         description: >
-          MLP-CPG initial coupling and phase bias: zero or a trot prior (not from the paper)
-          (`--cpg-init`)
+          MLP-CPG initial coupling and phase bias: zero, a trot prior, or mirror-trot, the
+          trot prior with the right hip rolls half a cycle on (the last two not from the
+          paper) (`--cpg-init`)
       phase_features:
         type: string
         enum: [wrapped, sincos]
