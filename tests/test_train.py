@@ -191,7 +191,7 @@ def test_divergence_stops_with_the_step_and_keeps_the_checkpoint(tmp_path, monke
      "train.configuration must be one of fixed-1.5hz, fixed-3hz, fixed-2hz, adaptive-curve"),
     ({"task": "moon"}, "train.task must be one of paper, forward, steer, turn, got 'moon'"),
     ({"seed": -1}, "train.seed must be an integer >= 0"),
-    ({"cpg_init": "pace"}, "train.cpg_init must be one of zero, trot, got 'pace'"),
+    ({"cpg_init": "pace"}, "train.cpg_init must be one of zero, trot, mirror-trot, got 'pace'"),
     ({"phase_features": "angle"},
      "train.phase_features must be one of wrapped, sincos, got 'angle'"),
     ({"xi_bound": -1.0}, "train.xi_bound must be a finite number > 0 [rad/s], got -1.0"),
