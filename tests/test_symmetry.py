@@ -13,6 +13,7 @@ from mlpcpg.cpg import hopf_step, wrap_phase
 from mlpcpg.envs.config import InitDistribution
 from mlpcpg.envs.jueying import JueyingEnv
 from mlpcpg.policies.mlp_cpg import MLPCPGActor, trot_phases
+from mlpcpg.rl.ensemble import StackedSAC
 from mlpcpg.rl.sac import SAC, SACConfig
 from mlpcpg.robot import CPG_OFFSET_PER_LEG
 from mlpcpg.symmetry import action_mirror, joint_mirror, leg_swap, observation_mirror
@@ -137,6 +138,22 @@ def test_an_update_with_every_transition_mirrored_is_the_update_on_the_mirrored_
     plain.update(mirrored, plain_noise)
     for a, b in zip(mirroring.parameters(), plain.parameters(), strict=True):
         torch.testing.assert_close(a, b)
+
+
+def test_stacked_runs_mirror_their_batches_as_single_runs_do():
+    torch.manual_seed(0)
+    agents = [SAC(MLPCPGActor(OBS_DIM, cpg_init="mirror-trot"), OBS_DIM, 12,
+                  SACConfig(mirror_probability=0.5)) for _ in range(2)]
+    single = copy.deepcopy(agents[0])
+    stacked = StackedSAC(agents)
+    noise = stacked.draw_noise(16, [torch.Generator().manual_seed(k) for k in range(2)])
+    assert noise["mirror"].shape == (2, 16)
+    batch = _batch()
+    mirrored = stacked._mirrored({key: torch.stack([value, value]) for key, value in
+                                  batch.items()}, noise["mirror"])
+    expected = single._mirrored(batch, noise["mirror"][0])
+    for key, value in expected.items():
+        torch.testing.assert_close(mirrored[key][0], value)
 
 
 def test_half_the_transitions_are_mirrored_at_probability_one_half():

@@ -34,7 +34,7 @@ from mlpcpg.rl.sac import SAC
 
 #: The SAC attributes that are settings, not parameters (equal in every stacked agent).
 SETTINGS = ("config", "frequency_loss", "obs_dim", "action_dim", "perturbed_dims",
-            "command_slice", "scores_next_state", "mirrors", "target_entropy")
+            "command_slice", "scores_next_state", "target_entropy")
 OPTIMISERS = ("actor_opt", "critic_opt", "alpha_opt")
 
 
@@ -171,6 +171,9 @@ class StackedSAC(SAC):
                 raise ValueError(f"stacked SAC agents differ in {name}")
             setattr(self, name, getattr(first, name))
         self.actor = Ensemble([agent.actor for agent in agents])
+        # the mirror maps of the stacked actor (its template's), as a single run has them
+        self.mirrors = (self._transition_mirrors(self.actor) if self.config.mirror_probability
+                        else None)
         self.critic = Ensemble([agent.critic for agent in agents])
         self.target_critic = Ensemble([agent.target_critic for agent in agents])
         self.target_critic.requires_grad_(False)
