@@ -168,9 +168,92 @@ def test_half_the_transitions_are_mirrored_at_probability_one_half():
     assert torch.equal(mixed["reward"], batch["reward"])
 
 
+def _symmetrised(actor: MLPCPGActor) -> MLPCPGActor:
+    """`actor` with feedback weights made mirror-equivariant by hand: the feedback MLP sees
+    only the (mirror-invariant) forward velocity goal and outputs the same chi on every joint
+    but the hip rolls (chi there 0), so mu(M s, M c) = M mu(s, c) under mirror-trot."""
+    with torch.no_grad():
+        for layer in actor.feedback[::2]:
+            layer.weight.zero_()
+        first, last = actor.feedback[0], actor.feedback[-1]
+        first.weight[:, OBS_DIM - 3] = 1.0  # v_x goal
+        chi = slice(1 + 24, 1 + 36)
+        last.weight[chi] = 0.5
+        last.weight[chi][::3] = 0.0  # hip roll setpoints stay 0
+        last.bias[chi] = 0.0
+    return actor
+
+
+def test_the_mirror_loss_vanishes_for_an_equivariant_actor_and_not_for_a_random_one():
+    batch = _batch()
+    obs, state = batch["obs"], batch["state"]
+    torch.manual_seed(0)
+    sac = SAC(_symmetrised(MLPCPGActor(OBS_DIM, cpg_init="mirror-trot")), OBS_DIM, 12,
+              SACConfig(mirror_loss_weight=1.0))
+    mean = sac.actor(obs, state).mean
+    assert sac._mirror_loss(obs, state, mean).max() < 1e-10
+    plain_trot = SAC(_symmetrised(MLPCPGActor(OBS_DIM, cpg_init="trot")), OBS_DIM, 12,
+                     SACConfig(mirror_loss_weight=1.0))  # its coupling is not symmetric
+    assert plain_trot._mirror_loss(obs, state, plain_trot.actor(obs, state).mean) > 1e-4
+    random = SAC(MLPCPGActor(OBS_DIM, cpg_init="mirror-trot"), OBS_DIM, 12,
+                 SACConfig(mirror_loss_weight=1.0))
+    with torch.no_grad():
+        random.actor.feedback[-1].weight.normal_(0, 0.1)
+    by_hand = (random.actor(observation_mirror()(obs), random.actor.mirror_state(state)).mean
+               - action_mirror()(random.actor(obs, state).mean)).pow(2).sum(-1).mean()
+    loss = random._mirror_loss(obs, state, random.actor(obs, state).mean)
+    assert loss > 1e-2
+    torch.testing.assert_close(loss, by_hand)
+
+
+def test_the_mirror_loss_weight_enters_the_actor_step_and_its_loss_is_logged():
+    torch.manual_seed(0)
+    weighted = SAC(MLPCPGActor(OBS_DIM, cpg_init="mirror-trot"), OBS_DIM, 12,
+                   SACConfig(mirror_loss_weight=10.0))
+    with torch.no_grad():
+        weighted.actor.feedback[-1].weight.normal_(0, 0.1)
+    plain = copy.deepcopy(weighted)
+    plain.config, plain.mirrors = SACConfig(), None
+    batch = _batch()
+    noise = weighted.draw_noise(16, torch.Generator().manual_seed(2))
+    assert "mirror" not in noise  # no augmentation draw: mirror_probability is 0
+    before = weighted._mirror_loss(batch["obs"], batch["state"],
+                                   weighted.actor(batch["obs"], batch["state"]).mean).detach()
+    metrics = weighted.update(batch, noise)
+    assert "loss/mirror" not in plain.update(batch, noise)
+    torch.testing.assert_close(metrics["loss/mirror"], before)
+    for a, b in zip(weighted.critic.parameters(), plain.critic.parameters(), strict=True):
+        torch.testing.assert_close(a, b)  # the critics' step does not see the mirror loss
+    assert not torch.allclose(weighted.actor.feedback[-1].weight, plain.actor.feedback[-1].weight)
+
+
+def test_stacked_runs_take_the_mirror_loss_of_each_run():
+    torch.manual_seed(0)
+    agents = [SAC(MLPCPGActor(OBS_DIM, cpg_init="mirror-trot"), OBS_DIM, 12,
+                  SACConfig(mirror_loss_weight=1.0)) for _ in range(2)]
+    for agent in agents:
+        with torch.no_grad():
+            agent.actor.feedback[-1].weight.normal_(0, 0.1)
+    singles = [copy.deepcopy(agent) for agent in agents]
+    stacked = StackedSAC(agents)
+    batch = _batch()
+    stacked_batch = {key: torch.stack([value, value]) for key, value in batch.items()}
+    mean = stacked.actor(stacked_batch["obs"], stacked_batch["state"]).mean
+    losses = stacked._mirror_loss(stacked_batch["obs"], stacked_batch["state"], mean)
+    for k, single in enumerate(singles):
+        expected = single._mirror_loss(batch["obs"], batch["state"],
+                                       single.actor(batch["obs"], batch["state"]).mean)
+        torch.testing.assert_close(losses[k], expected)
+
+
 def test_the_baseline_has_no_mirrored_clock_and_is_refused_before_training():
     with pytest.raises(ValueError, match=re.escape(
             "sac.mirror_probability > 0 needs an MLP-CPG configuration")):
         TrainConfig(configuration="baseline-phase-mlp", sac=SACConfig(mirror_probability=0.5))
+    with pytest.raises(ValueError, match=re.escape(
+            "sac.mirror_loss_weight > 0 needs an MLP-CPG configuration")):
+        TrainConfig(configuration="baseline-phase-mlp", sac=SACConfig(mirror_loss_weight=1.0))
+    with pytest.raises(ValueError, match=re.escape("sac.mirror_loss_weight must be")):
+        SACConfig(mirror_loss_weight=-1.0)
     with pytest.raises(ValueError, match=re.escape("sac.mirror_probability must be")):
         SACConfig(mirror_probability=1.5)

@@ -52,7 +52,7 @@ class SAC(nn.Module):
         self.perturbed_dims = min(perturbed_dims, obs_dim)
         self.command_slice = command_slice or PLANAR_COMMAND
         self.scores_next_state = config.next_cpg_state == "action"
-        self.mirrors = self._transition_mirrors(actor) if config.mirror_probability > 0 else None
+        self.mirrors = self._transition_mirrors(actor) if config.uses_mirror else None
         state_feature_dim = self.actor.state_features(self.actor.initial_state(1)).shape[-1]
         self.critic = TwinQ(obs_dim + state_feature_dim * (1 + self.scores_next_state)
                             + action_dim, config.critic_hidden)
@@ -83,7 +83,8 @@ class SAC(nn.Module):
         """The left-right mirror of each batch field that has one (mlpcpg.symmetry)."""
         state_mirror = getattr(actor, "mirror_state", None)
         if state_mirror is None:
-            raise ValueError("sac.mirror_probability > 0 needs an actor whose recurrent state "
+            raise ValueError("a left-right mirror (sac.mirror_probability or "
+                             "sac.mirror_loss_weight > 0) needs an actor whose recurrent state "
                              f"has a mirror image (MLP-CPG); {type(actor).__name__} has none")
         obs = observation_mirror()
         return {"obs": obs, "next_obs": obs, "state": state_mirror, "next_state": state_mirror,
@@ -96,6 +97,14 @@ class SAC(nn.Module):
         where = mask.unsqueeze(-1)
         return {key: torch.where(where, self.mirrors[key](value), value)
                 if key in self.mirrors else value for key, value in batch.items()}
+
+    def _mirror_loss(self, obs: torch.Tensor, state: torch.Tensor, mean: torch.Tensor
+                     ) -> torch.Tensor:
+        """The mirror symmetry loss (Yu et al. 2018): |mu(M s, M c) - M mu(s, c)|^2 of the action
+        means (pre-squash joint targets) over the joints, averaged over the batch; the gradient
+        reaches both terms, so the actor is pulled toward its own mirror image from both sides."""
+        mirrored = self.actor(self.mirrors["obs"](obs), self.mirrors["state"](state))
+        return (mirrored.mean - self.mirrors["action"](mean)).pow(2).sum(-1).mean(-1)
 
     def critic_features(self, obs: torch.Tensor, state: torch.Tensor) -> torch.Tensor:
         """The critics' view of (s, CPG state); the action is appended to it."""
@@ -115,7 +124,7 @@ class SAC(nn.Module):
             batch_size, self.perturbed_dims, generator=generator)
         next_action = torch.randn(batch_size, self.action_dim, generator=generator)
         noise = {"action": action, "perturbation": perturbation, "next_action": next_action}
-        if self.mirrors is not None:
+        if self.config.mirror_probability > 0:
             noise["mirror"] = torch.rand(batch_size, generator=generator) \
                 < self.config.mirror_probability
         return noise
@@ -128,7 +137,7 @@ class SAC(nn.Module):
         cfg = self.config
         if noise is None:
             noise = self.draw_noise(batch["obs"].shape[-2])
-        if self.mirrors is not None:
+        if "mirror" in noise:
             batch = self._mirrored(batch, noise["mirror"])
         obs, state, action, next_obs = batch["obs"], batch["state"], batch["action"], \
             batch["next_obs"]
@@ -179,6 +188,11 @@ class SAC(nn.Module):
         actor_loss = sac_loss + cfg.temporal_weight * temporal + cfg.spatial_weight * spatial
         if self.frequency_loss:
             actor_loss = actor_loss + cfg.frequency_weight * frequency_loss
+        symmetry = {}
+        if cfg.mirror_loss_weight > 0:
+            mirror_loss = self._mirror_loss(obs, state, out.mean)
+            actor_loss = actor_loss + cfg.mirror_loss_weight * mirror_loss
+            symmetry["loss/mirror"] = mirror_loss.detach()
         _descend(self.actor_opt, actor_loss)
 
         # 4. Temperature: the loss -log alpha (log pi + H_target), averaged, has the gradient
@@ -193,7 +207,7 @@ class SAC(nn.Module):
             torch._foreach_lerp_(self._target, self._online, 1.0 - cfg.target_smoothing)
 
         return {
-            **self._saturation(out),
+            **self._saturation(out), **symmetry,
             "loss/critic": critic_loss.detach(), "loss/actor": sac_loss.detach(),
             "loss/temporal": temporal.detach(), "loss/spatial": spatial.detach(),
             "loss/frequency": frequency_loss.detach(), "loss/temperature": alpha_loss.detach(),
