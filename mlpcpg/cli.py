@@ -84,6 +84,7 @@ def _add_walk_check(sub: argparse._SubParsersAction) -> None:
 
 def _run_walk_check(args: argparse.Namespace) -> None:
     from mlpcpg.checkpoint import load_policy
+    from mlpcpg.evaluation.interpret import MOTION_SOURCES
     from mlpcpg.evaluation.rollout import walking_episodes
     from mlpcpg.io import atomic_write_json
     from mlpcpg.provenance import provenance
@@ -106,6 +107,7 @@ def _run_walk_check(args: argparse.Namespace) -> None:
                "mean_distance_m": float(table["distance_m"].mean()),
                "mean_yaw_rate": float(table["yaw_rate"].mean()),
                "heading_hold": args.heading_hold, "commanded_yaw_rate": args.yaw_rate,
+               **{name: float(table[name].mean()) for name in MOTION_SOURCES},
                "checkpoint_step": payload.get("progress", {}).get("step"),
                "configuration": trained.configuration, "run_seed": trained.seed}
     mode = "with heading hold" if args.heading_hold else f"yaw rate {args.yaw_rate:g} rad/s"

@@ -30,6 +30,9 @@ def walker(speed=1.5, frequency=2.0, seconds=8.0, power=600.0, hip=0.5, knee=0.3
         for j, amplitude in enumerate((0.0, hip, knee)):
             frame[f"state_{3 * k + j}"] = amplitude
             frame[f"state_{12 + 3 * k + j}"] = np.mod(phase + 0.5 * j, 2 * np.pi)
+            # setpoint: +-0.1 alternating each step on the knees, constant 0.2 elsewhere
+            frame[f"setpoint_{3 * k + j}"] = (0.1 * (-1.0) ** np.arange(len(t)) if j == 2
+                                              else 0.2)
     return frame
 
 
@@ -102,6 +105,21 @@ def test_joint_readings_of_known_oscillators(cpg_actor):
     assert readings.loc["FL_hip_pitch", "phase"] == pytest.approx(0.0, abs=1e-9)
     assert readings.loc["FR_hip_pitch", "phase"] == pytest.approx(math.pi)
     assert readings.loc["FL_knee", "phase"] == pytest.approx(0.5)
+    # over whole cycles the std of r cos(theta) is r / sqrt 2; the setpoints as drawn
+    assert readings.loc["FL_hip_pitch", "oscillation_std"] == pytest.approx(0.5 / math.sqrt(2),
+                                                                            rel=1e-3)
+    assert readings.loc["RL_hip_roll", "oscillation_std"] == 0.0
+    assert readings.loc["FR_hip_pitch", "setpoint_std"] == pytest.approx(0.0, abs=1e-12)
+    assert readings.loc["FR_hip_pitch", "setpoint_step"] == pytest.approx(0.0, abs=1e-12)
+    assert readings.loc["RR_knee", "setpoint_std"] == pytest.approx(0.1)
+    assert readings.loc["RR_knee", "setpoint_step"] == pytest.approx(0.2)
+
+
+def test_motion_sources_are_nan_without_a_cpg_or_setpoint_record(cpg_actor, phase_actor):
+    assert interpret.motion_sources(walker(), phase_actor).isna().all().all()
+    old_record = walker().drop(columns=[f"setpoint_{i}" for i in range(12)])
+    sources = interpret.motion_sources(old_record, cpg_actor)
+    assert sources["setpoint_std"].isna().all() and sources["oscillation_std"].notna().all()
 
 
 def test_cpg_matrices_long_format(cpg_actor):

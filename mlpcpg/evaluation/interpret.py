@@ -9,7 +9,13 @@ Per joint i over a window of consecutive steps:
 * frequency [Hz]: mean phase velocity (d theta_i / dt) / 2 pi, i.e. f + (xi_i + coupling
   term_i) / 2 pi as the policy integrated it (phase steps unwrapped to (-pi, pi]);
 * amplitude: mean r_i (pre-tanh action units, like eta and o);
-* phase [rad]: circular mean of theta_i - theta_(FL hip pitch), wrapped to [0, 2 pi).
+* phase [rad]: circular mean of theta_i - theta_(FL hip pitch), wrapped to [0, 2 pi);
+* where the joint's motion comes from (`motion_sources`), psi_i = r_i cos theta_i + chi_i + o_i
+  of eq. 2 taken apart: `oscillation_std`, the standard deviation of the oscillator term
+  r_i cos theta_i, `setpoint_std` that of the setpoint feedback chi_i, and `setpoint_step`, the
+  mean |chi_i(t+1) - chi_i(t)| per policy step (all in pre-tanh action units). A policy whose
+  rhythm the oscillators make has oscillation_std well above setpoint_std and a small
+  setpoint_step; one that moves its joints through chi step by step has the opposite.
 """
 
 from __future__ import annotations
@@ -19,8 +25,8 @@ import pandas as pd
 import torch
 from torch import nn
 
+from mlpcpg.contract import LEGS
 from mlpcpg.cpg import TWO_PI
-from mlpcpg.evaluation.rollout import LEGS
 from mlpcpg.policies.mlp_cpg import N_OSC, MLPCPGActor
 from mlpcpg.robot import JOINT_KINDS
 
@@ -28,6 +34,8 @@ JOINT_NAMES = tuple(f"{leg}_{kind}" for leg in LEGS for kind in JOINT_KINDS)
 HIP_PITCH = tuple(JOINT_NAMES.index(f"{leg}_hip_pitch") for leg in LEGS)
 KNEE = tuple(JOINT_NAMES.index(f"{leg}_knee") for leg in LEGS)
 REFERENCE_JOINT = JOINT_NAMES.index("FL_hip_pitch")
+#: Per-joint readings of where the motion comes from (module docstring), pre-tanh units.
+MOTION_SOURCES = ("oscillation_std", "setpoint_std", "setpoint_step")
 
 
 def has_cpg(actor: nn.Module) -> bool:
@@ -55,11 +63,30 @@ def mean_amplitude(trace: pd.DataFrame, actor: nn.Module, joints: tuple[int, ...
     return amplitudes(trace, actor)[:, list(joints)].mean(axis=1)
 
 
+def motion_sources(trace: pd.DataFrame, actor: nn.Module) -> pd.DataFrame:
+    """Per joint (rows in JOINT_NAMES order): oscillation_std, setpoint_std and setpoint_step
+    over the trace (module docstring); NaN without a CPG or with fewer than 2 steps, and the
+    setpoint readings NaN for a record without `setpoint_i` columns (recorded before them)."""
+    frame = pd.DataFrame({name: np.full(N_OSC, np.nan) for name in MOTION_SOURCES})
+    if not has_cpg(actor) or len(trace) < 2:
+        return frame
+    oscillation = amplitudes(trace, actor) * np.cos(phases(trace, actor))
+    frame["oscillation_std"] = oscillation.std(axis=0)
+    columns = [f"setpoint_{i}" for i in range(N_OSC)]
+    if set(columns) <= set(trace.columns):
+        setpoint = trace[columns].to_numpy(dtype=float)
+        frame["setpoint_std"] = setpoint.std(axis=0)
+        frame["setpoint_step"] = np.abs(np.diff(setpoint, axis=0)).mean(axis=0)
+    return frame
+
+
 def joint_readings(trace: pd.DataFrame, actor: nn.Module, dt: float) -> pd.DataFrame:
-    """Per-joint frequency [Hz], amplitude and relative phase [rad] over the trace (see module
-    docstring); columns joint, frequency, amplitude, phase; NaN without a CPG or < 2 steps."""
-    frame = pd.DataFrame({"joint": JOINT_NAMES, "frequency": np.nan, "amplitude": np.nan,
-                          "phase": np.nan})
+    """Per-joint frequency [Hz], amplitude, relative phase [rad] and motion sources over the
+    trace (see module docstring); columns joint, frequency, amplitude, phase and
+    MOTION_SOURCES; NaN without a CPG or < 2 steps."""
+    frame = pd.concat([pd.DataFrame({"joint": JOINT_NAMES, "frequency": np.nan,
+                                     "amplitude": np.nan, "phase": np.nan}),
+                       motion_sources(trace, actor)], axis=1)
     if not has_cpg(actor) or len(trace) < 2:
         return frame
     theta, r = phases(trace, actor), amplitudes(trace, actor)

@@ -12,6 +12,7 @@ from torch import nn
 
 from mlpcpg.envs.jueying import JueyingEnv
 from mlpcpg.envs.simulator import pybullet as p
+from mlpcpg.evaluation.interpret import motion_sources
 
 LEGS = ("FL", "FR", "RL", "RR")
 CommandFn = Callable[[float, dict], np.ndarray]  # (time [s], last info) -> command
@@ -25,7 +26,8 @@ def rollout(actor: nn.Module, env: JueyingEnv, seed: int, command: CommandFn | n
     `command` is a fixed goal (v_x, v_y, yaw rate) or a function of time and the last step's
     info. Returns one row per policy step: time [s], commanded and measured base velocity
     (heading frame) [m/s], yaw rate [rad/s], base position (world) [m], yaw [rad], frequency f
-    [Hz], CPG amplitude r_i and phase theta_i (MLP-CPG), joint angles [rad], torques [N m],
+    [Hz], CPG amplitude r_i and phase theta_i (MLP-CPG), the setpoint output (`setpoint_i`:
+    chi_i of MLP-CPG, the action mean of the MLPs), joint angles [rad], torques [N m],
     joint velocities [rad/s], foot contacts, foot-centre positions (world) [m], mechanical
     energy of the step [J], `fell`. The CPG state columns (`state_i`) and `frequency` are those
     the step started from; every other measurement is taken at the end of the step.
@@ -48,6 +50,8 @@ def rollout(actor: nn.Module, env: JueyingEnv, seed: int, command: CommandFn | n
         row = {"time": info["time"], "frequency": float(out.frequency[0, 0])}
         for i, value in enumerate(state[0].tolist()):
             row[f"state_{i}"] = value
+        for i, value in enumerate(out.setpoint[0].tolist()):
+            row[f"setpoint_{i}"] = value
         obs, reward, terminated, truncated, info = env.step(action)
         state = out.next_state
         row.update(_step_record(env, obs, reward, info, terminated))
@@ -118,7 +122,9 @@ def walking_episodes(actor: nn.Module, env: JueyingEnv, episodes: int, seed: int
     initial heading, world frame), final heading drift [rad], forward_velocity (mean, heading
     frame) [m/s], yaw_rate (mean measured) [rad/s], fell, walked (no fall and distance >= 7 m
     per 1 m/s commanded), tracked_yaw_rate (no fall and the mean yaw rate within 0.2 rad/s of
-    a constant command; NaN for heading hold)."""
+    a constant command; NaN for heading hold), and `interpret.motion_sources` averaged over the
+    joints (oscillation_std, setpoint_std, setpoint_step; NaN without a CPG)."""
+
     if heading_hold_on and yaw_rate != 0.0:
         raise ValueError("heading hold sets the yaw rate itself; give no yaw rate with it")
     command = heading_hold(speed) if heading_hold_on else np.array([speed, 0.0, yaw_rate])
@@ -137,6 +143,7 @@ def walking_episodes(actor: nn.Module, env: JueyingEnv, episodes: int, seed: int
             "walked": (not fell) and distance >= WALK_DISTANCE_PER_SPEED * speed,
             "tracked_yaw_rate": (math.nan if heading_hold_on else float(
                 (not fell) and abs(mean_yaw_rate - yaw_rate) <= YAW_RATE_TOLERANCE)),
+            **motion_sources(trace, actor).mean().to_dict(),
         })
     return pd.DataFrame(rows)
 

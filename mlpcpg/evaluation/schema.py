@@ -78,6 +78,7 @@ TABLES: dict[str, tuple[str, ...]] = {
     "cpg_matrices.csv": ("matrix", "i", "j", "value"),  # matrix: coupling | phase_bias
     "cpg_joints.csv": (
         "command_speed", "joint", "frequency", "amplitude", "phase",
+        "oscillation_std", "setpoint_std", "setpoint_step",  # pre-tanh units (interpret.py)
     ),
 }
 
