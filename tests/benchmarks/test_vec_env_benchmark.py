@@ -43,8 +43,8 @@ from mlpcpg.train import make_env
 
 pytestmark = pytest.mark.benchmark
 
-NUM_ENVS, WORKERS = 16, 2
-SINGLE_STEPS, VEC_STEPS, ROUNDS = 160, 20, 5  # 160 and 320 env steps per round
+WORKERS = 2
+SINGLE_STEPS, VEC_ENV_STEPS, ROUNDS = 160, 320, 5  # env steps per round
 TARGET = 1.7
 ACTION = np.tanh(np.tile(robot.CPG_OFFSET_PER_LEG, 4))  # the nominal posture
 
@@ -73,7 +73,8 @@ def _vec_rate(vec: JueyingVecEnv, steps: int) -> float:
 
 
 @pytest.mark.skipif(len(os.sched_getaffinity(0)) < WORKERS, reason="needs 2 cores")
-def test_vectorised_env_speed_on_two_workers(benchmark):
+@pytest.mark.parametrize("num_envs", [16, 64])
+def test_vectorised_env_speed_on_two_workers(benchmark, num_envs):
     torch.set_num_threads(1)
     factory = partial(make_env, "forward")
     cores = sorted(os.sched_getaffinity(0))
@@ -81,7 +82,7 @@ def test_vectorised_env_speed_on_two_workers(benchmark):
     os.sched_setaffinity(0, {cores[0]})  # the single env (and the idle parent) on one core
     single = factory()
     single.reset(seed=0)
-    with JueyingVecEnv(factory, NUM_ENVS, workers=WORKERS) as vec:
+    with JueyingVecEnv(factory, num_envs, workers=WORKERS) as vec:
         for w, pid in enumerate(vec.worker_pids):
             os.sched_setaffinity(pid, {cores[w % len(cores)]})
         _single_rate(single, 20), _vec_rate(vec, 3)  # warm-up
@@ -90,7 +91,7 @@ def test_vectorised_env_speed_on_two_workers(benchmark):
         def interleaved_rounds() -> None:
             for _ in range(ROUNDS):
                 single_rates.append(_single_rate(single, SINGLE_STEPS))
-                vec_rates.append(_vec_rate(vec, VEC_STEPS))
+                vec_rates.append(_vec_rate(vec, max(VEC_ENV_STEPS // num_envs, 2)))
 
         benchmark.pedantic(interleaved_rounds, rounds=1, iterations=1)
     single.close()
@@ -98,10 +99,10 @@ def test_vectorised_env_speed_on_two_workers(benchmark):
     one, two = statistics.median(single_rates), statistics.median(vec_rates)
     benchmark.extra_info.update({
         "single_env_steps_per_s": one, "vec_env_steps_per_s": two, "speedup": two / one,
-        "target_speedup": TARGET, "num_envs": NUM_ENVS, "workers": WORKERS,
+        "target_speedup": TARGET, "num_envs": num_envs, "workers": WORKERS,
         "load_average_1min": os.getloadavg()[0],
         "single_rounds": single_rates, "vec_rounds": vec_rates})
-    print(f"\none env, one core: {one:.0f} env steps/s; {NUM_ENVS} envs on {WORKERS} workers: "
+    print(f"\none env, one core: {one:.0f} env steps/s; {num_envs} envs on {WORKERS} workers: "
           f"{two:.0f} env steps/s; {two / one:.2f}x (target {TARGET}x)")
 
 
