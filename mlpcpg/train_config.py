@@ -106,12 +106,6 @@ class TrainConfig:
 
     def __post_init__(self) -> None:
         validate(self, "train")
-        actor_type = CONFIGURATIONS[self.configuration].actor_type
-        for name in ("mirror_probability", "mirror_loss_weight"):
-            if getattr(self.sac, name) > 0 and actor_type != "mlp-cpg":
-                raise ValueError(f"sac.{name} > 0 needs an MLP-CPG configuration (its CPG "
-                                 f"state has a mirror image); {self.configuration} is "
-                                 f"{actor_type}")
 
     def to_dict(self) -> dict:
         return asdict(self)

@@ -12,7 +12,9 @@ from mlpcpg.contract import OBS_DIM
 from mlpcpg.cpg import hopf_step, wrap_phase
 from mlpcpg.envs.config import InitDistribution
 from mlpcpg.envs.jueying import JueyingEnv
+from mlpcpg.policies.mlp import GaussianMLPActor
 from mlpcpg.policies.mlp_cpg import MLPCPGActor, trot_phases
+from mlpcpg.policies.phase_mlp import PhaseMLPActor
 from mlpcpg.rl.ensemble import StackedSAC
 from mlpcpg.rl.sac import SAC, SACConfig
 from mlpcpg.robot import CPG_OFFSET_PER_LEG
@@ -246,14 +248,31 @@ def test_stacked_runs_take_the_mirror_loss_of_each_run():
         torch.testing.assert_close(losses[k], expected)
 
 
-def test_the_baseline_has_no_mirrored_clock_and_is_refused_before_training():
-    with pytest.raises(ValueError, match=re.escape(
-            "sac.mirror_probability > 0 needs an MLP-CPG configuration")):
-        TrainConfig(configuration="baseline-phase-mlp", sac=SACConfig(mirror_probability=0.5))
-    with pytest.raises(ValueError, match=re.escape(
-            "sac.mirror_loss_weight > 0 needs an MLP-CPG configuration")):
-        TrainConfig(configuration="baseline-phase-mlp", sac=SACConfig(mirror_loss_weight=1.0))
-    with pytest.raises(ValueError, match=re.escape("sac.mirror_loss_weight must be")):
-        SACConfig(mirror_loss_weight=-1.0)
+def test_the_baseline_clock_mirrors_half_a_cycle_on_and_commutes_with_its_step():
+    actor = PhaseMLPActor(OBS_DIM)
+    state = actor.initial_state(8, torch.Generator().manual_seed(0))
+    mirrored = actor.mirror_state(state)
+    torch.testing.assert_close(wrap_phase(mirrored - state), torch.full_like(state, math.pi))
+    torch.testing.assert_close(actor.mirror_state(mirrored), state)
+    obs = torch.randn(8, OBS_DIM)
+    torch.testing.assert_close(actor(observation_mirror()(obs), mirrored).next_state,
+                               actor.mirror_state(actor(obs, state).next_state))
+
+
+def test_the_baseline_trains_with_both_mirror_options():
+    config = TrainConfig(configuration="baseline-phase-mlp",
+                         sac=SACConfig(mirror_probability=0.5, mirror_loss_weight=1.0))
+    actor = PhaseMLPActor(OBS_DIM)
+    sac = SAC(actor, OBS_DIM, 12, config.sac)
+    batch = {**_batch(), "state": actor.initial_state(16), "next_state": actor.initial_state(16)}
+    metrics = sac.update(batch, sac.draw_noise(16, torch.Generator().manual_seed(0)))
+    assert torch.isfinite(metrics["loss/mirror"]) and metrics["loss/mirror"] > 0
+
+
+def test_an_actor_without_a_mirrored_state_and_bad_weights_are_refused():
+    with pytest.raises(ValueError, match="needs an actor whose recurrent state has a mirror"):
+        SAC(GaussianMLPActor(OBS_DIM, 12), OBS_DIM, 12, SACConfig(mirror_loss_weight=1.0))
     with pytest.raises(ValueError, match=re.escape("sac.mirror_probability must be")):
         SACConfig(mirror_probability=1.5)
+    with pytest.raises(ValueError, match=re.escape("sac.mirror_loss_weight must be")):
+        SACConfig(mirror_loss_weight=-1.0)

@@ -49,6 +49,13 @@ class PhaseMLPActor(nn.Module):
     def initial_state(self, batch: int, generator: torch.Generator | None = None) -> torch.Tensor:
         return torch.rand(batch, 1, generator=generator) * 2 * math.pi
 
+    def mirror_state(self, state: torch.Tensor) -> torch.Tensor:
+        """Left-right mirror image of clock states (mlpcpg.symmetry; not from the paper): the
+        clock half a cycle on. A single clock has no legs to exchange; of its mirror choices
+        (any constant shift commutes with the clock) half a cycle is the one of a trot, whose
+        mirror image is itself half a cycle later, as MLP-CPG's `mirror-trot` prior is."""
+        return torch.remainder(state + math.pi, 2 * math.pi)
+
     def forward(self, obs: torch.Tensor, state: torch.Tensor) -> ActorOutput:
         x = torch.cat([obs * self.obs_scale, self.state_features(state)], dim=-1)
         out, log_std = self.net(x).split(N_JOINTS, dim=-1)

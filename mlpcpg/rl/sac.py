@@ -85,7 +85,8 @@ class SAC(nn.Module):
         if state_mirror is None:
             raise ValueError("a left-right mirror (sac.mirror_probability or "
                              "sac.mirror_loss_weight > 0) needs an actor whose recurrent state "
-                             f"has a mirror image (MLP-CPG); {type(actor).__name__} has none")
+                             f"has a mirror image (MLP-CPG, the phase-MLP baseline); "
+                             f"{type(actor).__name__} has none")
         obs = observation_mirror()
         return {"obs": obs, "next_obs": obs, "state": state_mirror, "next_state": state_mirror,
                 "action": action_mirror()}

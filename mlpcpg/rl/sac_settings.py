@@ -49,15 +49,15 @@ class SACConfig:
     # sampled transition is replaced by its mirror image with this probability, so the batch
     # size and the cost of an update stay the same; the reward is mirror-invariant.
     mirror_probability: float = option(0.0, "probability that a sampled transition is replaced "
-                                       "by its left-right mirror image (not from the paper; "
-                                       "MLP-CPG actors only)", ge=0, le=1)
+                                       "by its left-right mirror image (not from the paper)",
+                                       ge=0, le=1)
     # not from the paper: left-right symmetry as a loss on the actor, the mirror symmetry loss
     # of Yu, Turk and Liu (SIGGRAPH 2018): the squared distance between the action mean at the
     # mirrored (s, c) and the mirror image of the action mean at (s, c), summed over the
     # joints, averaged over the batch and added to the actor loss with this weight.
     mirror_loss_weight: float = option(0.0, "weight of the actor's mirror symmetry loss "
                                        "|mu(mirror s, mirror c) - mirror mu(s, c)|^2 (not from "
-                                       "the paper; MLP-CPG actors only)", ge=0)
+                                       "the paper)", ge=0)
 
     def __post_init__(self) -> None:
         validate(self, "sac")

@@ -292,14 +292,14 @@ properties:
         default: 0.0
         description: >
           probability that a sampled transition is replaced by its left-right mirror image
-          (not from the paper; MLP-CPG actors only) (`--mirror-probability`)
+          (not from the paper) (`--mirror-probability`)
       mirror_loss_weight:
         type: number
         minimum: 0
         default: 0.0
         description: >
           weight of the actor's mirror symmetry loss |mu(mirror s, mirror c) - mirror
-          mu(s, c)|^2 (not from the paper; MLP-CPG actors only) (`--mirror-loss-weight`)
+          mu(s, c)|^2 (not from the paper) (`--mirror-loss-weight`)
       ppo:
         description: >
           PPO settings (with algo ppo): every PPOConfig field (mlpcpg/rl/ppo_settings.py),
