@@ -17,7 +17,7 @@ import torch
 
 from mlpcpg.checkpoint import CheckpointError, load_checkpoint, load_policy, save_checkpoint
 from mlpcpg.cli import main
-from mlpcpg.evaluation.walk_checks import WALK_CHECK_MODES
+from mlpcpg.evaluation.walk_checks import MOTION_COLUMNS, WALK_CHECK_MODES
 from mlpcpg.figures.tables import run_identity
 from mlpcpg.rl.sac import SACConfig
 from mlpcpg.train import DivergenceError, TrainConfig, Trainer, train
@@ -364,6 +364,9 @@ def test_walk_checks_of_every_mode_make_one_table(tiny_run, tmp_path, capsys):
     assert table["yaw+0.5_tracked"].item() == yaw["tracked_yaw_rate"]
     markdown = (tmp_path / "tables" / "walk_checks.md").read_text()
     assert "| configuration | seed | step | plain | heading hold | yaw +0.5 rad/s |" in markdown
+    hold = json.loads(paths[1].read_text())["summary"]
+    assert table["setpoint_std"].item() == pytest.approx(hold["setpoint_std"])
+    assert " / ".join(f"{hold[name]:.2f}" for name in MOTION_COLUMNS) in markdown
     assert f"{yaw['tracked_yaw_rate']}/1 tracked, mean {yaw['mean_yaw_rate']:+.2f} rad/s" \
         in markdown
     renamed = tmp_path / "check.json"

@@ -28,6 +28,10 @@ WALK_CHECK_MODES: dict[str, str] = {
 
 MODE_TITLES = {"plain": "plain", "heading_hold": "heading hold", "yaw+0.5": "yaw +0.5 rad/s",
                "yaw-0.5": "yaw -0.5 rad/s"}
+#: Where the joint motion comes from (`interpret.motion_sources`), read off the heading-hold
+#: episodes: the std of r cos(theta), the std of chi and its mean change per step.
+MOTION_COLUMNS = ("oscillation_std", "setpoint_std", "setpoint_step")
+MOTION_TITLE = "std r cos(theta) / std chi / change of chi per step"
 
 
 def _cell(summary: dict) -> str:
@@ -57,6 +61,8 @@ def walk_check_table(paths: Sequence[Path]) -> pd.DataFrame:
         row[f"{mode}_mean_yaw_rate"] = summary["mean_yaw_rate"]
         if "tracked_yaw_rate" in summary:
             row[f"{mode}_tracked"] = summary["tracked_yaw_rate"]
+        if mode == "heading_hold":  # NaN in checks written before they were measured
+            row.update({name: summary.get(name, float("nan")) for name in MOTION_COLUMNS})
     if not rows:
         raise ValueError("no walk checks given")
     return pd.DataFrame(sorted(rows.values(), key=lambda r: (r["configuration"], r["seed"])))
@@ -65,15 +71,22 @@ def walk_check_table(paths: Sequence[Path]) -> pd.DataFrame:
 def walk_check_markdown(table: pd.DataFrame) -> str:
     """walk_checks.md: one readable cell per mode and policy."""
     modes = [mode for mode in WALK_CHECK_MODES if mode in table]
+    motion = "heading_hold" in modes
     lines = ["# Walk checks", "",
              "Walked: at least 7 m along the initial heading per 1 m/s of commanded speed in a "
              "10 s episode, without falling. Tracked: the episode's mean measured yaw rate "
-             "within 0.2 rad/s of the command (`mlpcpg walk-check`).", "",
+             "within 0.2 rad/s of the command (`mlpcpg walk-check`)."
+             + (f" Last column ({MOTION_TITLE}, pre-tanh units, heading-hold episodes): "
+                "what moves the joints, the oscillators or the setpoint feedback chi."
+                if motion else ""), "",
              "| configuration | seed | step | " + " | ".join(MODE_TITLES[m] for m in modes)
-             + " |", "|---" * (3 + len(modes)) + "|"]
-    lines += ["| " + " | ".join(str(row[key]) for key in ("configuration", "seed", "step",
-                                                            *modes)) + " |"
-              for _, row in table.iterrows()]
+             + (f" | {MOTION_TITLE}" if motion else "") + " |",
+             "|---" * (3 + len(modes) + motion) + "|"]
+    for _, row in table.iterrows():
+        cells = [str(row[key]) for key in ("configuration", "seed", "step", *modes)]
+        if motion:
+            cells.append(" / ".join(f"{row[name]:.2f}" for name in MOTION_COLUMNS))
+        lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 
