@@ -26,6 +26,12 @@ one env 504 env steps/s, 16 envs on 2 workers 831, 1.65x; the ceiling of
 `test_two_independent_envs_bound_the_vectorised_env` in the same session: two independent
 envs on the two cores 951 env steps/s against 506 alone, 1.88x. The cores allow more than the
 target; the vectorised env itself costs about 12 % of that ceiling (1.65 / 1.88).
+After the step arrays moved to shared memory (`StepArrays`), on the machine just left idle
+(2026-12-16, 11:43, load average 0.7 decaying from 2): one env 480 / 495 env steps/s, 16 envs
+on 2 workers 672 (1.40x), 64 envs 751 (1.52x); ceiling in the same run 1.92x. Short of the
+target, and below the 1.65x of the pickled messages: not explained yet (round-robin stepping
+of 8 envs in one process measured 0.84x of one env's rate on the loaded machine, 32 envs
+0.95x: cache effects of many worlds per process are one candidate).
 """
 
 import os
