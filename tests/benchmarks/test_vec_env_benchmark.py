@@ -28,10 +28,13 @@ envs on the two cores 951 env steps/s against 506 alone, 1.88x. The cores allow 
 target; the vectorised env itself costs about 12 % of that ceiling (1.65 / 1.88).
 After the step arrays moved to shared memory (`StepArrays`), on the machine just left idle
 (2026-12-16, 11:43, load average 0.7 decaying from 2): one env 480 / 495 env steps/s, 16 envs
-on 2 workers 672 (1.40x), 64 envs 751 (1.52x); ceiling in the same run 1.92x. Short of the
-target, and below the 1.65x of the pickled messages: not explained yet (round-robin stepping
-of 8 envs in one process measured 0.84x of one env's rate on the loaded machine, 32 envs
-0.95x: cache effects of many worlds per process are one candidate).
+on 2 workers 672 (1.40x), 64 envs 751 (1.52x); ceiling in the same run 1.92x: short of the
+target. Minutes later, with two training runs on the cores, the pickled-message version
+(`cc2af67`) and this one one after the other: 0.96x against 1.27x (16 envs) and 1.37x (64
+envs), so shared memory helps and the idle-machine numbers vary from day to day (1.65x for
+the pickled version on 2026-12-16 07:02). Round-robin stepping of 8 worlds in one process ran
+at 0.84x of one world's rate (32 worlds: 0.95x) on the loaded machine: the cost of many worlds
+per process is a candidate for the rest of the gap, not yet measured on an idle machine.
 """
 
 import os
