@@ -1,7 +1,7 @@
 """The run folder every trainer (SAC, PPO) writes, and what reads and exports it.
 
     checkpoint.pt    rolling training checkpoint (atomic; what `--resume` continues from)
-    best_policy.pt   the actor of the best in-training evaluation (walk rate, then distance)
+    best_policy.pt   the actor of the best in-training evaluation (selection_score)
     policy.pt        the final actor (small: what evaluations and figures read)
     metrics.csv      one row per log interval (deterministic for a config and seed)
     timing.csv       wall-clock speed (kept apart: it differs between runs)
@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from mlpcpg.checkpoint import load_checkpoint, policy_payload, save_checkpoint
-from mlpcpg.evaluation.rollout import evaluate_walking
+from mlpcpg.evaluation.rollout import evaluate_turning, evaluate_walking
 from mlpcpg.io import atomic_write_json, atomic_write_text
 from mlpcpg.provenance import now_iso, provenance
 from mlpcpg.seeds import selection_seed
@@ -91,10 +91,9 @@ class RunFolder:
     def keep_best(self, best: dict | None, report: dict[str, float], step: int, elapsed: float,
                   actor_spec: dict, actor_state: dict) -> dict | None:
         """Write the actor as `best_policy.pt` if this evaluation beats `best`, every earlier
-        one of the run (walk success rate first, then mean distance along the initial
-        heading); returns the best so far (step, walk_success_rate, distance_m)."""
-        score = (report["walk_success_rate"], report["distance_m"])
-        if best is not None and score <= (best["walk_success_rate"], best["distance_m"]):
+        one of the run (`selection_score`); returns the best so far (step, walk_success_rate,
+        distance_m and, with the turning evaluation, yaw_tracked_rate)."""
+        if best is not None and selection_score(report) <= selection_score(best):
             return best
         save_checkpoint(self.best_policy, policy_payload({
             "train_config": self.config.to_dict(), "actor_spec": actor_spec,
@@ -104,7 +103,7 @@ class RunFolder:
             "provenance": self.provenance(),
             "progress": {"step": step, "wall_time": elapsed},
         }))
-        return {"step": step, "walk_success_rate": score[0], "distance_m": score[1]}
+        return {"step": step, **{key: report[key] for key in SELECTION_KEYS if key in report}}
 
     def report_progress(self, step: int, steps_per_s: float, rows: list[dict],
                         print_line: bool) -> None:
@@ -123,6 +122,17 @@ class RunFolder:
         self.write_metrics(rows, timing)
         atomic_write_json(self.out / "run.json",
                           run_record(self.provenance(), step, episodes, wall_time))
+
+
+#: What `best_policy.pt` is chosen on, from an in-training evaluation report.
+SELECTION_KEYS = ("walk_success_rate", "yaw_tracked_rate", "distance_m")
+
+
+def selection_score(report: dict) -> tuple[float, float]:
+    """(walk success rate plus, where the turning evaluation ran, its tracked rate; then mean
+    distance along the initial heading [m]): the larger, the better the policy."""
+    return (report["walk_success_rate"] + report.get("yaw_tracked_rate", 0.0),
+            report["distance_m"])
 
 
 class IntervalLog:
@@ -144,6 +154,9 @@ class IntervalLog:
         if evaluate:
             report = evaluate_walking(self.actor, self.eval_env, cfg.eval_episodes,
                                       seed=selection_seed(cfg.seed))
+            if cfg.eval_yaw_rate > 0:
+                report.update(evaluate_turning(self.actor, self.eval_env, cfg.eval_episodes,
+                                               selection_seed(cfg.seed), cfg.eval_yaw_rate))
             row.update({f"eval/{k}": v for k, v in report.items()})
             self.best = self.folder.keep_best(self.best, report, self.step, elapsed,
                                               self.actor_spec.to_dict(),
@@ -200,6 +213,10 @@ def progress_record(config: TrainConfig, step: int, steps_per_s: float,
                        "eval_survival_s": last_eval["eval/length_s"],
                        "eval_distance_m": last_eval["eval/distance_m"],
                        "eval_walk_rate": last_eval["eval/walk_success_rate"]})
+        if "eval/yaw_tracked_rate" in last_eval:
+            record.update({"eval_yaw_tracked_rate": last_eval["eval/yaw_tracked_rate"],
+                           "eval_yaw_rates": [last_eval["eval/yaw_rate_pos"],
+                                              last_eval["eval/yaw_rate_neg"]]})
     return record
 
 
@@ -219,6 +236,10 @@ def format_progress(record: dict) -> str:
     if "eval_step" in record:
         text += (f"; eval at {record['eval_step']:,}: survives {record['eval_survival_s']:.1f}"
                  f" s, {record['eval_distance_m']:.2f} m, walks {record['eval_walk_rate']:.0%}")
+    if "eval_yaw_tracked_rate" in record:
+        pos, neg = record["eval_yaw_rates"]
+        text += (f", turns {pos:+.2f} / {neg:+.2f} rad/s (tracked "
+                 f"{record['eval_yaw_tracked_rate']:.0%})")
     return text
 
 

@@ -66,6 +66,11 @@ class TrainConfig:
     log_interval: int = option(1_000, "steps between metrics.csv rows", ge=1)
     eval_interval: int = option(10_000, "steps between deterministic evaluations", ge=1)
     eval_episodes: int = option(5, "episodes per evaluation", ge=1)
+    eval_yaw_rate: float = option(0.0, "yaw-rate command of the in-training turning "
+                                  "evaluation: eval_episodes more episodes at +this and at "
+                                  "-this each, and best_policy.pt chosen by walk rate plus "
+                                  "tracked rate; 0: none (not from the paper)", ge=0,
+                                  unit="rad/s")
     checkpoint_interval: int = option(10_000, "steps between checkpoints", ge=1)
     checkpoint_seconds: float = option(300.0, "also checkpoint once this much wall time has "
                                        "passed since the last checkpoint (a machine fact: may "

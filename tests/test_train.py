@@ -20,6 +20,7 @@ from mlpcpg.cli import main
 from mlpcpg.evaluation.walk_checks import MOTION_COLUMNS, WALK_CHECK_MODES
 from mlpcpg.figures.tables import run_identity
 from mlpcpg.rl.sac import SACConfig
+from mlpcpg.run_folder import format_progress, selection_score
 from mlpcpg.train import DivergenceError, TrainConfig, Trainer, train
 
 TINY = TrainConfig(steps=240, learning_starts=80, log_interval=40, eval_interval=120,
@@ -61,6 +62,32 @@ def test_best_policy_is_the_actor_of_the_best_evaluation(tiny_run):
     assert payload["progress"]["step"] == best_step
     best = load_checkpoint(tiny_run / "checkpoint.pt")["progress"]["best"]
     assert best["step"] == best_step and best["distance_m"] == max(scores)[1]
+
+
+def test_the_turning_evaluation_is_logged_chooses_the_best_and_leaves_training_alone(
+        tiny_run, tmp_path):
+    out = tmp_path / "turning"
+    train(replace(TINY, eval_yaw_rate=0.5), out, progress=False)
+    metrics, plain = pd.read_csv(out / "metrics.csv"), pd.read_csv(tiny_run / "metrics.csv")
+    evals = metrics.dropna(subset=["eval/yaw_tracked_rate"])
+    assert evals["step"].tolist() == [120, 240]
+    assert evals["eval/yaw_tracked_rate"].between(0, 1).all()
+    assert {"eval/yaw_rate_pos", "eval/yaw_rate_neg"} <= set(metrics.columns)
+    trained = [c for c in plain.columns if not c.startswith("eval/")]
+    pd.testing.assert_frame_equal(metrics[trained], plain[trained])  # same training numbers
+    best = load_checkpoint(out / "checkpoint.pt")["progress"]["best"]
+    scores = [selection_score({k.removeprefix("eval/"): v for k, v in row.items()})
+              for _, row in evals.iterrows()]
+    assert best["step"] == int(evals["step"].iloc[scores.index(max(scores))])
+    assert "yaw_tracked_rate" in best
+    assert "turns" in format_progress(json.loads((out / "progress.json").read_text()))
+
+
+def test_selection_score_adds_the_tracked_rate_where_turning_was_evaluated():
+    walker = {"walk_success_rate": 0.6, "distance_m": 8.0}
+    assert selection_score(walker) == (0.6, 8.0)
+    turner = {"walk_success_rate": 0.4, "yaw_tracked_rate": 0.5, "distance_m": 6.0}
+    assert selection_score(turner) > selection_score({**walker, "yaw_tracked_rate": 0.2})
 
 
 def test_same_seed_same_metrics_and_different_seed_differs(tiny_run, tmp_path):

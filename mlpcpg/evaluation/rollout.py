@@ -148,6 +148,19 @@ def walking_episodes(actor: nn.Module, env: JueyingEnv, episodes: int, seed: int
     return pd.DataFrame(rows)
 
 
+def evaluate_turning(actor: nn.Module, env: JueyingEnv, episodes: int, seed: int,
+                     yaw_rate: float, speed: float = 1.0) -> dict[str, float]:
+    """The turning evaluation: `episodes` episodes at +`yaw_rate` and as many at -`yaw_rate`
+    rad/s (at `speed` m/s, the same episode seeds), as `walking_episodes` runs them.
+    yaw_tracked_rate: the fraction of all of them that tracked the command; yaw_rate_pos and
+    yaw_rate_neg [rad/s]: the mean measured yaw rate at each sign."""
+    pos, neg = (walking_episodes(actor, env, episodes, seed, speed, sign * yaw_rate)
+                for sign in (1.0, -1.0))
+    return {"yaw_tracked_rate": float(pd.concat([pos, neg])["tracked_yaw_rate"].mean()),
+            "yaw_rate_pos": float(pos["yaw_rate"].mean()),
+            "yaw_rate_neg": float(neg["yaw_rate"].mean())}
+
+
 def evaluate_walking(actor: nn.Module, env: JueyingEnv, episodes: int, seed: int,
                      speed: float = 1.0) -> dict[str, float]:
     """Means over `walking_episodes`: return, length_s, distance_m, fall_rate,

@@ -106,6 +106,14 @@ properties:
         default: 5
         description: >
           episodes per evaluation (`--eval-episodes`)
+      eval_yaw_rate:
+        type: number
+        minimum: 0
+        default: 0.0
+        description: >
+          yaw-rate command [rad/s] of the in-training turning evaluation: eval_episodes more
+          episodes at +this and at -this each, and best_policy.pt chosen by walk rate plus
+          tracked rate; 0: none (not from the paper) (`--eval-yaw-rate`)
       checkpoint_interval:
         type: integer
         minimum: 1
