@@ -2,14 +2,24 @@
 # configuration: merged over default.yaml,
 #   snakemake --cores 2 figures --configfile workflows/config/walking.yaml
 # Each choice below is not from the paper (the paper's settings are default.yaml's); each is
-# an `mlpcpg train` option of the same name. At about 70-95 environment steps/s per core, one
-# 250k-step run takes 45-60 minutes; 5 configurations x 2 seeds about 4-5 hours on 2 cores.
+# an `mlpcpg train` option of the same name. At about 60-75 environment steps/s per core, one
+# 250k-step run takes 55-65 minutes; 5 configurations x 2 seeds about 5-6 hours on 2 cores.
+# With it `adaptive-curve` seed 0 walks and steers (campaign run c11, commit dbcd1bc: heading
+# hold 9/10, yaw +0.5 / -0.5 rad/s tracked 10/10 and 10/10 at a mean of 0.61 / -0.55 rad/s).
 task: steer  # commands drawn per episode: v_x 0-2 m/s, v_y +-0.5 m/s, yaw rate +-1 rad/s
 seeds: [0, 1]
 train:
   steps: 250000
-  cpg_init: trot  # coupling and phase bias start from a trot prior (then learned)
+  cpg_init: mirror-trot  # coupling and phase bias start from a trot prior that is its own
+                         # mirror image (the right hip rolls half a cycle on), then learned
   cpg_start: locked  # episodes start with the phases on that trot pattern
   next_cpg_state: recomputed  # the critic target's c' from the current actor
   filters: false  # no Butterworth filters (the paper's Fig. 4 has them)
   updates_per_step: 1  # 1 SAC update per env step (the paper: 4); about 3x the env steps/hour
+  mirror_probability: 0.5  # each sampled transition replaced by its left-right mirror image
+                           # with probability 1/2
+  mirror_loss_weight: 1.0  # the actor's mirror symmetry loss (Yu et al. 2018): the lever that
+                           # made the policy turn both ways (c11 against c10)
+  eval_yaw_rate: 0.5  # the in-training evaluation also turns at +-0.5 rad/s, and best_policy.pt
+                      # is chosen on walking and turning (changes no training number)
+  checkpoint_seconds: 120  # a machine fact: a session's end loses at most 2 min of a run
