@@ -151,3 +151,46 @@ def test_two_independent_envs_bound_the_vectorised_env(benchmark):
         "together_rounds": together})
     print(f"\none env alone: {one:.0f} env steps/s; two independent envs on two cores: "
           f"{two:.0f} env steps/s together; ceiling {two / one:.2f}x")
+
+
+@pytest.mark.parametrize("worlds", [8, 32])
+def test_many_worlds_in_one_process_against_one(benchmark, worlds):
+    """What a worker pays for stepping several worlds in turn: `worlds` envs stepped round-robin
+    in this process, pinned to one core, against one of them stepped alone (interleaved rounds,
+    medians). A ratio below 1 (caches shared by many PyBullet worlds) lowers the vectorised
+    env's ceiling below that of two single-world processes."""
+    torch.set_num_threads(1)
+    cores = sorted(os.sched_getaffinity(0))
+    affinity = set(cores)
+    os.sched_setaffinity(0, {cores[0]})
+    envs = [make_env("forward") for _ in range(worlds)]
+    try:
+        for i, env in enumerate(envs):
+            env.reset(seed=i)
+        alone, together = [], []
+
+        def round_robin(steps: int) -> float:
+            start = time.perf_counter()
+            for _ in range(steps):
+                for env in envs:
+                    _, _, terminated, truncated, _ = env.step(ACTION)
+                    if terminated or truncated:
+                        env.reset()
+            return steps * worlds / (time.perf_counter() - start)
+
+        def interleaved_rounds() -> None:
+            for _ in range(ROUNDS):
+                alone.append(_single_rate(envs[0], SINGLE_STEPS))
+                together.append(round_robin(max(SINGLE_STEPS // worlds, 2)))
+
+        benchmark.pedantic(interleaved_rounds, rounds=1, iterations=1)
+    finally:
+        for env in envs:
+            env.close()
+        os.sched_setaffinity(0, affinity)
+    one, many = statistics.median(alone), statistics.median(together)
+    benchmark.extra_info.update({"one_world_steps_per_s": one, "round_robin_steps_per_s": many,
+                                 "ratio": many / one, "worlds": worlds,
+                                 "load_average_1min": os.getloadavg()[0]})
+    print(f"\none world: {one:.0f} env steps/s; {worlds} worlds in turn: {many:.0f} env "
+          f"steps/s; {many / one:.2f}x")
