@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +23,7 @@ from mlpcpg.figures.gait import figure_8
 from mlpcpg.figures.make import FIGURES, FigureInputs, make_all_figures
 from mlpcpg.figures.snapshots import record_snapshots
 from mlpcpg.figures.tables import seed_statistics, table_columns
-from mlpcpg.figures.trainers import learning_curve, run_label
+from mlpcpg.figures.trainers import learning_curve, run_label, trainer_comparison
 from mlpcpg.train import TrainConfig
 
 SEEDS = (0, 1)
@@ -316,3 +317,20 @@ def test_trainer_comparison_draws_the_committed_sac_and_ppo_runs(tmp_path):
                  str(tmp_path)]) == 0
     for suffix in ("png", "pdf"):
         assert (tmp_path / f"trainer_comparison.{suffix}").stat().st_size > 10_000
+
+
+def test_trainer_comparison_adds_turning_where_every_run_evaluated_it(tmp_path):
+    walking = Path(__file__).parents[1] / "results" / "reference" / "walking"
+    turning = tmp_path / "turning"
+    shutil.copytree(walking / "adaptive-curve-steer-seed0", turning)
+    metrics = pd.read_csv(turning / "metrics.csv")
+    metrics["eval/yaw_tracked_rate"] = metrics["eval/walk_success_rate"] / 2
+    metrics.to_csv(turning / "metrics.csv", index=False)
+    assert "eval/yaw_tracked_rate" in learning_curve(turning)
+    assert "eval/yaw_tracked_rate" not in learning_curve(walking / "adaptive-curve-steer-seed0")
+    heights = {}
+    for name, runs in (("both", [turning, turning]), ("mixed", [turning, walking /
+                                                                   "adaptive-curve-steer-seed0"])):
+        trainer_comparison(runs, tmp_path, name)
+        heights[name] = image.imread(tmp_path / f"{name}.png").shape[0]
+    assert heights["both"] > heights["mixed"]  # one more row of panels

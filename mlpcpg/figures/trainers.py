@@ -23,6 +23,8 @@ METRICS = {
     "eval/length_s": "survival [s]",
     "eval/walk_success_rate": "walk rate",
 }
+#: Drawn as one more row where every run has it (`mlpcpg train --eval-yaw-rate`).
+TURNING_METRIC = {"eval/yaw_tracked_rate": "turns tracked"}
 
 
 def run_label(folder: Path) -> str:
@@ -34,14 +36,16 @@ def run_label(folder: Path) -> str:
 
 
 def learning_curve(folder: Path) -> pd.DataFrame:
-    """The run's evaluations: step, wall time [h] and every METRICS column."""
+    """The run's evaluations: step, wall time [h], every METRICS column and, where the run
+    evaluated turning, TURNING_METRIC's."""
     folder = Path(folder)
     metrics = pd.read_csv(folder / "metrics.csv")
     missing = [column for column in METRICS if column not in metrics]
     if missing:
         raise ValueError(f"{folder / 'metrics.csv'} has no column {', '.join(missing)}: no "
                          "in-training evaluations")
-    evals = metrics.dropna(subset=["eval/length_s"])[["step", *METRICS]].reset_index(drop=True)
+    columns = ["step", *METRICS, *(c for c in TURNING_METRIC if c in metrics)]
+    evals = metrics.dropna(subset=["eval/length_s"])[columns].reset_index(drop=True)
     timing = pd.read_csv(folder / "timing.csv")
     evals["wall_time_h"] = np.interp(evals["step"], timing["step"], timing["wall_time_s"]) / 3600
     return evals
@@ -49,15 +53,18 @@ def learning_curve(folder: Path) -> pd.DataFrame:
 
 def trainer_comparison(runs: Sequence[Path], out_dir: Path,
                        name: str = "trainer_comparison") -> list[Path]:
-    """One row of panels per METRICS entry: against environment steps (left) and against wall
-    time (right), one line per run; written as `out_dir/name.png` and `.pdf`."""
+    """One row of panels per METRICS entry (and TURNING_METRIC's where every run has it):
+    against environment steps (left) and against wall time (right), one line per run; written
+    as `out_dir/name.png` and `.pdf`."""
     if not runs:
         raise ValueError("no runs given")
     curves = {run_label(run): learning_curve(run) for run in runs}
+    rows = {**METRICS, **{column: label for column, label in TURNING_METRIC.items()
+                          if all(column in curve for curve in curves.values())}}
     with paper_style():
-        fig = new_figure(DOUBLE_COLUMN, 1.6 * len(METRICS))
-        axes = fig.subplots(len(METRICS), 2, squeeze=False)
-        for row, (column, ylabel) in enumerate(METRICS.items()):
+        fig = new_figure(DOUBLE_COLUMN, 1.6 * len(rows))
+        axes = fig.subplots(len(rows), 2, squeeze=False)
+        for row, (column, ylabel) in enumerate(rows.items()):
             for col, (x, xlabel) in enumerate((("step", "environment steps"),
                                                ("wall_time_h", "wall time [h]"))):
                 ax = axes[row, col]
