@@ -124,7 +124,6 @@ def walking_episodes(actor: nn.Module, env: JueyingEnv, episodes: int, seed: int
     per 1 m/s commanded), tracked_yaw_rate (no fall and the mean yaw rate within 0.2 rad/s of
     a constant command; NaN for heading hold), and `interpret.motion_sources` averaged over the
     joints (oscillation_std, setpoint_std, setpoint_step; NaN without a CPG)."""
-
     if heading_hold_on and yaw_rate != 0.0:
         raise ValueError("heading hold sets the yaw rate itself; give no yaw rate with it")
     command = heading_hold(speed) if heading_hold_on else np.array([speed, 0.0, yaw_rate])
