@@ -4,7 +4,8 @@ One update (`SAC.update`) reads top to bottom:
 1. the policy sample at s, and (without gradient, one batched pass) the next-state sample for
    the target and the setpoint chi at s' and at a perturbed s_hat for eq. 4;
 2. critic regression to r + gamma (1 - done) (min_k Q'_k(s', a') - alpha log pi(a'|s'));
-3. actor loss alpha log pi - min_k Q_k plus lambda_T L_T + lambda_S L_S + lambda_f L_f;
+3. actor loss alpha log pi - min_k Q_k plus lambda_T L_T + lambda_S L_S + lambda_f L_f (and,
+   with `mirror_loss_weight`, the mirror symmetry loss; not from the paper);
 4. temperature step toward the target entropy; 5. Polyak averaging of the target critics.
 
 The same update serves K runs whose networks are stacked on a leading run axis
@@ -178,7 +179,8 @@ class SAC(nn.Module):
         critic_loss = ((q - target.unsqueeze(-2)) ** 2).mean(-1).sum(-1)
         _descend(self.critic_opt, critic_loss)
 
-        # 3. Actor with the smoothness regularisers (eq. 4) and the frequency loss (eq. 5).
+        # 3. Actor with the smoothness regularisers (eq. 4), the frequency loss (eq. 5) and
+        #    the mirror symmetry loss where asked for.
         q_pi = self.critic(torch.cat(scored_pi, dim=-1), detach_params=True)
         sac_loss = (alpha_ * log_prob_pi - q_pi.min(-2).values).mean(-1)
         temporal = (out.setpoint - setpoint_next).pow(2).sum(-1).mean(-1)
