@@ -107,7 +107,8 @@ def _run_walk_check(args: argparse.Namespace) -> None:
                "mean_distance_m": float(table["distance_m"].mean()),
                "mean_yaw_rate": float(table["yaw_rate"].mean()),
                "heading_hold": args.heading_hold, "commanded_yaw_rate": args.yaw_rate,
-               **{name: float(table[name].mean()) for name in MOTION_SOURCES},
+               **{name: float(table[name].mean())
+                  for name in ("kneeling", "base_height", *MOTION_SOURCES)},
                "checkpoint_step": payload.get("progress", {}).get("step"),
                "configuration": trained.configuration, "run_seed": trained.seed}
     mode = "with heading hold" if args.heading_hold else f"yaw rate {args.yaw_rate:g} rad/s"

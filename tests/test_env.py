@@ -145,6 +145,23 @@ def test_body_contact_terminates(forward_env):
     assert info["reward/ground_contact"] == 0.0
 
 
+def test_a_lower_leg_on_the_ground_is_reported_per_leg(forward_env):
+    forward_env.reset(seed=0)
+    _, _, _, _, info = forward_env.step(NOMINAL_ACTION)
+    assert info["lower_leg_contact"].shape == (4,) and not info["lower_leg_contact"].any()
+    cid, rob = forward_env.client, forward_env.robot
+    pybullet.resetBasePositionAndOrientation(rob, [0, 0, 0.15], [0, 0, 0, 1],
+                                             physicsClientId=cid)
+    for hip_pitch, knee in zip(forward_env.joint_ids[1::3], forward_env.joint_ids[2::3],
+                               strict=True):  # knees folded up: the shanks reach the ground
+        pybullet.resetJointState(rob, hip_pitch, -1.2, physicsClientId=cid)
+        pybullet.resetJointState(rob, knee, 2.7, physicsClientId=cid)
+    pybullet.performCollisionDetection(physicsClientId=cid)
+    _, _, lower_legs = forward_env._reward_inputs(forward_env._read_base_and_joints(),
+                                                  np.zeros(12))
+    assert lower_legs.all()
+
+
 def test_time_limit_is_truncation_not_termination():
     env = JueyingEnv(EnvConfig(episode_seconds=0.4, init=InitDistribution.preset("forward")))
     env.reset(seed=0)

@@ -393,6 +393,8 @@ def test_walk_checks_of_every_mode_make_one_table(tiny_run, tmp_path, capsys):
     assert "| configuration | seed | step | plain | heading hold | yaw +0.5 rad/s |" in markdown
     hold = json.loads(paths[1].read_text())["summary"]
     assert table["setpoint_std"].item() == pytest.approx(hold["setpoint_std"])
+    assert table["kneeling"].item() == pytest.approx(hold["kneeling"])
+    assert 0.0 < hold["base_height"] < 1.0
     assert " / ".join(f"{hold[name]:.2f}" for name in MOTION_COLUMNS) in markdown
     assert f"{yaw['tracked_yaw_rate']}/1 tracked, mean {yaw['mean_yaw_rate']:+.2f} rad/s" \
         in markdown

@@ -97,7 +97,7 @@ def test_yaw_rate_kernel_sets_the_yaw_reward_width_of_training_episodes_only():
     inputs = dict(command=np.array([1.0, 0.0, 0.5]), angular_velocity=np.array([0.0, 0.0, 0.2]))
     with make_env("steer", **config.training_env_overrides()) as env:
         env.reset(seed=0, options={"command": inputs["command"]})
-        state, _ = env._reward_inputs(env._read_base_and_joints(), np.zeros(12))
+        state, _, _ = env._reward_inputs(env._read_base_and_joints(), np.zeros(12))
     assert state.yaw_rate_kernel == -4.6
     sharp = replace(state, angular_velocity=inputs["angular_velocity"])
     assert yaw_velocity(sharp) == pytest.approx(math.exp(-4.6 * 0.09))

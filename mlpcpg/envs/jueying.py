@@ -105,6 +105,7 @@ class JueyingEnv(gym.Env):
         # Link index == index of the joint that attaches it.
         self.hip_links = [names[f"{leg}_hip_pitch"] for leg in legs]
         self.upper_links = {names[f"{leg}_hip_pitch"] for leg in legs}
+        self.lower_links = [names[f"{leg}_knee"] for leg in legs]
         self.foot_links = [names[f"{leg}_foot_fixed"] for leg in legs]
         for j in self.joint_ids:
             p.changeDynamics(self.robot, j, maxJointVelocity=robot.PEAK_VELOCITY,
@@ -209,14 +210,15 @@ class JueyingEnv(gym.Env):
         body = self._read_base_and_joints()
         raw = self._robot_observation(body)
         obs_robot = self.obs_filter.step(raw) if self.obs_filter is not None else raw
-        state, contacts = self._reward_inputs(body, torque)
+        state, contacts, lower_leg_contacts = self._reward_inputs(body, torque)
         reward, terms = compute_reward(state)
         tilt = math.acos(float(np.clip(-state.gravity_base[2], -1.0, 1.0)))
         terminated = bool(state.body_ground_contact or tilt > self.config.max_tilt_rad)
         truncated = self.steps >= self.config.max_episode_steps
         info = {
             **self._base_info(body), **terms,
-            "foot_contact": contacts, "joint_torque": torque, "energy": energy,
+            "foot_contact": contacts, "lower_leg_contact": lower_leg_contacts,
+            "joint_torque": torque, "energy": energy,
             "target_joint_angles": target, "tilt": tilt,
         }
         if (self.command_drawn and self._resample_steps
@@ -280,8 +282,12 @@ class JueyingEnv(gym.Env):
     def _observation(self, robot_obs: np.ndarray) -> np.ndarray:
         return np.concatenate([robot_obs, self.command]).astype(np.float32)
 
-    def _reward_inputs(self, body: BodyState,
-                       torque: np.ndarray) -> tuple[RewardInputs, np.ndarray]:
+    def _reward_inputs(self, body: BodyState, torque: np.ndarray
+                       ) -> tuple[RewardInputs, np.ndarray, np.ndarray]:
+        """The reward's inputs, and per leg (FL, FR, RL, RR) whether its foot and whether its
+        lower leg (shank, above the foot) touch the terrain. A lower leg on the ground ends no
+        episode (section III terminates on the trunk and thighs): a policy may kneel, and the
+        walk check counts it."""
         cid, rob = self.client, self.robot
         pos = body.position
         links = p.getLinkStates(rob, self.hip_links + self.foot_links, computeLinkVelocity=1,
@@ -290,7 +296,7 @@ class JueyingEnv(gym.Env):
         foot_pos = np.array([f[0] for f in feet])
         foot_vel = np.array([f[6] for f in feet])
         ground = np.array([self.terrain.height_at(x, y) for x, y, _ in foot_pos])
-        contacts = np.zeros(4, dtype=bool)
+        contacts, lower_leg_contacts = np.zeros(4, dtype=bool), np.zeros(4, dtype=bool)
         body_contact = self_contact = False
         terrain_ids = set(self.terrain.body_ids)
         for c in p.getContactPoints(bodyA=rob, physicsClientId=cid):
@@ -300,6 +306,8 @@ class JueyingEnv(gym.Env):
             elif other in terrain_ids:
                 if link in self.foot_links:
                     contacts[self.foot_links.index(link)] = True
+                elif link in self.lower_links:
+                    lower_leg_contacts[self.lower_links.index(link)] = True
                 elif link == -1 or link in self.upper_links:
                     body_contact = True
         lin_h = body.velocity_heading
@@ -321,7 +329,7 @@ class JueyingEnv(gym.Env):
             self_collision=self_contact,
             yaw_rate_kernel=self.config.yaw_rate_kernel,
         )
-        return state, contacts
+        return state, contacts, lower_leg_contacts
 
     def _base_info(self, body: BodyState) -> dict[str, Any]:
         return {"base_position": body.position, "base_yaw": body.yaw,

@@ -28,7 +28,8 @@ def rollout(actor: nn.Module, env: JueyingEnv, seed: int, command: CommandFn | n
     (heading frame) [m/s], yaw rate [rad/s], base position (world) [m], yaw [rad], frequency f
     [Hz], CPG amplitude r_i and phase theta_i (MLP-CPG), the setpoint output (`setpoint_i`:
     chi_i of MLP-CPG, the action mean of the MLPs), joint angles [rad], torques [N m],
-    joint velocities [rad/s], foot contacts, foot-centre positions (world) [m], mechanical
+    joint velocities [rad/s], foot and lower-leg ground contacts, foot-centre positions
+    (world) [m], mechanical
     energy of the step [J], `fell`. The CPG state columns (`state_i`) and `frequency` are those
     the step started from; every other measurement is taken at the end of the step.
 
@@ -80,8 +81,10 @@ def _step_record(env: JueyingEnv, obs: np.ndarray, reward: float, info: dict,
         record[f"qd_{i}"] = float(qd[i])
         record[f"tau_{i}"] = float(info["joint_torque"][i])
     feet = p.getLinkStates(env.robot, env.foot_links, physicsClientId=env.client)
-    for leg, contact, foot in zip(LEGS, info["foot_contact"], feet, strict=True):
+    for leg, contact, lower_leg, foot in zip(LEGS, info["foot_contact"],
+                                             info["lower_leg_contact"], feet, strict=True):
         record[f"contact_{leg}"] = bool(contact)
+        record[f"lower_leg_contact_{leg}"] = bool(lower_leg)
         for axis, value in zip("xyz", foot[0], strict=True):
             record[f"foot_{axis}_{leg}"] = float(value)
     return record
@@ -122,8 +125,10 @@ def walking_episodes(actor: nn.Module, env: JueyingEnv, episodes: int, seed: int
     initial heading, world frame), final heading drift [rad], forward_velocity (mean, heading
     frame) [m/s], yaw_rate (mean measured) [rad/s], fell, walked (no fall and distance >= 7 m
     per 1 m/s commanded), tracked_yaw_rate (no fall and the mean yaw rate within 0.2 rad/s of
-    a constant command; NaN for heading hold), and `interpret.motion_sources` averaged over the
-    joints (oscillation_std, setpoint_std, setpoint_step; NaN without a CPG)."""
+    a constant command; NaN for heading hold), kneeling (the fraction of steps with a lower
+    leg on the ground), base_height (mean trunk height [m], flat ground) and
+    `interpret.motion_sources` averaged over the joints (oscillation_std, setpoint_std,
+    setpoint_step; NaN without a CPG)."""
     if heading_hold_on and yaw_rate != 0.0:
         raise ValueError("heading hold sets the yaw rate itself; give no yaw rate with it")
     command = heading_hold(speed) if heading_hold_on else np.array([speed, 0.0, yaw_rate])
@@ -142,6 +147,9 @@ def walking_episodes(actor: nn.Module, env: JueyingEnv, episodes: int, seed: int
             "walked": (not fell) and distance >= WALK_DISTANCE_PER_SPEED * speed,
             "tracked_yaw_rate": (math.nan if heading_hold_on else float(
                 (not fell) and abs(mean_yaw_rate - yaw_rate) <= YAW_RATE_TOLERANCE)),
+            "kneeling": float(trace[[f"lower_leg_contact_{leg}" for leg in LEGS]]
+                              .any(axis=1).mean()),
+            "base_height": float(trace["z"].mean()),
             **motion_sources(trace, actor).mean().to_dict(),
         })
     return pd.DataFrame(rows)

@@ -32,6 +32,9 @@ MODE_TITLES = {"plain": "plain", "heading_hold": "heading hold", "yaw+0.5": "yaw
 #: episodes: the std of r cos(theta), the std of chi and its mean change per step.
 MOTION_COLUMNS = ("oscillation_std", "setpoint_std", "setpoint_step")
 MOTION_TITLE = "std r cos(theta) / std chi / change of chi per step"
+#: How it walks, from the heading-hold episodes (CSV only): the fraction of steps with a lower
+#: leg on the ground and the mean trunk height [m].
+GAIT_COLUMNS = ("kneeling", "base_height")
 
 
 def _cell(summary: dict) -> str:
@@ -62,7 +65,8 @@ def walk_check_table(paths: Sequence[Path]) -> pd.DataFrame:
         if "tracked_yaw_rate" in summary:
             row[f"{mode}_tracked"] = summary["tracked_yaw_rate"]
         if mode == "heading_hold":  # NaN in checks written before they were measured
-            row.update({name: summary.get(name, float("nan")) for name in MOTION_COLUMNS})
+            row.update({name: summary.get(name, float("nan"))
+                        for name in (*GAIT_COLUMNS, *MOTION_COLUMNS)})
     if not rows:
         raise ValueError("no walk checks given")
     return pd.DataFrame(sorted(rows.values(), key=lambda r: (r["configuration"], r["seed"])))
