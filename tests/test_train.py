@@ -17,7 +17,8 @@ import torch
 
 from mlpcpg.checkpoint import CheckpointError, load_checkpoint, load_policy, save_checkpoint
 from mlpcpg.cli import main
-from mlpcpg.evaluation.walk_checks import MOTION_COLUMNS, WALK_CHECK_MODES
+from mlpcpg.evaluation.schema import MOTION_SOURCES
+from mlpcpg.evaluation.walk_checks import WALK_CHECK_MODES
 from mlpcpg.figures.tables import run_identity
 from mlpcpg.rl.sac import SACConfig
 from mlpcpg.run_folder import format_progress, selection_score
@@ -395,7 +396,7 @@ def test_walk_checks_of_every_mode_make_one_table(tiny_run, tmp_path, capsys):
     assert table["setpoint_std"].item() == pytest.approx(hold["setpoint_std"])
     assert table["kneeling"].item() == pytest.approx(hold["kneeling"])
     assert 0.0 < hold["base_height"] < 1.0
-    assert " / ".join(f"{hold[name]:.2f}" for name in MOTION_COLUMNS) in markdown
+    assert " / ".join(f"{hold[name]:.2f}" for name in MOTION_SOURCES) in markdown
     assert f"{yaw['tracked_yaw_rate']}/1 tracked, mean {yaw['mean_yaw_rate']:+.2f} rad/s" \
         in markdown
     renamed = tmp_path / "check.json"

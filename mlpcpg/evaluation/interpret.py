@@ -27,6 +27,7 @@ from torch import nn
 
 from mlpcpg.contract import LEGS
 from mlpcpg.cpg import TWO_PI
+from mlpcpg.evaluation.schema import MOTION_SOURCES
 from mlpcpg.policies.mlp_cpg import N_OSC, MLPCPGActor
 from mlpcpg.robot import JOINT_KINDS
 
@@ -34,8 +35,6 @@ JOINT_NAMES = tuple(f"{leg}_{kind}" for leg in LEGS for kind in JOINT_KINDS)
 HIP_PITCH = tuple(JOINT_NAMES.index(f"{leg}_hip_pitch") for leg in LEGS)
 KNEE = tuple(JOINT_NAMES.index(f"{leg}_knee") for leg in LEGS)
 REFERENCE_JOINT = JOINT_NAMES.index("FL_hip_pitch")
-#: Per-joint readings of where the motion comes from (module docstring), pre-tanh units.
-MOTION_SOURCES = ("oscillation_std", "setpoint_std", "setpoint_step")
 
 
 def has_cpg(actor: nn.Module) -> bool:

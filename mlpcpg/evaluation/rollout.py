@@ -10,11 +10,11 @@ import pandas as pd
 import torch
 from torch import nn
 
+from mlpcpg.contract import LEGS
 from mlpcpg.envs.jueying import JueyingEnv
 from mlpcpg.envs.simulator import pybullet as p
 from mlpcpg.evaluation.interpret import motion_sources
 
-LEGS = ("FL", "FR", "RL", "RR")
 CommandFn = Callable[[float, dict], np.ndarray]  # (time [s], last info) -> command
 
 

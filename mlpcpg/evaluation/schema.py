@@ -9,6 +9,10 @@ Per trained run, `mlpcpg evaluate` writes these CSV files into one evaluation fo
 from __future__ import annotations
 
 ID_COLUMNS = ("configuration", "seed")
+#: Per joint, where its motion comes from (interpret.motion_sources), in pre-tanh action units:
+#: the std of the oscillator term r cos(theta), the std of the setpoint chi and chi's mean
+#: change per policy step; in cpg_joints.csv and, averaged over the joints, in the walk check.
+MOTION_SOURCES = ("oscillation_std", "setpoint_std", "setpoint_step")
 #: Beside the tables: how the evaluation was made (evaluate.py), with the training run's
 #: provenance (its train config) under `config.checkpoint_provenance`.
 PROVENANCE = "provenance.json"
@@ -77,8 +81,7 @@ TABLES: dict[str, tuple[str, ...]] = {
     # Learned coupling eps_ij and phase bias phi_ij (long format) and per-joint CPG readings.
     "cpg_matrices.csv": ("matrix", "i", "j", "value"),  # matrix: coupling | phase_bias
     "cpg_joints.csv": (
-        "command_speed", "joint", "frequency", "amplitude", "phase",
-        "oscillation_std", "setpoint_std", "setpoint_step",  # pre-tanh units (interpret.py)
+        "command_speed", "joint", "frequency", "amplitude", "phase", *MOTION_SOURCES,
     ),
 }
 

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from mlpcpg.evaluation.schema import MOTION_SOURCES
 from mlpcpg.io import atomic_write_text
 
 #: Mode name (the file stem of its JSON) -> its `mlpcpg walk-check` options.
@@ -28,9 +29,7 @@ WALK_CHECK_MODES: dict[str, str] = {
 
 MODE_TITLES = {"plain": "plain", "heading_hold": "heading hold", "yaw+0.5": "yaw +0.5 rad/s",
                "yaw-0.5": "yaw -0.5 rad/s"}
-#: Where the joint motion comes from (`interpret.motion_sources`), read off the heading-hold
-#: episodes: the std of r cos(theta), the std of chi and its mean change per step.
-MOTION_COLUMNS = ("oscillation_std", "setpoint_std", "setpoint_step")
+#: The walk check's means of `schema.MOTION_SOURCES`, read off the heading-hold episodes.
 MOTION_TITLE = "std r cos(theta) / std chi / change of chi per step"
 #: How it walks, from the heading-hold episodes (CSV only): the fraction of steps with a lower
 #: leg on the ground and the mean trunk height [m].
@@ -66,7 +65,7 @@ def walk_check_table(paths: Sequence[Path]) -> pd.DataFrame:
             row[f"{mode}_tracked"] = summary["tracked_yaw_rate"]
         if mode == "heading_hold":  # NaN in checks written before they were measured
             row.update({name: summary.get(name, float("nan"))
-                        for name in (*GAIT_COLUMNS, *MOTION_COLUMNS)})
+                        for name in (*GAIT_COLUMNS, *MOTION_SOURCES)})
     if not rows:
         raise ValueError("no walk checks given")
     return pd.DataFrame(sorted(rows.values(), key=lambda r: (r["configuration"], r["seed"])))
@@ -89,7 +88,7 @@ def walk_check_markdown(table: pd.DataFrame) -> str:
     for _, row in table.iterrows():
         cells = [str(row[key]) for key in ("configuration", "seed", "step", *modes)]
         if motion:
-            cells.append(" / ".join(f"{row[name]:.2f}" for name in MOTION_COLUMNS))
+            cells.append(" / ".join(f"{row[name]:.2f}" for name in MOTION_SOURCES))
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 

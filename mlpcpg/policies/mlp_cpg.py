@@ -51,7 +51,7 @@ import math
 import torch
 from torch import nn
 
-from mlpcpg.contract import LEGS, N_JOINTS, POLICY_DT
+from mlpcpg.contract import JOINTS_PER_LEG, LEGS, N_JOINTS, POLICY_DT
 from mlpcpg.cpg import CPGConstants, hopf_step, wrap_phase
 from mlpcpg.policies.base import (
     LOG_STD_MAX,
@@ -90,10 +90,10 @@ OUTPUT_GROUPS = (("frequency", 1), ("kappa", N_OSC), ("xi", N_OSC), ("chi", N_OS
 def trot_phases(mirror_symmetric: bool = False) -> torch.Tensor:
     """The trot pattern theta* [rad] of the 12 oscillators (legs FL, FR, RL, RR); with
     `mirror_symmetric`, each right leg's hip roll shifted by pi (`mirror-trot`)."""
-    return torch.tensor([leg + joint + (math.pi if mirror_symmetric and kind == 0
+    return torch.tensor([leg + joint + (math.pi if mirror_symmetric and kind == "hip_roll"
                                         and name.endswith("R") else 0.0)
                          for name, leg in zip(LEGS, TROT_LEG_PHASE, strict=True)
-                         for kind, joint in enumerate(TROT_JOINT_PHASE)])
+                         for kind, joint in zip(JOINTS_PER_LEG, TROT_JOINT_PHASE, strict=True)])
 
 
 def trot_prior(mirror_symmetric: bool = False) -> tuple[torch.Tensor, torch.Tensor]:
@@ -166,7 +166,7 @@ class MLPCPGActor(nn.Module):
         self.register_buffer("start_pattern", trot_phases(cpg_init == "mirror-trot"),
                              persistent=False)  # theta* of the locked start
         self.register_buffer("mirror_phase_shift", torch.tensor(
-            [math.pi if kind == 0 else 0.0 for _ in LEGS for kind in range(3)]),
+            [math.pi if kind == "hip_roll" else 0.0 for _ in LEGS for kind in JOINTS_PER_LEG]),
             persistent=False)
         if learn_coupling:
             self.coupling = nn.Parameter(coupling)  # eps_ij [rad/s]
