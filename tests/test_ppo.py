@@ -4,6 +4,7 @@ import json
 import shutil
 from dataclasses import replace
 from functools import partial
+from types import SimpleNamespace
 
 import pandas as pd
 import pytest
@@ -17,7 +18,9 @@ from mlpcpg.envs.vec_env import OBS_GROUP, JueyingVecEnv
 from mlpcpg.rl.ppo import PPOConfig, make_runner, runner_config, train_ppo
 from mlpcpg.rl.ppo.algorithm import successor_positions
 from mlpcpg.rl.ppo.cpg_env import STATE_GROUP, CPGStateEnv
+from mlpcpg.rl.ppo.mirror import mirror_batch
 from mlpcpg.rl.ppo.models import CPGActorModel
+from mlpcpg.symmetry import action_mirror, observation_mirror
 from mlpcpg.train import TrainConfig, make_env, train
 
 TINY_PPO = PPOConfig(num_envs=4, workers=0, num_steps_per_env=8, num_mini_batches=2,
@@ -142,6 +145,55 @@ def test_auxiliary_losses_join_through_the_optimiser_hook():
     assert cfg["algorithm"]["frequency_weight"] == 0.0  # only adaptive-curve tracks eq. 6
     env = _env("adaptive-free", TINY_PPO.num_envs)
     assert not make_runner(env, cfg).alg.optimizer._optimizer_step_pre_hooks
+    env.close()
+
+
+@pytest.mark.parametrize("configuration", ["adaptive-curve", "baseline-phase-mlp"])
+def test_mirror_batch_appends_the_mirror_image_of_observations_and_actions(configuration):
+    env = _env(configuration, cpg_init="mirror-trot")
+    obs, actions = env.get_observations(), torch.randn(3, 12)
+    both_obs, both_actions = mirror_batch(env, obs, actions)
+    assert both_obs.batch_size == torch.Size([6]) and both_actions.shape == (6, 12)
+    assert torch.equal(both_obs[:3][OBS_GROUP], obs[OBS_GROUP])
+    torch.testing.assert_close(both_obs[3:][OBS_GROUP], observation_mirror()(obs[OBS_GROUP]))
+    torch.testing.assert_close(both_obs[3:][STATE_GROUP],
+                               env._template.mirror_state(obs[STATE_GROUP]))
+    torch.testing.assert_close(both_actions[3:], action_mirror()(actions))
+    twice = env.mirror_observations(env.mirror_observations(obs))
+    torch.testing.assert_close(twice[OBS_GROUP], obs[OBS_GROUP])
+    assert mirror_batch(env, obs=None, actions=actions)[0] is None
+    env.close()
+
+
+def test_ppo_mirror_loss_is_sacs_for_the_same_weight():
+    env, runner = _runner(ppo=replace(TINY_PPO, mirror_loss_weight=0.5), cpg_init="mirror-trot")
+    symmetry, model = runner.alg.symmetry, runner.alg.get_policy()
+    assert symmetry.use_mirror_loss and not symmetry.use_data_augmentation
+    actor = model.actor
+    with torch.no_grad():
+        actor.feedback[-1].weight.normal_(0, 0.1)  # an actor that is not its own mirror image
+    obs = env.get_observations()
+    batch = SimpleNamespace(observations=obs.clone())
+    rsl_rl_loss = symmetry.mirror_loss_coeff * symmetry.compute_loss(model, batch,
+                                                                     TINY_PPO.num_envs)
+    mirrored = env.mirror_observations(obs)
+    sac_loss = 0.5 * (actor(mirrored[OBS_GROUP], mirrored[STATE_GROUP]).mean
+                      - action_mirror()(actor(obs[OBS_GROUP], obs[STATE_GROUP]).mean)
+                      ).pow(2).sum(-1).mean()
+    assert sac_loss > 1e-3
+    torch.testing.assert_close(rsl_rl_loss, sac_loss)
+    env.close()
+
+
+def test_runner_learns_with_mirror_augmentation_and_loss():
+    ppo = replace(TINY_PPO, mirror_augmentation=True, mirror_loss_weight=1.0)
+    env, runner = _runner(ppo=ppo, cpg_init="mirror-trot")
+    assert runner_config(_spec(), TINY_PPO)["algorithm"]["symmetry_cfg"] is None
+    actor = runner.alg.get_policy().actor
+    before = actor.feedback[-1].weight.detach().clone()
+    runner.learn(num_learning_iterations=2)
+    assert torch.isfinite(torch.tensor(runner.alg.last_losses["symmetry"]))
+    assert not torch.equal(before, actor.feedback[-1].weight)
     env.close()
 
 

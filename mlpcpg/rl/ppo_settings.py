@@ -47,6 +47,13 @@ class PPOConfig:
     spatial_weight: float = option(_SAC.spatial_weight, "lambda_S of eq. 4", ge=0)
     spatial_noise_std: float = option(_SAC.spatial_noise_std, "delta of eq. 4", ge=0)
     frequency_weight: float = option(_SAC.frequency_weight, "lambda_f of eq. 5", ge=0)
+    # not from the paper: left-right symmetry through rsl-rl's symmetry extension (Mittal et
+    # al. 2024) with the mirror maps of mlpcpg.symmetry (mlpcpg.rl.ppo.mirror)
+    mirror_augmentation: bool = option(False, "append the left-right mirror image of every "
+                                       "minibatch sample to it (not from the paper)")
+    mirror_loss_weight: float = option(0.0, "weight of the actor's mirror symmetry loss, "
+                                       "summed over the joints as SAC's (not from the paper)",
+                                       ge=0)
 
     def __post_init__(self) -> None:
         validate(self, "ppo")
@@ -55,6 +62,11 @@ class PPOConfig:
                              f"{self.workers}")
         if self.num_envs * self.num_steps_per_env < self.num_mini_batches:
             raise ValueError("ppo.num_mini_batches exceeds the samples of one rollout")
+
+    @property
+    def uses_mirror(self) -> bool:
+        """Whether PPO's update needs the left-right mirror maps (augmentation or loss)."""
+        return self.mirror_augmentation or self.mirror_loss_weight > 0
 
     @property
     def steps_per_iteration(self) -> int:

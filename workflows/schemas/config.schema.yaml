@@ -434,6 +434,19 @@ properties:
             default: 0.01
             description: >
               lambda_f of eq. 5 (`--ppo-frequency-weight`)
+          mirror_augmentation:
+            type: boolean
+            default: false
+            description: >
+              append the left-right mirror image of every minibatch sample to it (not from the
+              paper) (`--ppo-mirror-augmentation`)
+          mirror_loss_weight:
+            type: number
+            minimum: 0
+            default: 0.0
+            description: >
+              weight of the actor's mirror symmetry loss, summed over the joints as SAC's (not
+              from the paper) (`--ppo-mirror-loss-weight`)
   evaluate:
     description: >
       Section IV evaluation protocol, one `mlpcpg evaluate --<key-with-dashes>` option per key

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from mlpcpg.actor_spec import ActorSpec
 from mlpcpg.rl.ppo.algorithm import CPGPPO
+from mlpcpg.rl.ppo.mirror import symmetry_config
 from mlpcpg.rl.ppo.models import INPUT_GROUPS, CPGActorModel, CPGCriticModel
 from mlpcpg.rl.ppo_settings import PPOConfig
 
@@ -36,6 +37,6 @@ def runner_config(actor_spec: ActorSpec, ppo: PPOConfig) -> dict:
             "temporal_weight": ppo.temporal_weight, "spatial_weight": ppo.spatial_weight,
             "spatial_noise_std": ppo.spatial_noise_std,
             "frequency_weight": ppo.frequency_weight if actor_spec.frequency_loss else 0.0,
-            "rnd_cfg": None, "symmetry_cfg": None,
+            "rnd_cfg": None, "symmetry_cfg": symmetry_config(ppo),
         },
     }

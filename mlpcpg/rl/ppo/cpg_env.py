@@ -30,6 +30,7 @@ from torch import nn
 
 from mlpcpg.actor_spec import ActorSpec, build_actor
 from mlpcpg.envs.vec_env import OBS_GROUP
+from mlpcpg.symmetry import observation_mirror
 
 STATE_GROUP = "cpg_state"
 
@@ -54,6 +55,7 @@ class CPGStateEnv(VecEnv):
         self.generator = generator or torch.Generator().manual_seed(0)
         self.state = self._template.initial_state(self.num_envs, self.generator)
         self.actor: nn.Module | None = None
+        self._observation_mirror = observation_mirror()
         self._log: dict[str, list[torch.Tensor]] = defaultdict(list)
 
     @property
@@ -93,6 +95,14 @@ class CPGStateEnv(VecEnv):
         self.env.reset(rng_states)
         self.state = self._template.initial_state(self.num_envs, self.generator)
         return self.get_observations()
+
+    def mirror_observations(self, obs: TensorDict) -> TensorDict:
+        """The left-right mirror image of a batch of this env's observations (mlpcpg.symmetry):
+        the env observation by `observation_mirror`, the CPG state by the actor's
+        `mirror_state` (a map of the actor's kind and prior, not of its trained weights)."""
+        return TensorDict({OBS_GROUP: self._observation_mirror(obs[OBS_GROUP]),
+                           STATE_GROUP: self._template.mirror_state(obs[STATE_GROUP])},
+                          batch_size=obs.batch_size)
 
     def drain_log(self) -> dict[str, list[float]]:
         """Every value logged through extras["log"] since the last call, by key (per env and
