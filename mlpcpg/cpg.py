@@ -38,6 +38,15 @@ class CPGConstants:
     max_amplitude: float = 2.0  # step: the floor keeps r = 0 (a fixed point) unreachable
 
 
+def coupling_term(theta: torch.Tensor, coupling: torch.Tensor, phase_bias: torch.Tensor
+                  ) -> torch.Tensor:
+    """The coupling part of eq. 1's phase velocity [rad/s]: sum_j eps_ij sin(theta_j - theta_i
+    - phi_ij), shape (..., N), for phases theta [rad] of shape (..., N) and eps, phi (N, N)."""
+    # phase_diff[..., i, j] = theta_j - theta_i - phi_ij
+    phase_diff = theta.unsqueeze(-2) - theta.unsqueeze(-1) - phase_bias
+    return (coupling * torch.sin(phase_diff)).sum(-1)
+
+
 def hopf_step(
     r: torch.Tensor,
     theta: torch.Tensor,
@@ -63,10 +72,7 @@ def hopf_step(
     Returns:
         (r_new, theta_new, psi), each of shape (..., N). theta_new is not wrapped.
     """
-    # phase_diff[..., i, j] = theta_j - theta_i - phi_ij
-    phase_diff = theta.unsqueeze(-2) - theta.unsqueeze(-1) - phase_bias
-    coupling_term = (coupling * torch.sin(phase_diff)).sum(-1)
-    theta_dot = TWO_PI * frequency + coupling_term + xi
+    theta_dot = TWO_PI * frequency + coupling_term(theta, coupling, phase_bias) + xi
     r_dot = constants.gamma * r * ((amplitude + kappa) ** 2 - r**2)
     theta_new = theta + theta_dot * constants.dt
     r_new = (r + r_dot * constants.dt).clamp(constants.min_amplitude, constants.max_amplitude)

@@ -5,11 +5,13 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
+import torch
 
 from mlpcpg.actor_spec import build_actor
 from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.evaluation import interpret, locomotion
 from mlpcpg.evaluation.rollout import LEGS
+from mlpcpg.evaluation.schema import FREQUENCY_SOURCES
 from mlpcpg.evaluation.settings import GAIT_SPEEDS, EvalSettings
 
 DT = 0.04  # [s]
@@ -80,7 +82,7 @@ def test_phase_mlp_has_no_cpg_amplitudes(phase_actor):
     assert math.isnan(row["hip_amplitude"]) and math.isnan(row["knee_amplitude"])
     assert row["step_frequency"] == pytest.approx(2.0, abs=0.03)
     readings = interpret.joint_readings(trace, phase_actor, DT)
-    assert readings[["frequency", "amplitude", "phase"]].isna().all().all()
+    assert readings[["frequency", *FREQUENCY_SOURCES, "amplitude", "phase"]].isna().all().all()
     assert interpret.cpg_matrices(phase_actor)["value"].isna().all()
 
 
@@ -113,6 +115,24 @@ def test_joint_readings_of_known_oscillators(cpg_actor):
     assert readings.loc["FR_hip_pitch", "setpoint_step"] == pytest.approx(0.0, abs=1e-12)
     assert readings.loc["RR_knee", "setpoint_std"] == pytest.approx(0.1)
     assert readings.loc["RR_knee", "setpoint_step"] == pytest.approx(0.2)
+
+
+def test_the_frequency_is_taken_apart_into_f_coupling_and_xi():
+    actor = build_actor(CONFIGURATIONS["adaptive-curve"].spec())
+    with torch.no_grad():  # only the FL knee (2) drives the FL hip pitch (1), phi = 0
+        actor.coupling.zero_()
+        actor.coupling[1, 2] = 2.0
+    trace = walker(frequency=1.5).assign(frequency=1.2)  # f recorded 1.2 Hz; theta runs 1.5
+    readings = interpret.joint_readings(trace, actor, DT).set_index("joint")
+    np.testing.assert_allclose(readings["intrinsic_frequency"], 1.2)
+    # the walker's knee phase leads its hip pitch by 0.5 rad: 2 sin(0.5) rad/s
+    coupled = 2.0 * math.sin(0.5) / (2 * math.pi)
+    assert readings.loc["FL_hip_pitch", "coupling_frequency"] == pytest.approx(coupled)
+    assert (readings.drop(index="FL_hip_pitch")["coupling_frequency"] == 0).all()
+    assert readings.loc["FL_hip_pitch", "feedback_frequency"] == pytest.approx(0.3 - coupled)
+    assert readings.loc["RR_knee", "feedback_frequency"] == pytest.approx(0.3)
+    total = readings[["intrinsic_frequency", "coupling_frequency", "feedback_frequency"]].sum(1)
+    np.testing.assert_allclose(total, readings["frequency"])
 
 
 def test_motion_sources_are_nan_without_a_cpg_or_setpoint_record(cpg_actor, phase_actor):

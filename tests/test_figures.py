@@ -127,7 +127,8 @@ def _other_tables(rng: np.random.Generator) -> dict[str, dict]:
         "cpg_matrices.csv": {"matrix": ["coupling", "phase_bias"], "i": [0, 0], "j": [1, 1],
                              "value": [0.5, math.pi]},
         "cpg_joints.csv": {"command_speed": [1.0], "joint": ["FL_knee"], "frequency": [1.2],
-                           "amplitude": [0.8], "phase": [0.3], "oscillation_std": [0.5],
+                           "intrinsic_frequency": [1.0], "coupling_frequency": [0.1],
+                           "feedback_frequency": [0.1], "amplitude": [0.8], "phase": [0.3], "oscillation_std": [0.5],
                            "setpoint_std": [0.1], "setpoint_step": [0.05]},
     }
 

@@ -8,6 +8,11 @@ The phase-MLP baseline has no oscillators: every CPG quantity is NaN for it.
 Per joint i over a window of consecutive steps:
 * frequency [Hz]: mean phase velocity (d theta_i / dt) / 2 pi, i.e. f + (xi_i + coupling
   term_i) / 2 pi as the policy integrated it (phase steps unwrapped to (-pi, pi]);
+* where that frequency comes from (`schema.FREQUENCY_SOURCES`) [Hz]: the mean intrinsic
+  frequency f, the mean coupling term sum_j eps_ij sin(theta_j - theta_i - phi_ij) / 2 pi at
+  the recorded phases, and the phase feedback xi_i / 2 pi as the rest. A coupling term far from
+  0 means the oscillators lock away from the learned phase biases, which makes the whole
+  network run faster (or slower) than f;
 * amplitude: mean r_i (pre-tanh action units, like eta and o);
 * phase [rad]: circular mean of theta_i - theta_(FL hip pitch), wrapped to [0, 2 pi);
 * where the joint's motion comes from (`motion_sources`), psi_i = r_i cos theta_i + chi_i + o_i
@@ -26,8 +31,8 @@ import torch
 from torch import nn
 
 from mlpcpg.contract import LEGS
-from mlpcpg.cpg import TWO_PI
-from mlpcpg.evaluation.schema import MOTION_SOURCES
+from mlpcpg.cpg import TWO_PI, coupling_term
+from mlpcpg.evaluation.schema import FREQUENCY_SOURCES, MOTION_SOURCES
 from mlpcpg.policies.mlp_cpg import N_OSC, MLPCPGActor
 from mlpcpg.robot import JOINT_KINDS
 
@@ -80,10 +85,11 @@ def motion_sources(trace: pd.DataFrame, actor: nn.Module) -> pd.DataFrame:
 
 
 def joint_readings(trace: pd.DataFrame, actor: nn.Module, dt: float) -> pd.DataFrame:
-    """Per-joint frequency [Hz], amplitude, relative phase [rad] and motion sources over the
-    trace (see module docstring); columns joint, frequency, amplitude, phase and
-    MOTION_SOURCES; NaN without a CPG or < 2 steps."""
+    """Per-joint frequency [Hz] and its sources, amplitude, relative phase [rad] and motion
+    sources over the trace (see module docstring); columns joint, frequency,
+    FREQUENCY_SOURCES, amplitude, phase and MOTION_SOURCES; NaN without a CPG or < 2 steps."""
     frame = pd.concat([pd.DataFrame({"joint": JOINT_NAMES, "frequency": np.nan,
+                                     **{name: np.nan for name in FREQUENCY_SOURCES},
                                      "amplitude": np.nan, "phase": np.nan}),
                        motion_sources(trace, actor)], axis=1)
     if not has_cpg(actor) or len(trace) < 2:
@@ -92,6 +98,14 @@ def joint_readings(trace: pd.DataFrame, actor: nn.Module, dt: float) -> pd.DataF
     steps = np.angle(np.exp(1j * np.diff(theta, axis=0)))
     relative = np.exp(1j * (theta - theta[:, [REFERENCE_JOINT]]))
     frame["frequency"] = steps.mean(axis=0) / (2 * np.pi * dt)
+    # each step's phase velocity is eq. 1 at the phases the step started from
+    with torch.no_grad():
+        coupled = coupling_term(torch.as_tensor(theta[:-1]), actor.coupling.double(),
+                                actor.phase_bias.double()).numpy()
+    frame["intrinsic_frequency"] = trace["frequency"].iloc[:-1].mean()
+    frame["coupling_frequency"] = coupled.mean(axis=0) / (2 * np.pi)
+    frame["feedback_frequency"] = (frame["frequency"] - frame["intrinsic_frequency"]
+                                   - frame["coupling_frequency"])
     frame["amplitude"] = r.mean(axis=0)
     frame["phase"] = np.mod(np.angle(relative.mean(axis=0)), 2 * np.pi)
     return frame

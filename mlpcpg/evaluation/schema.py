@@ -13,6 +13,10 @@ ID_COLUMNS = ("configuration", "seed")
 #: the std of the oscillator term r cos(theta), the std of the setpoint chi and chi's mean
 #: change per policy step; in cpg_joints.csv and, averaged over the joints, in the walk check.
 MOTION_SOURCES = ("oscillation_std", "setpoint_std", "setpoint_step")
+#: Per joint, eq. 1's phase velocity taken apart [Hz]: the intrinsic frequency f, the coupling
+#: term sum_j eps_ij sin(theta_j - theta_i - phi_ij) / 2 pi and the phase feedback xi_i / 2 pi
+#: (the measured frequency less the other two); they add up to cpg_joints.csv's `frequency`.
+FREQUENCY_SOURCES = ("intrinsic_frequency", "coupling_frequency", "feedback_frequency")
 #: Beside the tables: how the evaluation was made (evaluate.py), with the training run's
 #: provenance (its train config) under `config.checkpoint_provenance`.
 PROVENANCE = "provenance.json"
@@ -81,7 +85,8 @@ TABLES: dict[str, tuple[str, ...]] = {
     # Learned coupling eps_ij and phase bias phi_ij (long format) and per-joint CPG readings.
     "cpg_matrices.csv": ("matrix", "i", "j", "value"),  # matrix: coupling | phase_bias
     "cpg_joints.csv": (
-        "command_speed", "joint", "frequency", "amplitude", "phase", *MOTION_SOURCES,
+        "command_speed", "joint", "frequency", *FREQUENCY_SOURCES, "amplitude", "phase",
+        *MOTION_SOURCES,
     ),
 }
 
