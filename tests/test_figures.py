@@ -128,8 +128,9 @@ def _other_tables(rng: np.random.Generator) -> dict[str, dict]:
                              "value": [0.5, math.pi]},
         "cpg_joints.csv": {"command_speed": [1.0], "joint": ["FL_knee"], "frequency": [1.2],
                            "intrinsic_frequency": [1.0], "coupling_frequency": [0.1],
-                           "feedback_frequency": [0.1], "amplitude": [0.8], "phase": [0.3], "oscillation_std": [0.5],
-                           "setpoint_std": [0.1], "setpoint_step": [0.05]},
+                           "feedback_frequency": [0.1], "amplitude": [0.8], "phase": [0.3],
+                           "oscillation_std": [0.5], "setpoint_std": [0.1],
+                           "setpoint_step": [0.05]},
     }
 
 
