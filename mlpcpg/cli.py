@@ -85,7 +85,7 @@ def _add_walk_check(sub: argparse._SubParsersAction) -> None:
 def _run_walk_check(args: argparse.Namespace) -> None:
     from mlpcpg.checkpoint import load_policy
     from mlpcpg.evaluation.rollout import walking_episodes
-    from mlpcpg.evaluation.schema import MOTION_SOURCES
+    from mlpcpg.evaluation.schema import MOTION_SOURCES, WALK_FREQUENCIES
     from mlpcpg.evaluation.walk_checks import GAIT_COLUMNS
     from mlpcpg.io import atomic_write_json
     from mlpcpg.provenance import provenance
@@ -109,7 +109,7 @@ def _run_walk_check(args: argparse.Namespace) -> None:
                "mean_yaw_rate": float(table["yaw_rate"].mean()),
                "heading_hold": args.heading_hold, "commanded_yaw_rate": args.yaw_rate,
                **{name: float(table[name].mean())
-                  for name in (*GAIT_COLUMNS, *MOTION_SOURCES)},
+                  for name in (*GAIT_COLUMNS, *MOTION_SOURCES, *WALK_FREQUENCIES)},
                "checkpoint_step": payload.get("progress", {}).get("step"),
                "configuration": trained.configuration, "run_seed": trained.seed}
     mode = "with heading hold" if args.heading_hold else f"yaw rate {args.yaw_rate:g} rad/s"

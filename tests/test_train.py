@@ -17,8 +17,8 @@ import torch
 
 from mlpcpg.checkpoint import CheckpointError, load_checkpoint, load_policy, save_checkpoint
 from mlpcpg.cli import main
-from mlpcpg.evaluation.schema import MOTION_SOURCES
-from mlpcpg.evaluation.walk_checks import WALK_CHECK_MODES
+from mlpcpg.evaluation.schema import MOTION_SOURCES, WALK_FREQUENCIES
+from mlpcpg.evaluation.walk_checks import WALK_CHECK_MODES, walk_check_markdown
 from mlpcpg.figures.tables import run_identity
 from mlpcpg.rl.sac import SACConfig
 from mlpcpg.run_folder import format_progress, selection_score
@@ -375,6 +375,13 @@ def test_walk_check_cli(tiny_run, tmp_path, capsys):
     assert "checkpoint not found" in capsys.readouterr().err
 
 
+def test_a_walk_check_without_frequency_readings_shows_none():
+    row = {"configuration": "baseline-phase-mlp", "seed": 0, "step": 10, "heading_hold": "1/1",
+           "oscillation_std": float("nan"), "setpoint_std": float("nan"),
+           "setpoint_step": float("nan")}  # a check written before the frequency readings
+    assert walk_check_markdown(pd.DataFrame([row])).splitlines()[-1].endswith("| n/a |")
+
+
 def test_walk_checks_of_every_mode_make_one_table(tiny_run, tmp_path, capsys):
     paths = []
     for mode, flags in WALK_CHECK_MODES.items():
@@ -397,6 +404,10 @@ def test_walk_checks_of_every_mode_make_one_table(tiny_run, tmp_path, capsys):
     assert table["kneeling"].item() == pytest.approx(hold["kneeling"])
     assert 0.0 < hold["base_height"] < 1.0
     assert " / ".join(f"{hold[name]:.2f}" for name in MOTION_SOURCES) in markdown
+    parts = [hold[name] for name in WALK_FREQUENCIES[1:]]
+    assert hold["oscillator_frequency"] == pytest.approx(sum(parts))
+    assert f"{hold['oscillator_frequency']:.2f} = {parts[0]:.2f} + " in markdown
+    assert table["coupling_frequency"].item() == pytest.approx(hold["coupling_frequency"])
     assert f"{yaw['tracked_yaw_rate']}/1 tracked, mean {yaw['mean_yaw_rate']:+.2f} rad/s" \
         in markdown
     renamed = tmp_path / "check.json"

@@ -13,7 +13,8 @@ from torch import nn
 from mlpcpg.contract import LEGS
 from mlpcpg.envs.jueying import JueyingEnv
 from mlpcpg.envs.simulator import pybullet as p
-from mlpcpg.evaluation.interpret import motion_sources
+from mlpcpg.evaluation.interpret import joint_readings
+from mlpcpg.evaluation.schema import MOTION_SOURCES, WALK_FREQUENCIES
 
 CommandFn = Callable[[float, dict], np.ndarray]  # (time [s], last info) -> command
 
@@ -126,9 +127,10 @@ def walking_episodes(actor: nn.Module, env: JueyingEnv, episodes: int, seed: int
     frame) [m/s], yaw_rate (mean measured) [rad/s], fell, walked (no fall and distance >= 7 m
     per 1 m/s commanded), tracked_yaw_rate (no fall and the mean yaw rate within 0.2 rad/s of
     a constant command; NaN for heading hold), kneeling (the fraction of steps with a lower
-    leg on the ground), base_height (mean trunk height [m], flat ground) and
-    `interpret.motion_sources` averaged over the joints (oscillation_std, setpoint_std,
-    setpoint_step; NaN without a CPG)."""
+    leg on the ground), base_height (mean trunk height [m], flat ground) and, averaged over the
+    joints, `interpret.joint_readings`' motion sources (oscillation_std, setpoint_std,
+    setpoint_step) and frequencies (`schema.WALK_FREQUENCIES` [Hz]: the oscillators' and its
+    f, coupling and xi parts); NaN without a CPG."""
     if heading_hold_on and yaw_rate != 0.0:
         raise ValueError("heading hold sets the yaw rate itself; give no yaw rate with it")
     command = heading_hold(speed) if heading_hold_on else np.array([speed, 0.0, yaw_rate])
@@ -150,9 +152,17 @@ def walking_episodes(actor: nn.Module, env: JueyingEnv, episodes: int, seed: int
             "kneeling": float(trace[[f"lower_leg_contact_{leg}" for leg in LEGS]]
                               .any(axis=1).mean()),
             "base_height": float(trace["z"].mean()),
-            **motion_sources(trace, actor).mean().to_dict(),
+            **_cpg_means(trace, actor, env.config.policy_dt),
         })
     return pd.DataFrame(rows)
+
+
+def _cpg_means(trace: pd.DataFrame, actor: nn.Module, dt: float) -> dict[str, float]:
+    """The walk check's CPG readings of one episode: MOTION_SOURCES and WALK_FREQUENCIES,
+    each averaged over the joints."""
+    readings = joint_readings(trace, actor, dt).rename(
+        columns={"frequency": WALK_FREQUENCIES[0]})
+    return readings[[*MOTION_SOURCES, *WALK_FREQUENCIES]].mean().to_dict()
 
 
 def evaluate_turning(actor: nn.Module, env: JueyingEnv, episodes: int, seed: int,

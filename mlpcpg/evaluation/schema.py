@@ -17,6 +17,9 @@ MOTION_SOURCES = ("oscillation_std", "setpoint_std", "setpoint_step")
 #: term sum_j eps_ij sin(theta_j - theta_i - phi_ij) / 2 pi and the phase feedback xi_i / 2 pi
 #: (the measured frequency less the other two); they add up to cpg_joints.csv's `frequency`.
 FREQUENCY_SOURCES = ("intrinsic_frequency", "coupling_frequency", "feedback_frequency")
+#: The walk check's per-episode means over the joints of the oscillators' frequency (cpg_joints'
+#: `frequency`) and of its FREQUENCY_SOURCES [Hz].
+WALK_FREQUENCIES = ("oscillator_frequency", *FREQUENCY_SOURCES)
 #: Beside the tables: how the evaluation was made (evaluate.py), with the training run's
 #: provenance (its train config) under `config.checkpoint_provenance`.
 PROVENANCE = "provenance.json"

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from mlpcpg.evaluation.schema import MOTION_SOURCES
+from mlpcpg.evaluation.schema import MOTION_SOURCES, WALK_FREQUENCIES
 from mlpcpg.io import atomic_write_text
 
 #: Mode name (the file stem of its JSON) -> its `mlpcpg walk-check` options.
@@ -31,6 +31,8 @@ MODE_TITLES = {"plain": "plain", "heading_hold": "heading hold", "yaw+0.5": "yaw
                "yaw-0.5": "yaw -0.5 rad/s"}
 #: The walk check's means of `schema.MOTION_SOURCES`, read off the heading-hold episodes.
 MOTION_TITLE = "std r cos(theta) / std chi / change of chi per step"
+#: The walk check's means of `schema.WALK_FREQUENCIES`, read off the heading-hold episodes.
+FREQUENCY_TITLE = "oscillators = f + coupling + xi [Hz]"
 #: How it walks, from the heading-hold episodes (CSV only): the fraction of steps with a lower
 #: leg on the ground and the mean trunk height [m].
 GAIT_COLUMNS = ("kneeling", "base_height")
@@ -43,6 +45,16 @@ def _cell(summary: dict) -> str:
         text = (f"{summary['tracked_yaw_rate']}/{summary['episodes']} tracked, mean "
                 f"{summary['mean_yaw_rate']:+.2f} rad/s")
     return text
+
+
+def _frequency_cell(row: pd.Series) -> str:
+    """"oscillators = f + coupling + xi" in Hz, or "n/a" for a check without the readings (one
+    written before them, or a policy without a CPG)."""
+    values = [row.get(name, float("nan")) for name in WALK_FREQUENCIES]
+    if any(pd.isna(v) for v in values):
+        return "n/a"
+    total, *parts = values
+    return f"{total:.2f} = " + " + ".join(f"{v:.2f}" for v in parts)
 
 
 def walk_check_table(paths: Sequence[Path]) -> pd.DataFrame:
@@ -65,7 +77,7 @@ def walk_check_table(paths: Sequence[Path]) -> pd.DataFrame:
             row[f"{mode}_tracked"] = summary["tracked_yaw_rate"]
         if mode == "heading_hold":  # NaN in checks written before they were measured
             row.update({name: summary.get(name, float("nan"))
-                        for name in (*GAIT_COLUMNS, *MOTION_SOURCES)})
+                        for name in (*GAIT_COLUMNS, *MOTION_SOURCES, *WALK_FREQUENCIES)})
     if not rows:
         raise ValueError("no walk checks given")
     return pd.DataFrame(sorted(rows.values(), key=lambda r: (r["configuration"], r["seed"])))
@@ -79,16 +91,18 @@ def walk_check_markdown(table: pd.DataFrame) -> str:
              "Walked: at least 7 m along the initial heading per 1 m/s of commanded speed in a "
              "10 s episode, without falling. Tracked: the episode's mean measured yaw rate "
              "within 0.2 rad/s of the command (`mlpcpg walk-check`)."
-             + (f" Last column ({MOTION_TITLE}, pre-tanh units, heading-hold episodes): "
-                "what moves the joints, the oscillators or the setpoint feedback chi."
+             + (f" Last columns, from the heading-hold episodes: {MOTION_TITLE} (pre-tanh "
+                "units), what moves the joints, the oscillators or the setpoint feedback chi; "
+                f"{FREQUENCY_TITLE}, the oscillators' mean frequency and its parts in eq. 1."
                 if motion else ""), "",
              "| configuration | seed | step | " + " | ".join(MODE_TITLES[m] for m in modes)
-             + (f" | {MOTION_TITLE}" if motion else "") + " |",
-             "|---" * (3 + len(modes) + motion) + "|"]
+             + (f" | {MOTION_TITLE} | {FREQUENCY_TITLE}" if motion else "") + " |",
+             "|---" * (3 + len(modes) + 2 * motion) + "|"]
     for _, row in table.iterrows():
         cells = [str(row[key]) for key in ("configuration", "seed", "step", *modes)]
         if motion:
             cells.append(" / ".join(f"{row[name]:.2f}" for name in MOTION_SOURCES))
+            cells.append(_frequency_cell(row))
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
