@@ -4,10 +4,10 @@
 #   results/reference/regenerate.sh [JOBS]        # JOBS evaluations at a time (default 2)
 # For each policy below: the walk checks in every mode (walk_checks.sh, beside the policy),
 # the section IV evaluations into eval/<configuration>/seed<seed>/; then the across-seed
-# tables (tables/), the snapshots of Adaptive Curve seed 0 (snapshots/) and the figures
-# (figures/). Every step is an `mlpcpg` command with the pipeline's default settings; the walk
-# checks use episode seeds 100000-100009, disjoint from the in-training evaluation seeds that
-# selected best_policy.pt.
+# tables (tables/), the snapshots of Adaptive Curve seed 0 (snapshots/), its rollout videos
+# in every scene (videos/) and the figures (figures/). Every step is an `mlpcpg` command with
+# the pipeline's default settings; the walk checks use episode seeds 100000-100009, disjoint
+# from the in-training evaluation seeds that selected best_policy.pt.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 mlpcpg=.venv/bin/mlpcpg
@@ -15,8 +15,8 @@ ref=results/reference
 jobs=${1:-2}
 # policy folder (under results/reference/), configuration, seed
 policies=(
-  "walking/adaptive-curve-steer-seed0 adaptive-curve 0"
-  "walking/adaptive-curve-steer-seed1 adaptive-curve 1"
+  "walking/adaptive-curve-steer-mirrortrot-mirror-mloss1-seed0 adaptive-curve 0"
+  "walking/adaptive-curve-steer-mirrortrot-mirror-mloss1-seed1 adaptive-curve 1"
   "walking/fixed-2hz-steer-seed0 fixed-2hz 0"
   "baseline-phase-mlp baseline-phase-mlp 0"
 )
@@ -28,7 +28,9 @@ printf '%s\n' "${policies[@]}" | xargs -P "$jobs" -L 1 sh -c '
 folders=()
 for entry in "${policies[@]}"; do folders+=("$ref/${entry%% *}"); done
 $mlpcpg aggregate --evals "$ref"/eval/*/seed* --out "$ref/tables"
-$mlpcpg snapshots --checkpoint "$ref/walking/adaptive-curve-steer-seed0/policy.pt" \
+$mlpcpg snapshots --checkpoint "$ref/walking/adaptive-curve-steer-mirrortrot-mirror-mloss1-seed0/policy.pt" \
   --out "$ref/snapshots"
+$mlpcpg video --checkpoint "$ref/walking/adaptive-curve-steer-mirrortrot-mirror-mloss1-seed0/policy.pt" \
+  --out "$ref/videos/adaptive-curve/seed0"
 $mlpcpg figures --evals "$ref"/eval/*/seed* --runs "${folders[@]}" --snapshots "$ref/snapshots" \
   --out "$ref/figures"
