@@ -35,6 +35,20 @@ envs), so shared memory helps and the idle-machine numbers vary from day to day 
 the pickled version on 2026-12-16 07:02). Round-robin stepping of 8 worlds in one process ran
 at 0.84x of one world's rate (32 worlds: 0.95x) on the loaded machine: the cost of many worlds
 per process is a candidate for the rest of the gap, not yet measured on an idle machine.
+First thing in a session, nothing else running (2026-12-16, 16:46, load average 1.1 decaying):
+16 envs 1.42x (514 / 732 env steps/s), 64 envs 1.59x, ceiling 2.06x; round-robin of 8 / 32
+worlds in one process 1.02x / 0.98x, so many worlds per process cost nothing on an idle core.
+Minutes later, with the two trainings stopped (SIGSTOP): 1.47x / 1.47x, ceiling 1.95x. Where a
+step's time goes (16 envs, 2 workers, timed inside the workers and in the caller): the workers'
+stepping is 95-97 % of the step (2.0-2.1 ms per env step against 1.86-1.95 ms for one env
+alone: the two cores slow each other by 5-10 %), the caller's own work (actions in, rows out,
+the TensorDict) 0.7 ms of 17-18 ms, the messages about 0.3 ms. The rest is the lockstep: a
+step lasts as long as its slower worker, and on this virtual machine the two cores' speeds
+differ from minute to minute (the same script, run twice in a row, gave 1.24x and 1.62x; 16
+envs on 4 or 64 on 8 unpinned workers, left to the scheduler to balance, gave 1.09-1.49x). The
+ceiling test adds the two processes' rates, each over its own span, so a slow core costs it
+only its own share: the lockstep env cannot reach it. The 1.7x target is met in some runs
+(1.67x, 1.72x) and missed in most; it is not met reliably on this machine.
 """
 
 import os
