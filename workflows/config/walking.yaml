@@ -20,6 +20,11 @@ train:
                            # with probability 1/2
   mirror_loss_weight: 1.0  # the actor's mirror symmetry loss (Yu et al. 2018): the lever that
                            # made the policy turn both ways (c11 against c10)
+  temporal_weight: 0.1  # lambda_T of eq. 4 at 100x Table III's 1e-3: with it the oscillators,
+                        # not the setpoint chi, move the joints (c13 against c11)
+  learn_coupling: false  # coupling and phase bias held at the mirror-trot prior: learned, they
+                         # drove the oscillators 3.4 Hz faster than f (c13), so f would not set
+                         # the step frequency the configurations compare (c14 against c13)
   eval_yaw_rate: 0.5  # the in-training evaluation also turns at +-0.5 rad/s, and best_policy.pt
                       # is chosen on walking and turning (changes no training number)
   checkpoint_seconds: 120  # a machine fact: a session's end loses at most 2 min of a run
