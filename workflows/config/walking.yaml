@@ -4,8 +4,10 @@
 # Each choice below is not from the paper (the paper's settings are default.yaml's); each is
 # an `mlpcpg train` option of the same name. At about 60-75 environment steps/s per core, one
 # 250k-step run takes 55-65 minutes; 5 configurations x 2 seeds about 5-6 hours on 2 cores.
-# With it `adaptive-curve` seed 0 walks and steers (campaign run c11, commit dbcd1bc: heading
-# hold 9/10, yaw +0.5 / -0.5 rad/s tracked 10/10 and 10/10 at a mean of 0.61 / -0.55 rad/s).
+# With it `adaptive-curve` walks and steers on both seeds, its oscillators running near f
+# (campaign run c14, commit dbcd1bc; walk checks at 1 m/s with heading hold 10/10 and 10/10,
+# yaw +0.5 / -0.5 rad/s -> +0.45 / -0.44 (seed 0, 8 falls in 20) and +0.49 / -0.52 (seed 1,
+# tracked 10/10 each); without the last two lines below, c11, at 0.61 / -0.55 and 0.45 / -0.48).
 task: steer  # commands drawn per episode: v_x 0-2 m/s, v_y +-0.5 m/s, yaw rate +-1 rad/s
 seeds: [0, 1]
 train:
