@@ -23,7 +23,7 @@ from mlpcpg.figures.gait import figure_8
 from mlpcpg.figures.make import FIGURES, FigureInputs, make_all_figures
 from mlpcpg.figures.snapshots import record_snapshots
 from mlpcpg.figures.tables import seed_statistics, table_columns
-from mlpcpg.figures.trainers import learning_curve, run_label, trainer_comparison
+from mlpcpg.figures.trainers import learning_curve, run_label, step_axis_scale, trainer_comparison
 from mlpcpg.train import TrainConfig
 
 SEEDS = (0, 1)
@@ -336,3 +336,13 @@ def test_trainer_comparison_adds_turning_where_every_run_evaluated_it(tmp_path):
         trainer_comparison(runs, tmp_path, name)
         heights[name] = image.imread(tmp_path / f"{name}.png").shape[0]
     assert heights["both"] > heights["mixed"]  # one more row of panels
+
+
+def test_step_axis_is_logarithmic_only_for_runs_of_very_different_lengths():
+    def curve(*steps):
+        return pd.DataFrame({"step": steps})
+
+    sac, sac_longer, ppo = curve(10_000, 250_000), curve(10_000, 900_000), curve(1536, 1_800_000)
+    assert step_axis_scale([sac, sac_longer]) == "linear"  # 3.6x apart
+    assert step_axis_scale([sac, ppo]) == "log"  # 7.2x apart
+    assert step_axis_scale([ppo]) == "linear"

@@ -51,16 +51,29 @@ def learning_curve(folder: Path) -> pd.DataFrame:
     return evals
 
 
+#: Runs whose last evaluations lie further apart than this factor in environment steps (PPO
+#: collects many more samples per hour than SAC) are drawn on a log step axis.
+LOG_STEP_AXIS_RATIO = 4.0
+
+
+def step_axis_scale(curves: Sequence[pd.DataFrame]) -> str:
+    """"log" where the runs' last evaluated steps differ by more than LOG_STEP_AXIS_RATIO,
+    so that the shorter runs are not squeezed into the left edge; else "linear"."""
+    last = [float(curve["step"].iloc[-1]) for curve in curves if len(curve)]
+    return "log" if last and max(last) > LOG_STEP_AXIS_RATIO * min(last) else "linear"
+
+
 def trainer_comparison(runs: Sequence[Path], out_dir: Path,
                        name: str = "trainer_comparison") -> list[Path]:
     """One row of panels per METRICS entry (and TURNING_METRIC's where every run has it):
-    against environment steps (left) and against wall time (right), one line per run; written
-    as `out_dir/name.png` and `.pdf`."""
+    against environment steps (left; a log axis where `step_axis_scale` says so) and against
+    wall time (right), one line per run; written as `out_dir/name.png` and `.pdf`."""
     if not runs:
         raise ValueError("no runs given")
     curves = {run_label(run): learning_curve(run) for run in runs}
     rows = {**METRICS, **{column: label for column, label in TURNING_METRIC.items()
                           if all(column in curve for curve in curves.values())}}
+    step_scale = step_axis_scale(list(curves.values()))
     with paper_style():
         fig = new_figure(DOUBLE_COLUMN, 1.6 * len(rows))
         axes = fig.subplots(len(rows), 2, squeeze=False)
@@ -70,6 +83,8 @@ def trainer_comparison(runs: Sequence[Path], out_dir: Path,
                 ax = axes[row, col]
                 for label, curve in curves.items():
                     ax.plot(curve[x], curve[column], marker=".", markersize=3, label=label)
+                if x == "step":
+                    ax.set_xscale(step_scale)
                 ax.set_xlabel(xlabel)
                 ax.set_ylabel(ylabel)
                 panel_letter(ax, chr(ord("A") + 2 * row + col))
