@@ -48,7 +48,11 @@ differ from minute to minute (the same script, run twice in a row, gave 1.24x an
 envs on 4 or 64 on 8 unpinned workers, left to the scheduler to balance, gave 1.09-1.49x). The
 ceiling test adds the two processes' rates, each over its own span, so a slow core costs it
 only its own share: the lockstep env cannot reach it. The 1.7x target is met in some runs
-(1.67x, 1.72x) and missed in most; it is not met reliably on this machine.
+(1.67x, 1.72x) and missed in most; it is not met reliably on this machine. Tried the same
+day, trainings paused, interleaved in one script: the caller stepping one block itself beside
+one worker (no worker sharing the caller's core, one message fewer) against two workers:
+1.71x / 1.67x, 1.60x / 1.55x, 1.64x / 1.56x (16 envs), 1.79x / 1.77x (64 envs): a gain of
+0.02-0.08x, within the run-to-run spread; not adopted.
 """
 
 import os
