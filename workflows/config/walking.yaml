@@ -2,8 +2,9 @@
 # configuration: merged over default.yaml,
 #   snakemake --cores 2 figures --configfile workflows/config/walking.yaml
 # Each choice below is not from the paper (the paper's settings are default.yaml's); each is
-# an `mlpcpg train` option of the same name. At about 60-75 environment steps/s per core, one
-# 250k-step run takes 55-65 minutes; 5 configurations x 2 seeds about 5-6 hours on 2 cores.
+# an `mlpcpg train` option of the same name. At about 50-75 environment steps/s per core, one
+# 250k-step run takes 55-90 minutes (two side by side: c14's 78-91, the reference set's
+# adaptive-free 72); 5 configurations x 2 seeds about 6-7 hours on 2 cores.
 # With it `adaptive-curve` walks and steers on both seeds, its oscillators running near f
 # (campaign run c14, commit dbcd1bc; walk checks at 1 m/s with heading hold 10/10 and 10/10,
 # yaw +0.5 / -0.5 rad/s -> +0.45 / -0.44 (seed 0, 8 falls in 20) and +0.49 / -0.52 (seed 1,
