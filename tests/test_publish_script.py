@@ -54,7 +54,7 @@ def test_publish_copies_the_set_without_checkpoints_and_replaces_old_figures(tmp
     assert (dest / "set" / "COMMIT").read_text() == head
 
 
-@pytest.mark.parametrize("missing", ["policy", "figures"])
+@pytest.mark.parametrize("missing", ["policy", "figure files", "figures folder"])
 def test_publish_refuses_an_unfinished_checkout_and_copies_nothing(tmp_path, missing):
     workdir = _pipeline_checkout(tmp_path)
     if missing == "policy":
@@ -62,7 +62,8 @@ def test_publish_refuses_an_unfinished_checkout_and_copies_nothing(tmp_path, mis
     else:
         for figure in (workdir / "paper_figures").iterdir():
             figure.unlink()
-        (workdir / "paper_figures").rmdir()
+        if missing == "figures folder":
+            (workdir / "paper_figures").rmdir()
     dest = tmp_path / "reference"
     result = _publish(workdir, dest)
     assert result.returncode == 2

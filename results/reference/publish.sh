@@ -7,13 +7,15 @@
 # Copied: every run's policies, metrics, timing and run.json (not the rolling checkpoint.pt,
 # 24-140 MB each), the evaluations, walk checks, snapshots, videos, across-seed tables, and
 # each job's log and Snakemake benchmark (wall time). What DEST/set and DEST/figures held
-# before is replaced. Fails, copying nothing, when a trained run lacks policy.pt.
+# before is replaced. Fails, copying nothing, when a trained run lacks policy.pt or
+# paper_figures/ holds no figure.
 set -euo pipefail
 workdir=${1:?usage: publish.sh WORKDIR [DEST]}
 dest=${2:-"$(dirname "$0")"}
 results=$workdir/results
-[[ -d $results/runs && -d $workdir/paper_figures ]] \
-  || { echo "publish.sh: $workdir has no results/runs or paper_figures/" >&2; exit 2; }
+[[ -d $results/runs ]] && compgen -G "$workdir/paper_figures/*.png" > /dev/null \
+  || { echo "publish.sh: $workdir has no results/runs or no figures in paper_figures/" >&2
+       exit 2; }
 for run in "$results"/runs/*/seed*/; do
   [[ -f $run/policy.pt ]] || { echo "publish.sh: ${run%/} has no policy.pt" >&2; exit 2; }
 done
