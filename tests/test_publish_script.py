@@ -1,5 +1,6 @@
 """results/reference/publish.sh: what it copies from a pipeline checkout, and what it refuses."""
 
+import shutil
 import subprocess
 from pathlib import Path
 
@@ -35,17 +36,20 @@ def _publish(workdir: Path, dest: Path) -> subprocess.CompletedProcess:
                           capture_output=True, text=True)
 
 
-def test_publish_copies_the_set_without_checkpoints_and_replaces_old_figures(tmp_path):
+def test_publish_copies_the_set_without_checkpoints_and_replaces_old_tables_and_figures(tmp_path):
     workdir = _pipeline_checkout(tmp_path)
     dest = tmp_path / "reference"
     (dest / "figures").mkdir(parents=True)
     (dest / "figures" / "stale.png").write_text("old")
+    (dest / "tables").mkdir()
+    (dest / "tables" / "stale.md").write_text("old")
     result = _publish(workdir, dest)
     assert result.returncode == 0, result.stderr
     run = dest / "set" / "runs" / "fixed-3hz" / "seed0"
     assert sorted(p.name for p in run.iterdir()) == [
         "best_policy.pt", "metrics.csv", "policy.pt", "run.json", "timing.csv"]
-    assert (dest / "set" / "tables" / "claims.md").read_text() == "claims"
+    assert sorted(p.name for p in (dest / "tables").iterdir()) == ["claims.md"]
+    assert (dest / "tables" / "claims.md").read_text() == "claims"
     assert (dest / "set" / "videos" / "fixed-3hz" / "seed0" / "flat.gif").exists()
     assert sorted(p.name for p in (dest / "figures").iterdir()) == [
         "fig6_compare.pdf", "fig6_compare.png"]
@@ -54,11 +58,13 @@ def test_publish_copies_the_set_without_checkpoints_and_replaces_old_figures(tmp
     assert (dest / "set" / "COMMIT").read_text() == head
 
 
-@pytest.mark.parametrize("missing", ["policy", "figure files", "figures folder"])
+@pytest.mark.parametrize("missing", ["policy", "tables", "figure files", "figures folder"])
 def test_publish_refuses_an_unfinished_checkout_and_copies_nothing(tmp_path, missing):
     workdir = _pipeline_checkout(tmp_path)
     if missing == "policy":
         (workdir / "results" / "runs" / "fixed-3hz" / "seed1").mkdir()
+    elif missing == "tables":
+        shutil.rmtree(workdir / "results" / "tables")
     else:
         for figure in (workdir / "paper_figures").iterdir():
             figure.unlink()
@@ -67,5 +73,6 @@ def test_publish_refuses_an_unfinished_checkout_and_copies_nothing(tmp_path, mis
     dest = tmp_path / "reference"
     result = _publish(workdir, dest)
     assert result.returncode == 2
-    assert ("seed1 has no policy.pt" if missing == "policy" else "paper_figures") in result.stderr
+    expected = {"policy": "seed1 has no policy.pt", "tables": "no results/tables"}
+    assert expected.get(missing, "paper_figures") in result.stderr
     assert not dest.exists()

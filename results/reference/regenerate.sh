@@ -1,17 +1,20 @@
 #!/usr/bin/env bash
-# Regenerate what results/reference/ holds beside the training itself, from the committed
-# policies of the walking campaign (walking/) and the external-phase baseline:
+# Regenerate results/reference/campaign-c11/ (the section IV evaluations, tables, snapshots,
+# videos and figures of the walking campaign's c11 policies, before the reference set of
+# issue 17: set/, tables/, figures/) from the committed policies of the walking campaign
+# (walking/) and the external-phase baseline:
 #   results/reference/regenerate.sh [JOBS]        # JOBS evaluations at a time (default 2)
 # For each policy below: the walk checks in every mode (walk_checks.sh, beside the policy),
-# the section IV evaluations into eval/<configuration>/seed<seed>/; then the across-seed
-# tables (tables/), the snapshots of Adaptive Curve seed 0 (snapshots/), its rollout videos
-# in every scene (videos/) and the figures (figures/). Every step is an `mlpcpg` command with
-# the pipeline's default settings; the walk checks use episode seeds 100000-100009, disjoint
+# the section IV evaluations into campaign-c11/eval/<configuration>/seed<seed>/; then, in
+# campaign-c11/, the across-seed tables (tables/), the snapshots of Adaptive Curve seed 0
+# (snapshots/), its rollout videos in every scene (videos/) and the figures (figures/).
+# Every step is an `mlpcpg` command with the pipeline's default settings; the walk checks use episode seeds 100000-100009, disjoint
 # from the in-training evaluation seeds that selected best_policy.pt.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 mlpcpg=.venv/bin/mlpcpg
 ref=results/reference
+out=$ref/campaign-c11
 jobs=${1:-2}
 # policy folder (under results/reference/), configuration, seed
 policies=(
@@ -24,13 +27,13 @@ printf '%s\n' "${policies[@]}" | xargs -P "$jobs" -L 1 sh -c '
   folder=$0 config=$1 seed=$2
   '"$ref"'/walk_checks.sh '"$ref"'/$folder
   '"$mlpcpg"' evaluate --checkpoint '"$ref"'/$folder/policy.pt --config $config \
-    --out '"$ref"'/eval/$config/seed$seed > /dev/null'
+    --out '"$out"'/eval/$config/seed$seed > /dev/null'
 folders=()
 for entry in "${policies[@]}"; do folders+=("$ref/${entry%% *}"); done
-$mlpcpg aggregate --evals "$ref"/eval/*/seed* --out "$ref/tables"
+$mlpcpg aggregate --evals "$out"/eval/*/seed* --out "$out/tables"
 $mlpcpg snapshots --checkpoint "$ref/walking/adaptive-curve-steer-mirrortrot-mirror-mloss1-seed0/policy.pt" \
-  --out "$ref/snapshots"
+  --out "$out/snapshots"
 $mlpcpg video --checkpoint "$ref/walking/adaptive-curve-steer-mirrortrot-mirror-mloss1-seed0/policy.pt" \
-  --out "$ref/videos/adaptive-curve/seed0"
-$mlpcpg figures --evals "$ref"/eval/*/seed* --runs "${folders[@]}" --snapshots "$ref/snapshots" \
-  --out "$ref/figures"
+  --out "$out/videos/adaptive-curve/seed0"
+$mlpcpg figures --evals "$out"/eval/*/seed* --runs "${folders[@]}" --snapshots "$out/snapshots" \
+  --out "$out/figures"
