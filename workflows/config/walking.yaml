@@ -2,19 +2,23 @@
 # configuration: merged over default.yaml,
 #   snakemake --cores 2 figures --configfile workflows/config/walking.yaml
 # Each choice below is not from the paper (the paper's settings are default.yaml's); each is
-# an `mlpcpg train` option of the same name. At about 50-75 environment steps/s per core, one
-# 250k-step run takes 55-90 minutes (two side by side: c14's 78-91, the reference set's
-# adaptive-free 72); 5 configurations x 2 seeds about 6-7 hours on 2 cores.
+# an `mlpcpg train` option of the same name. At about 65-90 environment steps/s per run, two
+# side by side, one 250k-step run takes 52-72 minutes; the reference set (5 configurations x 2
+# seeds, results/reference/) took 587 min of training, about 5 hours on 2 cores.
 # With it `adaptive-curve` walks and steers on both seeds, its oscillators running near f
 # (campaign run c14, commit dbcd1bc; walk checks at 1 m/s with heading hold 10/10 and 10/10,
 # yaw +0.5 / -0.5 rad/s -> +0.45 / -0.44 (seed 0, 8 falls in 20) and +0.49 / -0.52 (seed 1,
 # tracked 10/10 each); without the last two lines below, c11, at 0.61 / -0.55 and 0.45 / -0.48).
+# Every configuration walks with it (heading hold 9-10/10 on both seeds), but adaptive-free's
+# f falls to its lower bound in the first 10k steps (its oscillators stand still): see
+# results/reference/README.md.
 task: steer  # commands drawn per episode: v_x 0-2 m/s, v_y +-0.5 m/s, yaw rate +-1 rad/s
 seeds: [0, 1]
 train:
   steps: 250000
   cpg_init: mirror-trot  # coupling and phase bias start from a trot prior that is its own
-                         # mirror image (the right hip rolls half a cycle on), then learned
+                         # mirror image (the right hip rolls half a cycle on); held there by
+                         # learn_coupling: false below
   cpg_start: locked  # episodes start with the phases on that trot pattern
   next_cpg_state: recomputed  # the critic target's c' from the current actor
   filters: false  # no Butterworth filters (the paper's Fig. 4 has them)
