@@ -8,8 +8,9 @@
 # the section IV evaluations into campaign-c11/eval/<configuration>/seed<seed>/; then, in
 # campaign-c11/, the across-seed tables (tables/), the snapshots of Adaptive Curve seed 0
 # (snapshots/), its rollout videos in every scene (videos/) and the figures (figures/).
-# Every step is an `mlpcpg` command with the pipeline's default settings; the walk checks use episode seeds 100000-100009, disjoint
-# from the in-training evaluation seeds that selected best_policy.pt.
+# Every step is an `mlpcpg` command with the pipeline's default settings; the walk checks use
+# episode seeds 100000-100009, disjoint from the in-training evaluation seeds that selected
+# best_policy.pt.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 mlpcpg=.venv/bin/mlpcpg
