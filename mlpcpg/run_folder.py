@@ -6,7 +6,9 @@
     metrics.csv      one row per log interval (deterministic for a config and seed)
     timing.csv       wall-clock speed (kept apart: it differs between runs)
     progress.json    where the run is (what `mlpcpg status` tabulates)
-    run.json         provenance, steps, episodes, wall time (written at the end)
+    run.json         provenance, steps, episodes, wall time (written at the end); with
+                     `resumed_under_other_arithmetic`, every resumption of the run under
+                     other arithmetic than its checkpoint's (mlpcpg.provenance.arithmetic)
 """
 
 from __future__ import annotations
@@ -23,7 +25,14 @@ import numpy as np
 from mlpcpg.checkpoint import load_checkpoint, policy_payload, save_checkpoint
 from mlpcpg.evaluation.rollout import evaluate_turning, evaluate_walking
 from mlpcpg.io import atomic_write_json, atomic_write_text
-from mlpcpg.provenance import now_iso, provenance
+from mlpcpg.provenance import (
+    RESUMED_KEY,
+    WALL_TIME_KEY,
+    arithmetic,
+    arithmetic_changes,
+    now_iso,
+    provenance,
+)
 from mlpcpg.seeds import selection_seed
 from mlpcpg.train_config import RETIRED_KEYS, TrainConfig
 
@@ -47,9 +56,12 @@ class RunFolder:
             raise PermissionError(f"output directory is not writable: {self.out}")
         self.checkpoint = self.out / "checkpoint.pt"
         self.best_policy = self.out / "best_policy.pt"
+        self.resumed_under_other_arithmetic: list[dict] = []  # RESUMED_KEY of the provenance
 
     def provenance(self) -> dict:
-        return provenance(self.config.to_dict(), self.config.seed, self.started, self.commit)
+        return {**provenance(self.config.to_dict(), self.config.seed, self.started,
+                             self.commit),
+                RESUMED_KEY: self.resumed_under_other_arithmetic}
 
     def start(self, resume: bool, overwrite: bool, expected_configuration: str,
               extra_changes=None) -> dict | None:
@@ -76,6 +88,7 @@ class RunFolder:
         if not changed:
             print(f"mlpcpg train: resuming {self.checkpoint} at step "
                   f"{payload['progress']['step']}", file=sys.stderr)
+            self._note_arithmetic(payload)
             return payload
         stale = self.checkpoint.with_name("checkpoint.stale.pt")
         self.checkpoint.replace(stale)
@@ -83,6 +96,32 @@ class RunFolder:
               f"({', '.join(changed)}); moved to {stale.name}, starting afresh",
               file=sys.stderr)
         return None
+
+    def _note_arithmetic(self, payload: dict) -> None:
+        """Warn on stderr, and add to the run's RESUMED_KEY list (kept from the checkpoint),
+        when the checkpoint `payload` being resumed was written under other arithmetic than
+        this process's, or under arithmetic it did not record: the continuation is valid, but
+        its numbers may differ in their last bits from an uninterrupted run's, and then
+        (rollouts are chaotic) in their episodes."""
+        recorded = payload.get("provenance", {})
+        self.resumed_under_other_arithmetic = list(recorded.get(RESUMED_KEY, []))
+        before = recorded.get("arithmetic")
+        if before is None:
+            changes = ["the checkpoint's arithmetic is unknown (written before it was recorded)"]
+            print(f"mlpcpg train: the arithmetic of {self.checkpoint} is unknown (written "
+                  "before it was recorded): the continuation may not be bit-identical to an "
+                  "uninterrupted run", file=sys.stderr)
+        else:
+            changes = arithmetic_changes(before, arithmetic())
+            if not changes:
+                return
+            print(f"mlpcpg train: WARNING: {self.checkpoint} was written under other "
+                  f"arithmetic ({'; '.join(changes)}). The continuation is valid, but no "
+                  "longer bit-identical to an uninterrupted run (recorded in run.json, "
+                  f"{RESUMED_KEY})", file=sys.stderr)
+        self.resumed_under_other_arithmetic.append(
+            {"step": payload["progress"]["step"], "changes": changes,
+             "checkpoint_arithmetic": before})
 
     def write_metrics(self, rows: list[dict], timing: list[dict]) -> None:
         write_csv(self.out / "metrics.csv", rows)
@@ -246,7 +285,7 @@ def format_progress(record: dict) -> str:
 def run_record(provenance_record: dict, steps: int, episodes: int, wall_time_s: float) -> dict:
     """What `run.json` holds: the run's provenance and how far it got."""
     return {**provenance_record, "steps": steps, "episodes": episodes,
-            "wall_time_s": wall_time_s}
+            WALL_TIME_KEY: wall_time_s}
 
 
 def export_policy(checkpoint: Path, out: Path) -> Path:

@@ -48,6 +48,9 @@ def test_outputs_and_provenance(tiny_run):
     run = json.loads((tiny_run / "run.json").read_text())
     for key in ("config", "seed", "package_version", "git_commit", "started", "finished"):
         assert key in run, key
+    assert run["arithmetic"]["cpu_capability"] == torch.backends.cpu.get_cpu_capability()
+    assert run["arithmetic"]["threads"] == TINY.threads
+    assert run["resumed_under_other_arithmetic"] == []
     assert run["config"]["configuration"] == "adaptive-curve" and run["steps"] == 240
     actor, payload = load_policy(tiny_run / "policy.pt", "adaptive-curve")
     assert payload["provenance"]["seed"] == 0
@@ -189,6 +192,34 @@ def test_a_resumed_run_can_extend_its_budget_but_not_cut_it(tiny_run, tmp_path, 
     (out / "checkpoint.stale.pt").unlink(missing_ok=True)
     Trainer(replace(TINY, steps=200), out, resume=True, progress=False)
     assert "steps (below the checkpoint's step)" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("recorded", ["other", "unknown"])
+def test_a_resume_under_other_arithmetic_says_so_and_continues(recorded, tiny_run, tmp_path,
+                                                              capsys):
+    """A checkpoint written under another capability (or before the arithmetic was recorded)
+    resumes, with a warning and a note in run.json: the continuation is not bit-identical."""
+    payload = load_checkpoint(tiny_run / "checkpoint.pt")
+    if recorded == "other":
+        payload["provenance"]["arithmetic"]["cpu_capability"] = "DEFAULT"
+    else:
+        for key in ("arithmetic", "resumed_under_other_arithmetic"):  # as written before them
+            del payload["provenance"][key]
+    out = tmp_path / recorded
+    out.mkdir()
+    save_checkpoint(out / "checkpoint.pt", payload)
+    trainer = Trainer(replace(TINY, steps=280), out, resume=True, progress=False)
+    err = capsys.readouterr().err
+    assert trainer.step == 240
+    if recorded == "other":
+        assert "WARNING" in err and "cpu_capability: DEFAULT -> " in err
+        assert "no longer bit-identical to an uninterrupted run" in err
+    else:
+        assert "arithmetic of " in err and " is unknown" in err
+    trainer.run()
+    notes = json.loads((out / "run.json").read_text())["resumed_under_other_arithmetic"]
+    assert [note["step"] for note in notes] == [240]
+    assert (notes[0]["checkpoint_arithmetic"] is None) == (recorded == "unknown")
 
 
 def test_divergence_stops_with_the_step_and_keeps_the_checkpoint(tmp_path, monkeypatch):
