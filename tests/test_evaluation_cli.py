@@ -5,6 +5,7 @@ import json
 import pandas as pd
 import pytest
 import torch
+from outputs import comparable
 
 from mlpcpg.actor_spec import build_actor
 from mlpcpg.checkpoint import save_checkpoint
@@ -70,8 +71,8 @@ def test_evaluate_is_deterministic(evaluated, tmp_path):
     args = ["evaluate", "--checkpoint", str(checkpoint), "--out", str(tmp_path / "again"),
             "--suite", "sweep", *TINY]
     assert main(args) == 0
-    pd.testing.assert_frame_equal(pd.read_csv(evaluated / "velocity_sweep.csv"),
-                                  pd.read_csv(tmp_path / "again" / "velocity_sweep.csv"))
+    assert comparable(evaluated / "velocity_sweep.csv") == \
+        comparable(tmp_path / "again" / "velocity_sweep.csv")
     assert not (tmp_path / "again" / "gait.csv").exists()
 
 

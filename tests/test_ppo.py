@@ -9,6 +9,7 @@ from types import SimpleNamespace
 import pandas as pd
 import pytest
 import torch
+from outputs import comparable
 from tensordict import TensorDict
 
 from mlpcpg.checkpoint import load_checkpoint, load_policy
@@ -233,7 +234,7 @@ def test_baseline_trains_and_loads(tmp_path):
 
 def test_same_seed_same_metrics_on_any_number_of_workers(tiny_run, tmp_path):
     train_ppo(replace(TINY, ppo=replace(TINY_PPO, workers=2)), tmp_path, progress=False)
-    assert (tmp_path / "metrics.csv").read_text() == (tiny_run / "metrics.csv").read_text()
+    assert comparable(tmp_path / "metrics.csv") == comparable(tiny_run / "metrics.csv")
 
 
 def test_resume_continues_and_refuses_changed_settings(tiny_run, tmp_path):

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from outputs import assert_same_outputs, comparable, comparable_tree
 from test_pipeline import SMOKE, expected_jobs, snakemake, write_config
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -29,12 +30,6 @@ DEFAULT = ROOT / "workflows" / "config" / "default.yaml"
 LOCAL_CLUSTER = ("--workflow-profile", str(PROFILE), "--slurm-status-command", "squeue",
                  "--slurm-init-seconds-before-status-checks", "5",
                  "--slurm-keep-successful-logs")
-# per-run files that differ between two runs of one config: wall-clock speed and progress,
-# provenance (start and end times, paths), pickled or compressed binaries with timestamps
-UNCOMPARED = ("timing.csv", "progress.json", "run.json", "provenance.json",
-              ".pt", ".npz", ".png", ".pdf")
-UNCOMPARED_FOLDERS = {"results/videos/": ".json"}  # the GIFs' sidecars: provenance times
-
 pytestmark = pytest.mark.slow
 
 
@@ -71,24 +66,9 @@ def slurm_jobs(workdir: Path) -> dict[str, list[tuple[str, str]]]:
     return jobs
 
 
-def compared_files(workdir: Path) -> dict[str, bytes]:
-    """Every output file that must be byte-identical between two runs: tables, metrics,
-    videos."""
-    files = {}
-    paths = [*(workdir / "results").rglob("*"), *(workdir / "paper_figures").rglob("*")]
-    for path in sorted(paths):
-        relative = path.relative_to(workdir).as_posix()
-        if path.is_file() and not relative.startswith(("results/logs/", "results/benchmarks/")):
-            skip = relative.endswith(UNCOMPARED) or any(
-                relative.startswith(folder) and relative.endswith(suffix)
-                for folder, suffix in UNCOMPARED_FOLDERS.items())
-            files[relative] = b"" if skip else path.read_bytes()
-    return files
-
-
 def test_smoke_pipeline_through_slurm_equals_a_local_run(slurm_cluster, tmp_path):
     """Every job of the smoke DAG is an sbatch job that completes; the outputs are the local
-    run's, and every table and metrics.csv is byte-identical to it."""
+    run's, each the same as it by the rule of tests/outputs.py (same machine, same kernels)."""
     on_slurm, local = tmp_path / "slurm", tmp_path / "local"
     result = snakemake(on_slurm, "all", *LOCAL_CLUSTER, "--configfile", str(SMOKE), timeout=2400)
     assert result.returncode == 0, result.stderr[-5000:]
@@ -100,7 +80,7 @@ def test_smoke_pipeline_through_slurm_equals_a_local_run(slurm_cluster, tmp_path
     expected = {rule: n for rule, n in expected_jobs(config).items() if rule != "all"}
     assert {rule: len(ids) for rule, ids in jobs.items()} == expected
     assert {state for ids in jobs.values() for _, state in ids} == {"COMPLETED"}
-    assert compared_files(on_slurm) == compared_files(local)
+    assert_same_outputs(comparable_tree(on_slurm), comparable_tree(local))
 
 
 def test_time_limit_kill_is_resubmitted_and_resumes_from_the_checkpoint(slurm_cluster, tmp_path):
@@ -128,4 +108,4 @@ def test_time_limit_kill_is_resubmitted_and_resumes_from_the_checkpoint(slurm_cl
     assert set(states[:-1]) == {"TIMEOUT"}, states
     last_attempt = (on_slurm / "results/logs/train/adaptive-curve/seed0.log").read_text()
     assert re.search(r"resuming \S+checkpoint.pt at step [1-9]", last_attempt), last_attempt
-    assert (on_slurm / target).read_bytes() == (local / target).read_bytes()
+    assert comparable(on_slurm / target) == comparable(local / target)

@@ -14,6 +14,7 @@ from dataclasses import replace
 import pandas as pd
 import pytest
 import torch
+from outputs import comparable
 
 from mlpcpg.checkpoint import CheckpointError, load_checkpoint, load_policy, save_checkpoint
 from mlpcpg.cli import main
@@ -97,9 +98,10 @@ def test_selection_score_adds_the_tracked_rate_where_turning_was_evaluated():
 def test_same_seed_same_metrics_and_different_seed_differs(tiny_run, tmp_path):
     train(TINY, tmp_path / "again", progress=False)
     train(replace(TINY, seed=1), tmp_path / "other", progress=False)
-    reference = (tiny_run / "metrics.csv").read_text()
-    assert (tmp_path / "again" / "metrics.csv").read_text() == reference
-    assert (tmp_path / "other" / "metrics.csv").read_text() != reference
+    reference = comparable(tiny_run / "metrics.csv")
+    assert comparable(tmp_path / "again" / "metrics.csv") == reference
+    assert comparable(tmp_path / "other" / "metrics.csv") != reference
+    assert comparable(tmp_path / "again" / "run.json") == comparable(tiny_run / "run.json")
 
 
 @pytest.fixture(scope="module")
@@ -117,8 +119,8 @@ def test_inline_and_process_collectors_draw_the_same_streams(tmp_path):
     for collector in ("inline", "process"):
         train(replace(no_updates, collector=collector), tmp_path / collector, progress=False)
         buffers.append(load_checkpoint(tmp_path / collector / "checkpoint.pt")["buffer"])
-    assert (tmp_path / "inline" / "metrics.csv").read_text() == \
-        (tmp_path / "process" / "metrics.csv").read_text()
+    assert comparable(tmp_path / "inline" / "metrics.csv") == \
+        comparable(tmp_path / "process" / "metrics.csv")
     inline, process = buffers
     assert (inline["size"], inline["data"].keys()) == (process["size"], process["data"].keys())
     for name, value in inline["data"].items():
@@ -156,7 +158,7 @@ def test_sigkill_then_resume_matches_uninterrupted_run(collector, request, tmp_p
     step_at_kill = load_checkpoint(out / "checkpoint.pt")["progress"]["step"]
     assert step_at_kill < 240, "the run finished before it could be killed"
     subprocess.run([*args, "--resume"], check=True, timeout=300)
-    assert (out / "metrics.csv").read_text() == (reference / "metrics.csv").read_text()
+    assert comparable(out / "metrics.csv") == comparable(reference / "metrics.csv")
     resumed, _ = load_policy(out / "best_policy.pt")
     uninterrupted, _ = load_policy(reference / "best_policy.pt")
     for a, b in zip(resumed.state_dict().values(), uninterrupted.state_dict().values(),
@@ -384,7 +386,7 @@ def test_export_policy_from_a_training_checkpoint(tiny_run, tmp_path):
     for a, b in zip(actor.state_dict().values(), reference.state_dict().values(), strict=True):
         assert torch.equal(a, b)
     assert payload["progress"]["step"] == 240
-    assert (out.parent / "metrics.csv").read_text() == (tiny_run / "metrics.csv").read_text()
+    assert comparable(out.parent / "metrics.csv") == comparable(tiny_run / "metrics.csv")
     exported_run = json.loads((out.parent / "run.json").read_text())
     trained_run = json.loads((tiny_run / "run.json").read_text())
     for key in ("config", "seed", "git_commit", "steps", "episodes", "started"):
@@ -402,6 +404,11 @@ def test_walk_check_cli(tiny_run, tmp_path, capsys):
     assert report["summary"]["episodes"] == 2 and len(report["episodes"]) == 2
     assert report["summary"]["walked"] == sum(e["walked"] for e in report["episodes"])
     assert "walked" in capsys.readouterr().out
+    assert report["arithmetic"]["cpu_capability"] == torch.backends.cpu.get_cpu_capability()
+    again = tmp_path / "again.json"  # the same check, at another time: the same output
+    assert main(["walk-check", "--checkpoint", str(tiny_run / "policy.pt"), "--episodes", "2",
+                 "--out", str(again)]) == 0
+    assert comparable(again) == comparable(out)
     assert main(["walk-check", "--checkpoint", str(tmp_path / "none.pt")]) == 2
     assert "checkpoint not found" in capsys.readouterr().err
 
