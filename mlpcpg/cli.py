@@ -68,7 +68,9 @@ def _add_export(sub: argparse._SubParsersAction) -> None:
 def _add_walk_check(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("walk-check", help="does a trained policy walk? (the acceptance check)")
     p.add_argument("--checkpoint", type=Path, required=True, help="policy.pt or checkpoint.pt")
-    p.add_argument("--episodes", type=int, default=10)
+    p.add_argument("--episodes", type=int, default=20,
+                   help="episodes of 10 s (default: 20; 20 of 20 walked reads as a rate "
+                        "of 0.84-1 at 95 %%, Wilson)")
     p.add_argument("--speed", type=float, default=1.0, help="[m/s] forward command")
     p.add_argument("--yaw-rate", type=float, default=0.0,
                    help="[rad/s] constant yaw-rate command; the check then also reports "
@@ -86,7 +88,8 @@ def _run_walk_check(args: argparse.Namespace) -> None:
     from mlpcpg.checkpoint import load_policy
     from mlpcpg.evaluation.rollout import walking_episodes
     from mlpcpg.evaluation.schema import MOTION_SOURCES, WALK_FREQUENCIES
-    from mlpcpg.evaluation.walk_checks import GAIT_COLUMNS
+    from mlpcpg.evaluation.statistics import format_rate
+    from mlpcpg.evaluation.walk_checks import EPISODES_NOTE, GAIT_COLUMNS
     from mlpcpg.io import atomic_write_json
     from mlpcpg.provenance import provenance
     from mlpcpg.train_config import TrainConfig, make_env
@@ -113,19 +116,21 @@ def _run_walk_check(args: argparse.Namespace) -> None:
                "checkpoint_step": payload.get("progress", {}).get("step"),
                "configuration": trained.configuration, "run_seed": trained.seed}
     mode = "with heading hold" if args.heading_hold else f"yaw rate {args.yaw_rate:g} rad/s"
-    print(f"walked {summary['walked']} of {args.episodes} episodes ({mode}; "
-          f">= {7.0 * args.speed:.1f} m along the initial heading without falling)")
+    print(f"walked in {format_rate(summary['walked'], args.episodes)} episodes ({mode}; "
+          f">= {7.0 * args.speed:.1f} m along the initial heading without falling; [Wilson "
+          "95 % interval])")
     if not args.heading_hold:
         summary["tracked_yaw_rate"] = int(table["tracked_yaw_rate"].sum())
-        print(f"tracked the yaw rate in {summary['tracked_yaw_rate']} of {args.episodes} "
-              f"episodes (no fall, mean within 0.2 rad/s of {args.yaw_rate:g}); mean measured "
+        print(f"tracked the yaw rate in {format_rate(summary['tracked_yaw_rate'], args.episodes)}"
+              f" episodes (no fall, mean within 0.2 rad/s of {args.yaw_rate:g}); mean measured "
               f"{summary['mean_yaw_rate']:.3f} rad/s")
     if args.out:
         atomic_write_json(args.out, {
             **provenance({"checkpoint": str(args.checkpoint), "speed": args.speed,
                           "yaw_rate": args.yaw_rate, "heading_hold": args.heading_hold},
                          args.seed),
-            "summary": summary, "episodes": table.to_dict(orient="records"),
+            "summary": summary, "episodes_note": EPISODES_NOTE,
+            "episodes": table.to_dict(orient="records"),
         })
 
 

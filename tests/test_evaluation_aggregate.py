@@ -35,6 +35,27 @@ def test_bootstrap_interval_is_fixed_and_brackets_the_estimate():
     assert 2.5 < first.ci_low < 4.5 < first.ci_high < 6.5
 
 
+@pytest.mark.parametrize(("successes", "trials", "low", "high"), [
+    (9, 10, 0.596, 0.982), (0, 10, 0.0, 0.278), (20, 20, 0.839, 1.0), (10, 10, 0.722, 1.0),
+    (1, 2, 0.095, 0.905)])
+def test_wilson_interval_of_hand_computed_rates(successes, trials, low, high):
+    """Against (p + z^2/2n -+ z sqrt(p(1-p)/n + z^2/4n^2)) / (1 + z^2/n), z = 1.95996,
+    worked by hand to three decimals."""
+    interval = statistics.wilson_interval(successes, trials)
+    assert interval == pytest.approx((low, high), abs=5e-4)
+    assert statistics.wilson_interval(np.int64(successes), np.int64(trials)) == interval
+    assert statistics.format_rate(9, 10) == "9/10 [0.60, 0.98]"
+
+
+@pytest.mark.parametrize(("successes", "trials", "confidence", "message"), [
+    (1, 0, 0.95, "trials must be >= 1"), (11, 10, 0.95, "successes must be in"),
+    (-1, 10, 0.95, "successes must be in"), (0.5, 10, 0.95, "successes must be a whole number"),
+    (1, True, 0.95, "trials must be a whole number"), (1, 2, 1.0, "confidence must be in")])
+def test_wilson_interval_refuses_bad_input_naming_it(successes, trials, confidence, message):
+    with pytest.raises(ValueError, match=message):
+        statistics.wilson_interval(successes, trials, confidence)
+
+
 def test_degenerate_and_tiny_samples():
     one = statistics.estimate([np.array([3.0, np.nan])])
     assert one.value == 3.0 and one.n == 1 and math.isnan(one.ci_low)
@@ -136,6 +157,7 @@ def test_robustness_metrics_average_trials():
     m = metrics.robustness_metrics(trials)
     assert m["robustness/success_rate@stairs"] == 0.75
     assert m["robustness/distance@stairs"] == 4.0
+    assert m["robustness/trials@stairs"] == 4
 
 
 # ---------------------------------------------------------------- claims
@@ -283,6 +305,7 @@ def test_aggregate_writes_every_table(tmp_path):
     assert slope["n_seeds"] == 3 and slope["iqm_ci_low"] > 0
     group = summary[summary["metric"] == "robustness/success_rate"].iloc[0]
     assert group["strata"] == 2 and group["iqm"] == 1.0
+    assert not summary["metric"].str.startswith("robustness/trials").any()  # counts
     claims_table = pd.read_csv(tmp_path / "tables" / "claims.csv")
     assert claims_table.loc[0, "verdict"] == claims.REPRODUCED
     tracking = claims_table.loc[1]  # steer runs: tested at 2 m/s, where the shortfall is 0.2
@@ -292,6 +315,8 @@ def test_aggregate_writes_every_table(tmp_path):
     assert (claims_table.loc[2:, "verdict"] == claims.NOT_TESTABLE).all()  # fixed-3hz missing
     md = (tmp_path / "tables" / "summary.md").read_text()
     assert "## adaptive-curve (n = 3 seeds: 0, 1, 2)" in md and "Power model" in md
+    stairs = next(line for line in md.splitlines() if "robustness/success_rate@stairs" in line)
+    assert stairs.endswith("| 0: 1/1 [0.21, 1.00], 1: 1/1 [0.21, 1.00], 2: 1/1 [0.21, 1.00] |")
     claims_md = (tmp_path / "tables" / "claims.md").read_text()
     assert "adaptive-free: 3, fixed-1.5hz: 2" in claims_md
     assert "both seeds agree" in claims_md

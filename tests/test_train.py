@@ -19,6 +19,7 @@ from outputs import comparable
 from mlpcpg.checkpoint import CheckpointError, load_checkpoint, load_policy, save_checkpoint
 from mlpcpg.cli import main
 from mlpcpg.evaluation.schema import MOTION_SOURCES, WALK_FREQUENCIES
+from mlpcpg.evaluation.statistics import format_rate, wilson_interval
 from mlpcpg.evaluation.walk_checks import WALK_CHECK_MODES, walk_check_markdown
 from mlpcpg.figures.tables import run_identity
 from mlpcpg.rl.sac import SACConfig
@@ -446,8 +447,13 @@ def test_walk_checks_of_every_mode_make_one_table(tiny_run, tmp_path, capsys):
     assert hold["oscillator_frequency"] == pytest.approx(sum(parts))
     assert f"{hold['oscillator_frequency']:.2f} = {parts[0]:.2f} + " in markdown
     assert table["coupling_frequency"].item() == pytest.approx(hold["coupling_frequency"])
-    assert f"{yaw['tracked_yaw_rate']}/1 tracked, mean {yaw['mean_yaw_rate']:+.2f} rad/s" \
-        in markdown
+    tracked = format_rate(yaw["tracked_yaw_rate"], 1)  # with its Wilson interval
+    assert f"{tracked} tracked, mean {yaw['mean_yaw_rate']:+.2f} rad/s" in markdown
+    low, high = wilson_interval(hold["walked"], 1)
+    assert (table["heading_hold_walked_ci_low"].item(),
+            table["heading_hold_walked_ci_high"].item()) == pytest.approx((low, high))
+    assert table["heading_hold_episodes"].item() == 1
+    assert "specific to the CPU" in json.loads(paths[1].read_text())["episodes_note"]
     renamed = tmp_path / "check.json"
     renamed.write_text(paths[0].read_text())
     capsys.readouterr()

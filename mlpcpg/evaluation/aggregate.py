@@ -4,8 +4,10 @@ per_seed.csv holds every metric of every (configuration, seed) (metrics.py) plus
 stratified group metrics below, as the mean of their members. summary.csv/.md give per
 configuration and metric the number of seeds, IQM and mean with 95 % stratified-bootstrap
 intervals (statistics.py); a plain metric is one stratum, a group metric has one stratum per
-member (robustness scenario, trajectory, low commanded speed). claims.csv/.md judge the section
-IV claims from these data (claims.py).
+member (robustness scenario, trajectory, low commanded speed). summary.md gives each seed's
+robustness success rate as successes/trials with its Wilson 95 % interval (the trial counts,
+robustness/trials@<scenario>, are in per_seed.csv, not summarised). claims.csv/.md judge the
+section IV claims from these data (claims.py).
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ import pandas as pd
 
 from mlpcpg.evaluation import claims, statistics
 from mlpcpg.evaluation.locomotion import POWER_MODEL
-from mlpcpg.evaluation.metrics import folder_metrics
+from mlpcpg.evaluation.metrics import SUCCESS_RATE, TRIALS, folder_metrics
 from mlpcpg.evaluation.schema import PER_SEED_COLUMNS, SUMMARY_COLUMNS
 from mlpcpg.evaluation.tables import read_provenance
 from mlpcpg.io import atomic_write_json, atomic_write_text
@@ -82,6 +84,8 @@ def summary_table(per_seed: pd.DataFrame) -> pd.DataFrame:
     rows = []
     for (configuration, metric), group in per_seed.groupby(["configuration", "metric"],
                                                            sort=True):
+        if metric.startswith(f"{TRIALS}@"):
+            continue
         parts = strata(per_seed, configuration, metric)
         est_iqm = statistics.estimate(parts, statistics.iqm)
         est_mean = statistics.estimate(parts, statistics.mean)
@@ -100,13 +104,31 @@ def _fmt(value: float, low: float, high: float) -> str:
     return statistics.Estimate(value, low, high, 0).format()
 
 
+def _per_seed_cells(own: pd.DataFrame, metric: str) -> str:
+    """The per-seed values of `metric` in one configuration's rows `own` of the per-seed
+    table, "seed: value" each; a robustness success rate as "seed: successes/trials [Wilson
+    95 % interval]" where its trial count is there."""
+    values = own[own["metric"] == metric].sort_values("seed")
+    trials: dict[int, float] = {}
+    if metric.startswith(f"{SUCCESS_RATE}@"):
+        counts = own[own["metric"] == TRIALS + metric.removeprefix(SUCCESS_RATE)]
+        trials = dict(zip(counts["seed"], counts["value"], strict=True))
+    cells = []
+    for seed, value in zip(values["seed"], values["value"], strict=True):
+        n = int(trials.get(seed, 0))
+        cells.append(f"{seed}: " + (statistics.format_rate(round(value * n), n)
+                                    if n and np.isfinite(value) else f"{value:.3g}"))
+    return ", ".join(cells)
+
+
 def summary_markdown(summary: pd.DataFrame, per_seed: pd.DataFrame) -> str:
     lines = [
         "# Evaluation summary across seeds", "",
         f"IQM (25 % trimmed mean) and mean with {statistics.CONFIDENCE:.0%} stratified "
         f"percentile-bootstrap intervals (scipy.stats.bootstrap, {statistics.N_RESAMPLES} "
         f"resamples, random_state={statistics.RANDOM_STATE}); n = seeds with a finite value. "
-        f"Power model: {POWER_MODEL}.", "",
+        f"Per seed, a robustness success rate reads successes/trials [Wilson "
+        f"{statistics.CONFIDENCE:.0%} interval]. Power model: {POWER_MODEL}.", "",
     ]
     for configuration, group in summary.groupby("configuration", sort=True):
         seeds = sorted(per_seed.loc[per_seed["configuration"] == configuration, "seed"].unique())
@@ -116,13 +138,11 @@ def summary_markdown(summary: pd.DataFrame, per_seed: pd.DataFrame) -> str:
                   "|---|---|---|---|---|"]
         own = per_seed[per_seed["configuration"] == configuration]
         for row in group.itertuples(index=False):
-            values = own[own["metric"] == row.metric].sort_values("seed")
-            raw = ", ".join(f"{s}: {v:.3g}" for s, v in zip(values["seed"], values["value"],
-                                                            strict=True))
             lines.append(
                 f"| {row.metric} | {row.n_seeds} | "
                 f"{_fmt(row.iqm, row.iqm_ci_low, row.iqm_ci_high)} | "
-                f"{_fmt(row.mean, row.mean_ci_low, row.mean_ci_high)} | {raw} |")
+                f"{_fmt(row.mean, row.mean_ci_low, row.mean_ci_high)} | "
+                f"{_per_seed_cells(own, row.metric)} |")
         lines.append("")
     return "\n".join(lines)
 

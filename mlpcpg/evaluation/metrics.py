@@ -24,6 +24,8 @@ commanded speed [m/s], a trajectory or a robustness scenario:
 * trajectory/<column>@<curve> for tracking_error, path_completed, fall_time,
   velocity_tracking_error, fell;
 * robustness/<success_rate|distance|velocity_tracking_error>@<scenario>: means over trials;
+* robustness/trials@<scenario>: the trials behind them (the count of a success rate's Wilson
+  interval; a count, not a measurement: the summary tabulates it with the rates, not alone);
 * trained/command_vx_max [m/s]: the top of the forward-command range the run trained on, from
   the task in its recorded train config (provenance.json, config.checkpoint_provenance.config;
   InitDistribution.preset); absent when the folder does not record it.
@@ -48,6 +50,7 @@ TRAJECTORY_COLUMNS = ("tracking_error", "path_completed", "fall_time", "velocity
 PAPER_START_COLUMNS = ("measured_speed", "fell")
 MIN_SPEEDS = 3  # commanded speeds needed for a slope or a correlation
 TRAINED_SPEED = "trained/command_vx_max"
+SUCCESS_RATE, TRIALS = "robustness/success_rate", "robustness/trials"
 
 
 def speed_label(speed: float) -> str:
@@ -112,7 +115,8 @@ def trajectory_metrics(summary: pd.DataFrame) -> dict[str, float]:
 def robustness_metrics(trials: pd.DataFrame) -> dict[str, float]:
     out: dict[str, float] = {}
     for scenario, group in trials.groupby("scenario", sort=False):
-        out[f"robustness/success_rate@{scenario}"] = float(group["success"].astype(float).mean())
+        out[f"{SUCCESS_RATE}@{scenario}"] = float(group["success"].astype(float).mean())
+        out[f"{TRIALS}@{scenario}"] = float(len(group))
         out[f"robustness/distance@{scenario}"] = float(group["distance"].mean())
         out[f"robustness/velocity_tracking_error@{scenario}"] = float(
             group["velocity_tracking_error"].mean())

@@ -1,4 +1,5 @@
-"""Across-seed estimates: IQM and mean with 95 % stratified-bootstrap confidence intervals.
+"""Across-seed estimates: IQM and mean with 95 % stratified-bootstrap confidence intervals;
+and the Wilson score interval of one policy's rate over its episodes (`wilson_interval`).
 
 IQM is the interquartile mean (25 % trimmed mean, `scipy.stats.trim_mean`), as in rliable
 (Agarwal et al. 2021). Scores come as strata (e.g. one per robustness scenario), each holding one
@@ -10,8 +11,10 @@ A stratum needs at least 2 finite values for an interval; otherwise the interval
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from numbers import Integral
 
 import numpy as np
 from scipy import stats
@@ -98,3 +101,36 @@ def _interval(samples: list[np.ndarray], statistic: Callable, value: float,
     )
     low, high = result.confidence_interval
     return Estimate(value, float(low), float(high), n)
+
+
+def wilson_interval(successes: int, trials: int,
+                    confidence: float = CONFIDENCE) -> tuple[float, float]:
+    """The Wilson score interval (Wilson 1927) of a rate of `successes` in `trials`
+    independent episodes, as (low, high) fractions in [0, 1]: the rates p whose binomial
+    z-test at `confidence` accepts the observed rate. Unlike the normal (Wald) interval it
+    keeps its coverage near 0 and 1 and does not collapse there (9/10 -> [0.596, 0.982],
+    10/10 -> [0.722, 1]). ValueError naming the argument for a count that is not a whole
+    number, no trials, more successes than trials, or a confidence outside (0, 1)."""
+    for name, value in (("successes", successes), ("trials", trials)):
+        if not isinstance(value, Integral) or isinstance(value, bool):
+            raise ValueError(f"wilson_interval: {name} must be a whole number, got {value!r}")
+    if trials < 1:
+        raise ValueError(f"wilson_interval: trials must be >= 1, got {trials}")
+    if not 0 <= successes <= trials:
+        raise ValueError(f"wilson_interval: successes must be in [0, trials = {trials}], "
+                         f"got {successes}")
+    if not 0 < confidence < 1:
+        raise ValueError(f"wilson_interval: confidence must be in (0, 1), got {confidence}")
+    successes, trials = int(successes), int(trials)  # numpy counts too
+    z = float(stats.norm.ppf(0.5 + confidence / 2))
+    rate, shrink = successes / trials, 1 + z * z / trials
+    centre = (rate + z * z / (2 * trials)) / shrink
+    half = z / shrink * math.sqrt(rate * (1 - rate) / trials + z * z / (4 * trials * trials))
+    return (0.0 if successes == 0 else centre - half,
+            1.0 if successes == trials else centre + half)
+
+
+def format_rate(successes: int, trials: int) -> str:
+    """A rate with its Wilson 95 % interval, e.g. "9/10 [0.60, 0.98]"."""
+    low, high = wilson_interval(successes, trials)
+    return f"{successes}/{trials} [{low:.2f}, {high:.2f}]"

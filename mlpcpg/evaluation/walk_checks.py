@@ -1,11 +1,13 @@
 """The walk checks of trained policies as one table: does each policy walk, hold its heading
 and turn when asked (the acceptance check of the walking issue, `mlpcpg walk-check`).
 
-Every policy is checked in the four `WALK_CHECK_MODES`, each 10 episodes of 10 s at 1 m/s by
+Every policy is checked in the four `WALK_CHECK_MODES`, each 20 episodes of 10 s at 1 m/s by
 default: plain (yaw-rate command 0), with heading hold (the yaw-rate command from the heading
 error, a bounded P law), and at constant yaw-rate commands of +0.5 and -0.5 rad/s. An episode
 walked when the robot covered at least 7 m along its initial heading without falling; a yaw
 rate was tracked when the episode's mean measured yaw rate is within 0.2 rad/s of the command.
+Every rate is reported with its Wilson 95 % interval (statistics.wilson_interval): the rates
+carry over to another machine, the single episodes do not (`EPISODES_NOTE`).
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from pathlib import Path
 import pandas as pd
 
 from mlpcpg.evaluation.schema import MOTION_SOURCES, WALK_FREQUENCIES
+from mlpcpg.evaluation.statistics import format_rate, wilson_interval
 from mlpcpg.io import atomic_write_text
 
 #: Mode name (the file stem of its JSON) -> its `mlpcpg walk-check` options.
@@ -36,15 +39,38 @@ FREQUENCY_TITLE = "oscillators = f + coupling + xi [Hz]"
 #: How it walks, from the heading-hold episodes (CSV only): the fraction of steps with a lower
 #: leg on the ground and the mean trunk height [m].
 GAIT_COLUMNS = ("kneeling", "base_height")
+#: What a walk check's per-episode table (its JSON's `episodes`) is worth on another machine.
+EPISODES_NOTE = (
+    "These episodes are specific to the CPU and software that made them (`arithmetic`: CPU "
+    "model, torch's CPU capability, torch, numpy and PyBullet versions, threads): a rollout is "
+    "chaotic, so a last-bit difference in one matrix product changes an episode, and another "
+    "machine may walk or fall in a given episode otherwise. The rates (`summary`) carry over, "
+    "within their Wilson 95 % intervals.")
 
 
 def _cell(summary: dict) -> str:
-    """One mode's result: walked (and for a yaw-rate command, tracked and the mean yaw rate)."""
-    text = f"{summary['walked']}/{summary['episodes']}"
-    if not summary["heading_hold"] and summary["commanded_yaw_rate"] != 0.0:
-        text = (f"{summary['tracked_yaw_rate']}/{summary['episodes']} tracked, mean "
-                f"{summary['mean_yaw_rate']:+.2f} rad/s")
-    return text
+    """One mode's result with its Wilson 95 % interval: walked (and for a yaw-rate command,
+    tracked and the mean yaw rate)."""
+    if _turning(summary):
+        return (f"{format_rate(summary['tracked_yaw_rate'], summary['episodes'])} tracked, "
+                f"mean {summary['mean_yaw_rate']:+.2f} rad/s")
+    return format_rate(summary["walked"], summary["episodes"])
+
+
+def _turning(summary: dict) -> bool:
+    """Whether the check commanded a constant yaw rate (its verdict: the tracked rate)."""
+    return not summary["heading_hold"] and summary["commanded_yaw_rate"] != 0.0
+
+
+def _rate_columns(mode: str, summary: dict) -> dict[str, float]:
+    """The CSV columns of one mode's rates: its episodes, and the Wilson 95 % interval of
+    its walked (and, where it tracked a yaw rate, tracked) count, as fractions."""
+    columns: dict[str, float] = {f"{mode}_episodes": summary["episodes"]}
+    for count, key in (("walked", "walked"), ("tracked", "tracked_yaw_rate")):
+        if key in summary:
+            low, high = wilson_interval(summary[key], summary["episodes"])
+            columns |= {f"{mode}_{count}_ci_low": low, f"{mode}_{count}_ci_high": high}
+    return columns
 
 
 def _frequency_cell(row: pd.Series) -> str:
@@ -75,6 +101,7 @@ def walk_check_table(paths: Sequence[Path]) -> pd.DataFrame:
         row[f"{mode}_mean_yaw_rate"] = summary["mean_yaw_rate"]
         if "tracked_yaw_rate" in summary:
             row[f"{mode}_tracked"] = summary["tracked_yaw_rate"]
+        row |= _rate_columns(mode, summary)
         if mode == "heading_hold":  # NaN in checks written before they were measured
             row.update({name: summary.get(name, float("nan"))
                         for name in (*GAIT_COLUMNS, *MOTION_SOURCES, *WALK_FREQUENCIES)})
@@ -90,7 +117,9 @@ def walk_check_markdown(table: pd.DataFrame) -> str:
     lines = ["# Walk checks", "",
              "Walked: at least 7 m along the initial heading per 1 m/s of commanded speed in a "
              "10 s episode, without falling. Tracked: the episode's mean measured yaw rate "
-             "within 0.2 rad/s of the command (`mlpcpg walk-check`)."
+             "within 0.2 rad/s of the command (`mlpcpg walk-check`). Rates: episodes walked "
+             "(tracked) / episodes [Wilson 95 % interval]; they carry over to another machine, "
+             "the single episodes of each check's JSON do not (its `episodes_note`)."
              + (f" Last columns, from the heading-hold episodes: {MOTION_TITLE} (pre-tanh "
                 "units), what moves the joints, the oscillators or the setpoint feedback chi; "
                 f"{FREQUENCY_TITLE}, the oscillators' mean frequency and its parts in eq. 1."
