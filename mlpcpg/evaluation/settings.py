@@ -49,7 +49,8 @@ class EvalSettings:
     target_speed: float = option(0.6, "[m/s] speed of the moving target along its curve", gt=0)
     robustness_seconds: float = option(10.0, "[s] episode length per robustness trial", gt=0)
     robustness_speed: float = option(1.0, "[m/s] forward command in the robustness trials", gt=0)
-    trials: int = option(10, "trials per robustness scenario (different seeds)", ge=1)
+    trials: int = option(20, "trials per robustness scenario (different seeds; each success "
+                         "rate is reported with its Wilson 95 % interval)", ge=1)
 
     def __post_init__(self) -> None:
         validate(self, "eval")

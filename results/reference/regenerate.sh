@@ -9,8 +9,9 @@
 # campaign-c11/, the across-seed tables (tables/), the snapshots of Adaptive Curve seed 0
 # (snapshots/), its rollout videos in every scene (videos/) and the figures (figures/).
 # Every step is an `mlpcpg` command with the pipeline's default settings; the walk checks use
-# episode seeds 100000-100009, disjoint from the in-training evaluation seeds that selected
-# best_policy.pt.
+# episode seeds 100000-100019, disjoint from the in-training evaluation seeds that selected
+# best_policy.pt. (The committed outputs were made with the defaults of then: 10 walk-check
+# episodes, seeds 100000-100009, and 10 robustness trials per scene.)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 mlpcpg=.venv/bin/mlpcpg

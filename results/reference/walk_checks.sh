@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # The walk checks of one run folder, in every mode, written beside its policies:
 #   results/reference/walk_checks.sh FOLDER
-# For FOLDER/policy.pt and FOLDER/best_policy.pt (where present), 10 episodes each on seeds
-# 100000-100009 at 1 m/s: plain (the yaw-rate command held at 0), with heading hold (the yaw
-# rate from the heading error, a bounded P law), and with constant yaw-rate commands of +0.5
-# and -0.5 rad/s. Writes walk_check[_best][_MODE].json and .txt.
+# For FOLDER/policy.pt and FOLDER/best_policy.pt (where present), 20 episodes each on seeds
+# 100000-100019 at 1 m/s (the committed checks were written with 10, seeds 100000-100009):
+# plain (the yaw-rate command held at 0), with heading hold (the yaw rate from the heading
+# error, a bounded P law), and with constant yaw-rate commands of +0.5 and -0.5 rad/s. Writes
+# walk_check[_best][_MODE].json and .txt.
 set -euo pipefail
 folder=${1:?usage: walk_checks.sh FOLDER}
 mlpcpg="$(dirname "$0")/../../.venv/bin/mlpcpg"

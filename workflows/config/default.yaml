@@ -29,7 +29,7 @@ evaluate:  # section IV protocol (mlpcpg.evaluation.settings)
   target_speed: 0.6  # [m/s]
   robustness_seconds: 10.0
   robustness_speed: 1.0  # [m/s]
-  trials: 10  # per robustness scenario
+  trials: 20  # per robustness scenario: 20 of 20 successes read as a rate of 0.84-1 (Wilson 95 %)
 snapshots:  # Fig. 1 and 10
   configuration: adaptive-curve
   run_seed: 0
@@ -46,7 +46,7 @@ videos:  # rollout GIFs of every trained policy, one per scene (mlpcpg video)
   speed: 1.0  # [m/s]
   seed: 0
 walk_check:  # does each policy walk, hold its heading and turn (mlpcpg walk-check)
-  episodes: 10  # of 10 s, per mode
+  episodes: 20  # of 10 s, per mode (rates with Wilson 95 % intervals: 20/20 reads 0.84-1)
   speed: 1.0  # [m/s]
 figures:
   seed: null  # one-run panels: lowest seed

@@ -468,7 +468,11 @@ properties:
       target_speed: {type: number, exclusiveMinimum: 0, default: 0.6, description: "[m/s]"}
       robustness_seconds: {type: number, exclusiveMinimum: 0, default: 10.0}
       robustness_speed: {type: number, exclusiveMinimum: 0, default: 1.0, description: "[m/s]"}
-      trials: {type: integer, minimum: 1, default: 10, description: trials per scenario}
+      trials:
+        type: integer
+        minimum: 1
+        default: 20
+        description: trials per scenario (success rates with Wilson 95 % intervals)
   snapshots:
     description: The policy photographed for Fig. 1 and 10, and how (`mlpcpg snapshots`).
     type: object
@@ -516,7 +520,11 @@ properties:
     additionalProperties: false
     default: {}
     properties:
-      episodes: {type: integer, minimum: 1, default: 10, description: episodes of 10 s per mode}
+      episodes:
+        type: integer
+        minimum: 1
+        default: 20
+        description: episodes of 10 s per mode (rates with Wilson 95 % intervals)
       speed:
         {type: number, exclusiveMinimum: 0, default: 1.0, description: "[m/s] forward command"}
   figures:
