@@ -50,7 +50,7 @@ class EvalSettings:
     robustness_seconds: float = option(10.0, "[s] episode length per robustness trial", gt=0)
     robustness_speed: float = option(1.0, "[m/s] forward command in the robustness trials", gt=0)
     trials: int = option(20, "trials per robustness scenario (different seeds; each success "
-                         "rate is reported with its Wilson 95 % interval)", ge=1)
+                         "rate is reported with its Wilson interval)", ge=1)
 
     def __post_init__(self) -> None:
         validate(self, "eval")
