@@ -6,10 +6,19 @@ import platform
 
 import torch
 
-from mlpcpg.provenance import PROVENANCE_KEYS, arithmetic, arithmetic_changes, cpu_model, provenance
+from mlpcpg.provenance import (
+    ISA_VARIABLES,
+    PROVENANCE_KEYS,
+    arithmetic,
+    arithmetic_changes,
+    cpu_model,
+    provenance,
+)
 
 
 def test_a_record_names_the_arithmetic_it_was_computed_with(monkeypatch):
+    for name in ISA_VARIABLES:  # whatever the pass of the suite sets
+        monkeypatch.delenv(name, raising=False)
     monkeypatch.setenv("ATEN_CPU_CAPABILITY", "default")
     record = provenance({"x": 1}, 3)
     assert {"config", "seed", *PROVENANCE_KEYS} - set(record) == {"wall_time_s",

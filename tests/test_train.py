@@ -204,7 +204,7 @@ def test_a_resume_under_other_arithmetic_says_so_and_continues(recorded, tiny_ru
     resumes, with a warning and a note in run.json: the continuation is not bit-identical."""
     payload = load_checkpoint(tiny_run / "checkpoint.pt")
     if recorded == "other":
-        payload["provenance"]["arithmetic"]["cpu_capability"] = "DEFAULT"
+        payload["provenance"]["arithmetic"]["cpu_capability"] = "OTHER"  # none of torch's
     else:
         for key in ("arithmetic", "resumed_under_other_arithmetic"):  # as written before them
             del payload["provenance"][key]
@@ -215,7 +215,7 @@ def test_a_resume_under_other_arithmetic_says_so_and_continues(recorded, tiny_ru
     err = capsys.readouterr().err
     assert trainer.step == 240
     if recorded == "other":
-        assert "WARNING" in err and "cpu_capability: DEFAULT -> " in err
+        assert "WARNING" in err and "cpu_capability: OTHER -> " in err
         assert "no longer bit-identical to an uninterrupted run" in err
     else:
         assert "arithmetic of " in err and " is unknown" in err
