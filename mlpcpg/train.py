@@ -262,11 +262,14 @@ class Trainer(SACRun):
             self._learn()
 
     def _learn(self) -> None:
-        cfg = self.config
-        for _ in range(cfg.sac.updates_per_step):
-            batch = self.buffer.sample(cfg.sac.batch_size, self.generator)
-            metrics = self.agent.update(batch, self.agent.draw_noise(cfg.sac.batch_size,
-                                                                     self.generator))
+        """The updates of this step; the actor's at every `policy_delay`-th update, counted
+        from the step (so a resumed run delays as the uninterrupted one)."""
+        sac = self.config.sac
+        for k in range(sac.updates_per_step):
+            batch = self.buffer.sample(sac.batch_size, self.generator)
+            metrics = self.agent.update(
+                batch, self.agent.draw_noise(sac.batch_size, self.generator),
+                update_actor=(self.step * sac.updates_per_step + k) % sac.policy_delay == 0)
         self._log_update(dict(zip(metrics, torch.stack(list(metrics.values())).tolist(),
                                   strict=True)))
 

@@ -1,4 +1,12 @@
-"""Stacked SAC (mlpcpg/rl/ensemble.py): one update of K stacked runs is K single updates."""
+"""Stacked SAC (mlpcpg/rl/ensemble.py): one update of K stacked runs is K single updates.
+
+A stacked update runs other kernels than K single ones (a `vmap`-ed batched matmul against one
+`mm` per run), and torch does not promise that they round alike: on one CPU they agree to the
+last bit, on another (or under another ATEN_CPU_CAPABILITY) they differ in the last bits. So
+these tests compare within tolerances that rounding alone stays far inside (see
+`_assert_same_update`), never bit for bit; bit-identity is asserted only between computations
+of one kernel sequence (a stack restored from its run states against the stack it came from).
+"""
 
 from functools import partial
 
@@ -11,6 +19,7 @@ from mlpcpg.policies.phase_mlp import PhaseMLPActor
 from mlpcpg.rl.ensemble import Ensemble, StackedSAC
 from mlpcpg.rl.sac import SAC, SACConfig
 
+pytestmark = pytest.mark.numerics
 SEEDS = (4, 11, 7)
 ACTORS = {
     "mlp-cpg": partial(MLPCPGActor, OBS_DIM),
@@ -36,7 +45,28 @@ def _batch(actor, seed: int, n: int = 64) -> dict[str, torch.Tensor]:
 
 
 def _close(a: torch.Tensor, b: torch.Tensor) -> bool:
-    return torch.allclose(a, b, rtol=1e-5, atol=1e-6)
+    """Metrics of one update (losses, means over a batch): float32 sums of up to a few thousand
+    terms, which rounding moves by about 1e-6 of their size (measured: at most 2e-6 relative
+    between the AVX2 and AVX-512 kernels); a wrong loss or a mixed-up run is off by far more."""
+    return torch.allclose(a, b, rtol=1e-4, atol=1e-6)
+
+
+#: Tolerance on a parameter or optimiser moment after a few updates, relative to how far the
+#: updates moved it (L2 norms). Adam divides by sqrt(v), so a rounding difference in a
+#: near-zero gradient can grow into a step difference of up to the learning rate in one
+#: element (measured: 5e-6 in one weight of 36k after 3 updates, 3e-5 of the displacement);
+#: a wrong gradient, a run's update applied to another run, or a skipped step moves the whole
+#: tensor and is off by the displacement itself.
+RELATIVE_TO_DISPLACEMENT = 1e-3
+
+
+def _assert_same_update(got: torch.Tensor, want: torch.Tensor, start: torch.Tensor | float,
+                        name: str) -> None:
+    """`got` and `want` came from `start` by the same updates, computed by other kernels."""
+    displacement = (want - start).norm()
+    difference = (got - want).norm()
+    assert difference <= RELATIVE_TO_DISPLACEMENT * displacement + 1e-9, \
+        f"{name}: |got - want| = {difference:.3g}, the updates moved it by {displacement:.3g}"
 
 
 @pytest.mark.parametrize("next_cpg_state", ["stored", "recomputed", "action"])
@@ -44,6 +74,8 @@ def _close(a: torch.Tensor, b: torch.Tensor) -> bool:
 def test_one_stacked_update_is_k_single_updates(actor, next_cpg_state):
     config = SACConfig(next_cpg_state=next_cpg_state)
     singles = [_agent(ACTORS[actor], seed, config) for seed in SEEDS]
+    starts = [{name: value.clone() for name, value in agent.state_dict().items()}
+              for agent in singles]
     stacked = StackedSAC([_agent(ACTORS[actor], seed, config) for seed in SEEDS])
     for update in range(3):
         batches = [_batch(agent.actor, 100 * update + k) for k, agent in enumerate(singles)]
@@ -59,24 +91,32 @@ def test_one_stacked_update_is_k_single_updates(actor, next_cpg_state):
             for name, value in alone.items():
                 assert _close(metrics[name][k], value), (name, k)
     for k, agent in enumerate(singles):
-        run = stacked.run_state(k)
-        assert run["agent"].keys() == agent.state_dict().keys()
-        for name, value in agent.state_dict().items():
-            assert _close(run["agent"][name], value), name
-        for name in ("actor_opt", "critic_opt", "alpha_opt"):
-            single_state = getattr(agent, name).state_dict()
-            assert run["optimizers"][name]["param_groups"] == single_state["param_groups"]
-            for index, moments in single_state["state"].items():
-                for key, value in moments.items():
-                    assert _close(run["optimizers"][name]["state"][index][key], value), key
+        _assert_same_run_state(stacked.run_state(k), agent, starts[k])
 
 
-def test_a_runs_place_in_the_stack_changes_none_of_its_bits():
-    """Bit-identical to the run's single updates, optimiser moments included, in either place
-    of a stack of two. (Stepped over the whole stack instead of run by run, the second run's
-    49 output biases are rounded otherwise: here from the sixth update on.)"""
+def _assert_same_run_state(run: dict, agent: SAC, start: dict[str, torch.Tensor]) -> None:
+    """A stacked run's state (`StackedSAC.run_state`) is `agent`'s, both updated from the
+    parameters `start` (optimiser moments from 0), up to rounding."""
+    assert run["agent"].keys() == agent.state_dict().keys()
+    for name, value in agent.state_dict().items():
+        _assert_same_update(run["agent"][name], value, start[name], name)
+    for name in ("actor_opt", "critic_opt", "alpha_opt"):
+        single_state = getattr(agent, name).state_dict()
+        assert run["optimizers"][name]["param_groups"] == single_state["param_groups"]
+        for index, moments in single_state["state"].items():
+            for key, value in moments.items():
+                _assert_same_update(run["optimizers"][name]["state"][index][key], value, 0.0,
+                                    f"{name} {index} {key}")
+
+
+def test_a_runs_place_in_the_stack_changes_it_only_by_rounding():
+    """A run second in a stack of two, over 8 updates, is the run updated alone, optimiser
+    moments included, up to rounding. (StackedAdamW steps each run's slice as a tensor of its
+    own, so that on the CPUs measured a run's place did not change a bit; the place does change
+    the memory alignment of its slice, so this is not promised on every CPU.)"""
     config = SACConfig()
     single = _agent(ACTORS["mlp-cpg"], 0, config)
+    start = {name: value.clone() for name, value in single.state_dict().items()}
     stacked = StackedSAC([_agent(ACTORS["mlp-cpg"], seed, config) for seed in (3, 0)])
 
     def batch(seed: int) -> dict[str, torch.Tensor]:
@@ -93,14 +133,7 @@ def test_a_runs_place_in_the_stack_changes_none_of_its_bits():
         single.update(batches[1], draws[1])
         stacked.update({key: torch.stack([b[key] for b in batches]) for key in batches[0]},
                        {key: torch.stack([d[key] for d in draws]) for key in draws[0]})
-    run = stacked.run_state(1)
-    for name, value in single.state_dict().items():
-        assert torch.equal(run["agent"][name], value), name
-    for name in ("actor_opt", "critic_opt", "alpha_opt"):
-        for index, moments in getattr(single, name).state_dict()["state"].items():
-            for key, value in moments.items():
-                assert torch.equal(run["optimizers"][name]["state"][index][key], value), \
-                    (name, index, key)
+    _assert_same_run_state(stacked.run_state(1), single, start)
 
 
 def test_run_states_load_into_single_agents_and_back():

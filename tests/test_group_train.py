@@ -8,7 +8,9 @@ import subprocess
 import sys
 import time
 from dataclasses import replace
+from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 import torch
@@ -24,6 +26,7 @@ from mlpcpg.group_train import (
 )
 from mlpcpg.train import TrainConfig, Trainer, train
 
+pytestmark = pytest.mark.numerics
 GROUP_TINY = TrainConfig(steps=160, learning_starts=40, log_interval=40, eval_interval=80,
                          eval_episodes=1, checkpoint_interval=40, replay_capacity=1000,
                          collector="process")
@@ -82,23 +85,43 @@ def test_a_run_does_not_depend_on_the_other_runs_of_its_group(group_run, tmp_pat
                        load_policy(group_run / "seed0" / "best_policy.pt")[0])
 
 
+#: A group's learner runs other kernels than a single run's (vmap-ed batched matmuls against
+#: one mm per run), which may round otherwise (they do under AVX2 and agree under AVX-512), and
+#: a rollout amplifies a last-bit difference: so a run of a group is compared with the run
+#: trained alone over a short horizon (40 updates), within tolerances that rounding stays
+#: inside. Measured (AVX2 and default kernels on an AVX-512 machine): metrics at most 3e-3
+#: relative (an evaluation episode's velocity; losses below 1e-4), policy weights 1e-4 of their
+#: norm. A run with one update fewer (learning from step 41) fails both: its frequency reading
+#: is 1 % off at step 80 and its coupling weights more than 1e-3 of their norm.
+SHORT_HORIZON = replace(GROUP_TINY, steps=80, log_interval=20)
+METRICS_RTOL, WEIGHTS_RTOL = 1e-2, 1e-3
+
+
+def _assert_same_metrics(got: Path, want: Path) -> None:
+    """Two metrics.csv files with the same rows and columns, values within METRICS_RTOL."""
+    a, b = pd.read_csv(got), pd.read_csv(want)
+    assert a.columns.tolist() == b.columns.tolist() and a["step"].tolist() == b["step"].tolist()
+    for column in a.select_dtypes("number").columns:
+        assert np.allclose(a[column], b[column], rtol=METRICS_RTOL, atol=1e-6, equal_nan=True), \
+            (column, a[column].tolist(), b[column].tolist())
+
+
+def _assert_close_actors(got, want) -> None:
+    for (name, a), b in zip(got.state_dict().items(), want.state_dict().values(), strict=True):
+        assert (a - b).norm() <= WEIGHTS_RTOL * b.norm() + 1e-9, name
+
+
 @pytest.mark.parametrize("collector", ["process", "inline"])
-def test_a_run_of_a_group_is_the_run_trained_alone(collector, group_run, tmp_path):
-    """On the CPU with one thread the batched kernels round as the single run's do, and a run
-    of a group draws its random numbers as the single run does with the same collector: the
-    same run, bit for bit, wherever it sits in the group."""
-    config = replace(GROUP_TINY, collector=collector)
-    if collector == "process":
-        grouped = group_run / "seed0"
-    else:
-        train_group(config, (2, 0), run_folders(tmp_path / "seed{seed}", (2, 0)),
-                    progress=False)
-        grouped = tmp_path / "seed0"
+def test_a_run_of_a_group_is_the_run_trained_alone(collector, tmp_path):
+    """A run of a group draws its random numbers as the single run does with the same
+    collector, wherever it sits in the group: the same run, up to the rounding of the batched
+    kernels (SHORT_HORIZON)."""
+    config = replace(SHORT_HORIZON, collector=collector)
+    train_group(config, (2, 0), run_folders(tmp_path / "seed{seed}", (2, 0)), progress=False)
     train(config, tmp_path / "alone", progress=False)
-    assert (tmp_path / "alone" / "metrics.csv").read_text() == \
-        (grouped / "metrics.csv").read_text()
-    assert _same_actor(load_policy(tmp_path / "alone" / "policy.pt")[0],
-                       load_policy(grouped / "policy.pt")[0])
+    _assert_same_metrics(tmp_path / "seed0" / "metrics.csv", tmp_path / "alone" / "metrics.csv")
+    _assert_close_actors(load_policy(tmp_path / "seed0" / "policy.pt")[0],
+                         load_policy(tmp_path / "alone" / "policy.pt")[0])
 
 
 def test_sigkill_then_resume_matches_the_uninterrupted_group(group_run, tmp_path):

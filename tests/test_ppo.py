@@ -231,11 +231,13 @@ def test_baseline_trains_and_loads(tmp_path):
     assert type(actor).__name__ == "PhaseMLPActor"
 
 
+@pytest.mark.numerics
 def test_same_seed_same_metrics_on_any_number_of_workers(tiny_run, tmp_path):
     train_ppo(replace(TINY, ppo=replace(TINY_PPO, workers=2)), tmp_path, progress=False)
     assert (tmp_path / "metrics.csv").read_text() == (tiny_run / "metrics.csv").read_text()
 
 
+@pytest.mark.numerics
 def test_resume_continues_and_refuses_changed_settings(tiny_run, tmp_path):
     shutil.copytree(tiny_run, tmp_path / "run")
     train_ppo(replace(TINY, steps=160), tmp_path / "run", resume=True, progress=False)

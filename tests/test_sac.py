@@ -82,6 +82,7 @@ def _train(model: torch.nn.Module, optimiser: torch.optim.Optimizer, steps: int)
         optimiser.step()
 
 
+@pytest.mark.numerics
 def test_fused_adamw_is_bit_identical_to_torch_adamw_and_shares_its_state():
     ours_model, ours_groups = _two_group_model(0)
     ref_model, ref_groups = _two_group_model(0)

@@ -91,7 +91,9 @@ def test_selection_score_adds_the_tracked_rate_where_turning_was_evaluated():
     assert selection_score(turner) > selection_score({**walker, "yaw_tracked_rate": 0.2})
 
 
+@pytest.mark.numerics
 def test_same_seed_same_metrics_and_different_seed_differs(tiny_run, tmp_path):
+    """Bit for bit: the same process, capability and thread count run the same kernels."""
     train(TINY, tmp_path / "again", progress=False)
     train(replace(TINY, seed=1), tmp_path / "other", progress=False)
     reference = (tiny_run / "metrics.csv").read_text()
@@ -106,6 +108,7 @@ def tiny_process_run(tmp_path_factory):
     return out
 
 
+@pytest.mark.numerics
 def test_inline_and_process_collectors_draw_the_same_streams(tmp_path):
     """Without updates the acting weights never change, so the two collectors differ in
     nothing: the same episodes, the same replay buffer, the same metrics."""
@@ -133,8 +136,10 @@ def test_a_checkpoint_of_another_seed_plan_is_not_resumed(tiny_run, tmp_path):
         Trainer(replace(TINY, steps=480), out, resume=True, progress=False)
 
 
+@pytest.mark.numerics
 @pytest.mark.parametrize("collector", ["inline", "process"])
 def test_sigkill_then_resume_matches_uninterrupted_run(collector, request, tmp_path):
+    """Bit for bit: resumed on the machine and capability that made the checkpoint."""
     reference = request.getfixturevalue("tiny_run" if collector == "inline"
                                         else "tiny_process_run")
     out = tmp_path / "killed"

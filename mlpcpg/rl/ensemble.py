@@ -166,6 +166,9 @@ class StackedSAC(SAC):
     def __init__(self, agents: Sequence[SAC]):
         nn.Module.__init__(self)
         first = agents[0]
+        if first.config.learner != "sac":
+            raise ValueError(f"a group of runs (--seeds) stacks sac.learner sac only, got "
+                             f"{first.config.learner!r}: train each seed of it alone (--seed)")
         for name in SETTINGS:
             if any(getattr(agent, name) != getattr(first, name) for agent in agents):
                 raise ValueError(f"stacked SAC agents differ in {name}")

@@ -26,8 +26,9 @@ import torch
 class FusedAdamW(torch.optim.AdamW):
     """`torch.optim.AdamW(..., fused=True)` (no amsgrad, no maximize)."""
 
-    def __init__(self, params: Iterable, lr: float, weight_decay: float = 0.0):
-        super().__init__(params, lr=lr, weight_decay=weight_decay, fused=True)
+    def __init__(self, params: Iterable, lr: float, weight_decay: float = 0.0,
+                 betas: tuple[float, float] = (0.9, 0.999)):
+        super().__init__(params, lr=lr, weight_decay=weight_decay, betas=betas, fused=True)
 
     @torch.no_grad()
     def step(self, closure: None = None) -> None:

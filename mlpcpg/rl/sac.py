@@ -8,6 +8,17 @@ One update (`SAC.update`) reads top to bottom:
    with `mirror_loss_weight`, the mirror symmetry loss; not from the paper);
 4. temperature step toward the target entropy; 5. Polyak averaging of the target critics.
 
+The learner (`SACConfig.learner`, not from the paper but "sac") changes steps 2 and 5 only:
+* "sac": Q' are target critics, Polyak-averaged in step 5;
+* "droq" (Hiraoka et al. 2022): as "sac", with dropout and layer normalisation in the critics'
+  hidden layers, for many updates per step (`updates_per_step`, `policy_delay`);
+* "crossq" (Bhatt et al. 2024): no target critics and no step 5; the critics are batch
+  renormalised (mlpcpg.rl.batch_renorm) and score (s, c, a) and (s', c', a') in one pass, so
+  both halves share the batch statistics, and Q'(s', a') is that pass's second half, held
+  constant; the actor's Q (step 3) is evaluated with the running statistics.
+Actor and temperature (steps 3-4) are skipped where `update(update_actor=False)` (the
+policy delay of CrossQ and DroQ).
+
 The same update serves K runs whose networks are stacked on a leading run axis
 (mlpcpg.rl.ensemble): every batch field, noise draw and output then carries that axis first,
 losses are reduced over the batch axis only and summed over the runs before the backward pass,
@@ -33,6 +44,8 @@ from mlpcpg.symmetry import action_mirror, observation_mirror
 
 #: A bounded output within this fraction of its range from a bound counts as saturated.
 SATURATION_MARGIN = 0.05
+#: The critics' normalisation (mlpcpg.rl.critic.CRITIC_NORMS) of each learner.
+CRITIC_NORM = {"sac": "none", "droq": "layer", "crossq": "batch-renorm"}
 
 
 class SAC(nn.Module):
@@ -56,8 +69,11 @@ class SAC(nn.Module):
         self.mirrors = self._transition_mirrors(actor) if config.uses_mirror else None
         state_feature_dim = self.actor.state_features(self.actor.initial_state(1)).shape[-1]
         self.critic = TwinQ(obs_dim + state_feature_dim * (1 + self.scores_next_state)
-                            + action_dim, config.critic_hidden)
-        self.target_critic = copy.deepcopy(self.critic).requires_grad_(False)
+                            + action_dim, config.critic_hidden, norm=CRITIC_NORM[config.learner],
+                            dropout=config.critic_dropout if config.learner == "droq" else 0.0,
+                            renorm_warmup=config.renorm_warmup)
+        self.target_critic = (copy.deepcopy(self.critic).requires_grad_(False)
+                              if config.target_critics else None)
         self.log_alpha = nn.Parameter(torch.tensor(math.log(config.initial_temperature)))
         self.target_entropy = (
             -float(action_dim) if config.target_entropy is None else config.target_entropy
@@ -72,12 +88,15 @@ class SAC(nn.Module):
         groups = [{"params": [p for p in actor.parameters() if id(p) not in cpg_ids]}]
         if cpg_ids:
             groups.append({"params": actor.cpg_parameters(), "lr": config.cpg_learning_rate})
-        kw = {"lr": config.learning_rate, "weight_decay": config.weight_decay}
+        betas = (config.adam_beta1, 0.999)
+        kw = {"lr": config.learning_rate, "weight_decay": config.weight_decay, "betas": betas}
         self.actor_opt = self.ADAMW(groups, **kw)
         self.critic_opt = self.ADAMW(self.critic.parameters(), **kw)
-        self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=config.learning_rate)
-        self._online = list(self.critic.parameters())
-        self._target = list(self.target_critic.parameters())
+        self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=config.learning_rate,
+                                          betas=betas)
+        if self.target_critic is not None:
+            self._online = list(self.critic.parameters())
+            self._target = list(self.target_critic.parameters())
 
     @staticmethod
     def _transition_mirrors(actor: nn.Module) -> dict[str, Callable]:
@@ -132,10 +151,13 @@ class SAC(nn.Module):
         return noise
 
     def update(self, batch: dict[str, torch.Tensor],
-               noise: dict[str, torch.Tensor] | None = None) -> dict[str, torch.Tensor]:
-        """One gradient step on every loss; returns detached metrics, scalars for one run and
-        (K,) for K stacked runs. Batch fields are (B, ...) or (K, B, ...); `noise` is
-        `draw_noise`'s (stacked likewise), drawn from torch's global generator if not given."""
+               noise: dict[str, torch.Tensor] | None = None, update_actor: bool = True
+               ) -> dict[str, torch.Tensor]:
+        """One gradient step on every loss (on the critics' alone unless `update_actor`);
+        returns detached metrics, scalars for one run and (K,) for K stacked runs (the actor's
+        and temperature's losses of this batch also where they were not stepped). Batch fields
+        are (B, ...) or (K, B, ...); `noise` is `draw_noise`'s (stacked likewise), drawn from
+        torch's global generator if not given."""
         cfg = self.config
         if noise is None:
             noise = self.draw_noise(batch["obs"].shape[-2])
@@ -164,24 +186,33 @@ class SAC(nn.Module):
 
         # 2. Critics (Q-values (..., 2, B): the critic axis before the batch axis).
         features = self.critic_features(obs, state)
-        with torch.no_grad():
-            next_input = [self.critic_features(next_obs, next_state), action_next]
-            if self.scores_next_state:  # where the current actor moves the CPG from s'
-                next_input.append(self.actor.state_features(neighbours.next_state[..., :n, :]))
-            soft_next = self.target_critic(torch.cat(next_input, -1)).min(-2).values \
-                - alpha_ * log_prob_next
-            target = batch["reward"] + cfg.discount * (1.0 - batch["done"]) * soft_next
+        next_input = [self.critic_features(next_obs, next_state), action_next]
+        if self.scores_next_state:  # where the current actor moves the CPG from s'
+            next_input.append(self.actor.state_features(neighbours.next_state[..., :n, :]))
         scored, scored_pi = [features, action], [features, action_pi]
         if self.scores_next_state:
             scored.append(self.actor.state_features(next_state))
             scored_pi.append(self.actor.state_features(out.next_state))  # with gradient
-        q = self.critic(torch.cat(scored, dim=-1))
+        if self.target_critic is None:  # CrossQ: (s, a) and (s', a') in one pass
+            q, q_next = self.critic(torch.cat([torch.cat(scored, -1),
+                                               torch.cat(next_input, -1)], -2)).split(n, -1)
+            q_next = q_next.detach()
+        else:
+            q = self.critic(torch.cat(scored, dim=-1))
+            with torch.no_grad():
+                q_next = self.target_critic(torch.cat(next_input, -1))
+        soft_next = q_next.min(-2).values - alpha_ * log_prob_next
+        target = batch["reward"] + cfg.discount * (1.0 - batch["done"]) * soft_next
         critic_loss = ((q - target.unsqueeze(-2)) ** 2).mean(-1).sum(-1)
         _descend(self.critic_opt, critic_loss)
 
         # 3. Actor with the smoothness regularisers (eq. 4), the frequency loss (eq. 5) and
-        #    the mirror symmetry loss where asked for.
+        #    the mirror symmetry loss where asked for; a batch-renormalised critic scores the
+        #    policy with its running statistics (no update of them).
+        batch_renormalised = self.target_critic is None
+        self.critic.train(not batch_renormalised)
         q_pi = self.critic(torch.cat(scored_pi, dim=-1), detach_params=True)
+        self.critic.train()
         sac_loss = (alpha_ * log_prob_pi - q_pi.min(-2).values).mean(-1)
         temporal = (out.setpoint - setpoint_next).pow(2).sum(-1).mean(-1)
         spatial = (out.setpoint - setpoint_perturbed).pow(2).sum(-1).mean(-1)
@@ -196,18 +227,21 @@ class SAC(nn.Module):
             mirror_loss = self._mirror_loss(obs, state, out.mean)
             actor_loss = actor_loss + cfg.mirror_loss_weight * mirror_loss
             symmetry["loss/mirror"] = mirror_loss.detach()
-        _descend(self.actor_opt, actor_loss)
+        if update_actor:
+            _descend(self.actor_opt, actor_loss)
 
         # 4. Temperature: the loss -log alpha (log pi + H_target), averaged, has the gradient
         #    -(log pi + H_target) averaged; it is set directly (no graph for one scalar).
         entropy_gap = (log_prob_pi.detach() + self.target_entropy).mean(-1)
         alpha_loss = -self.log_alpha.detach() * entropy_gap
-        self.log_alpha.grad = -entropy_gap
-        self.alpha_opt.step()
+        if update_actor:
+            self.log_alpha.grad = -entropy_gap
+            self.alpha_opt.step()
 
         # 5. Target critics.
-        with torch.no_grad():
-            torch._foreach_lerp_(self._target, self._online, 1.0 - cfg.target_smoothing)
+        if self.target_critic is not None:
+            with torch.no_grad():
+                torch._foreach_lerp_(self._target, self._online, 1.0 - cfg.target_smoothing)
 
         return {
             **self._saturation(out), **symmetry,

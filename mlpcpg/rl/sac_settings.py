@@ -8,6 +8,11 @@ from dataclasses import dataclass
 from mlpcpg.options import option, validate
 
 NEXT_CPG_STATES = ("stored", "recomputed", "action")
+#: The learners, each a variant of the one SAC update (mlpcpg/rl/sac.py): "sac" (the paper),
+#: "crossq" (Bhatt et al., ICLR 2024: batch-renormalised critics, no target critics, the
+#: (s, a) and (s', a') batches through the critics together) and "droq" (Hiraoka et al. 2022:
+#: critics with dropout and layer normalisation, made for many updates per step).
+LEARNERS = ("sac", "crossq", "droq")
 
 
 @dataclass(frozen=True)
@@ -59,8 +64,31 @@ class SACConfig:
                                        "|mu(mirror s, mirror c) - mirror mu(s, c)|^2 (not from "
                                        "the paper)", ge=0)
 
+    # not from the paper: the learner (LEARNERS) and the settings its variants tune.
+    learner: str = option("sac", "the learner: sac (the paper), crossq (batch-renormalised "
+                          "critics without target critics) or droq (critics with dropout and "
+                          "layer normalisation); not from the paper but sac",
+                          choices=LEARNERS)
+    adam_beta1: float = option(0.9, "beta1 of Adam(W) for actor, critics and temperature "
+                               "(CrossQ: 0.5)", gt=0, lt=1)
+    policy_delay: int = option(1, "actor and temperature updated at every k-th critic update "
+                               "(CrossQ: 3; DroQ: updates_per_step, one actor step per env "
+                               "step)", ge=1)
+    renorm_warmup: int = option(1000, "crossq: critic batches normalised as plain batch "
+                                "normalization before batch renormalization starts", ge=0)
+    critic_dropout: float = option(0.01, "droq: dropout probability of the critics' hidden "
+                                   "layers in training", ge=0, lt=1)
+
     def __post_init__(self) -> None:
         validate(self, "sac")
+        if self.learner == "crossq" and self.next_cpg_state == "action":
+            raise ValueError("sac.next_cpg_state action is not supported by sac.learner "
+                             "crossq; use stored or recomputed")
+
+    @property
+    def target_critics(self) -> bool:
+        """Whether the learner keeps Polyak-averaged target critics (CrossQ does not)."""
+        return self.learner != "crossq"
 
     @property
     def uses_mirror(self) -> bool:
