@@ -26,17 +26,20 @@ def _linear_flops(rows: int, dims: list[int]) -> int:
     return sum(2 * rows * a * b for a, b in itertools.pairwise(dims))
 
 
-def update_flops(actor_in: int, actor_out: int, critic_in: int) -> int:
-    """Matmul FLOPs of one `SAC.update` (forward = F; weight + input gradients = 2F)."""
+def update_flops(actor_in: int, actor_out: int, critic_in: int, learner: str = "sac") -> int:
+    """Matmul FLOPs of one `SAC.update` with the actor stepped (forward = F; weight + input
+    gradients = 2F). CrossQ has no target critics; its online critics run forward and backward
+    on the joint (s, a) and (s', a') batch of twice the rows."""
     actor = [actor_in, HIDDEN, HIDDEN, actor_out]
     critic = [critic_in, HIDDEN, HIDDEN, 1]
     f_actor = _linear_flops(BATCH, actor)
     f_critics = 2 * _linear_flops(BATCH, critic)  # both critics
+    critic_regression = (6 * f_critics if learner == "crossq"  # joint: forward + backward
+                         else f_critics + 3 * f_critics)  # target at s'; online: fwd + bwd
     return (
         3 * f_actor  # policy at s: forward + backward
         + 2 * f_actor  # no-grad passes at s' and at the perturbed s
-        + f_critics  # target critics at s'
-        + 3 * f_critics  # online critics: forward + backward
+        + critic_regression
         + 2 * f_critics  # critics at the policy action: forward + input gradients
     )
 
@@ -153,3 +156,31 @@ def test_torch_compile_speed(benchmark, compiled):
     benchmark.extra_info.update({"eager_s_per_update": eager, "speedup_over_eager": eager / ours})
     print(f"\ntorch.compile of the {compiled}: {ours * 1e3:.2f} ms per update vs eager "
           f"{eager * 1e3:.2f} ms ({eager / ours:.2f}x)")
+
+
+@pytest.mark.parametrize("learner", ["sac", "crossq", "droq"])
+def test_learner_update_speed(benchmark, learner):
+    """One update of each learner (sac.learner; the actor stepped at every update), with the
+    walking recipe's MLP-CPG losses (mirror augmentation and loss, recomputed c'), against the
+    matmul floor of that learner's update measured in the same run."""
+    torch.set_num_threads(1)
+    torch.set_flush_denormal(True)
+    torch.manual_seed(0)
+    actor = MLPCPGActor(OBS_DIM)
+    config = SACConfig(learner=learner, next_cpg_state="recomputed", mirror_probability=0.5,
+                       mirror_loss_weight=1.0)
+    sac = SAC(actor, OBS_DIM, ACTION_DIM, config, frequency_loss=True)
+    batch = _batch(actor)
+    benchmark.pedantic(sac.update, args=(batch,), rounds=UPDATES, warmup_rounds=20)
+    ours = benchmark.stats.stats.median
+    actor_in = OBS_DIM + actor.state_dim
+    # the mirror loss adds one forward and backward of the actor
+    flops = update_flops(actor_in, 1 + 4 * 12, actor_in + ACTION_DIM, learner) + \
+        3 * _linear_flops(BATCH, [actor_in, HIDDEN, HIDDEN, 1 + 4 * 12])
+    rate = matmul_flops_per_second()
+    floor = flops / rate
+    benchmark.extra_info.update({"learner": learner, "updates_per_s": 1 / ours,
+                                 "flops_per_update": flops, "floor_s": floor,
+                                 "fraction_of_floor": floor / ours, "matmul_flops_per_s": rate})
+    print(f"\n{learner}: {ours * 1e3:.2f} ms per update ({1 / ours:.0f}/s), floor "
+          f"{floor * 1e3:.2f} ms ({floor / ours:.0%} of floor; matmul {rate / 1e9:.0f} GFLOP/s)")

@@ -99,9 +99,11 @@ def train_options():
 
 
 def grouped_training():
-    """Whether each configuration's seeds train as one group (config train_jobs; SAC only:
-    PPO runs train one per job whatever it says)."""
-    return config["train_jobs"] == "per-configuration" and config["train"]["algo"] == "sac"
+    """Whether each configuration's seeds train as one group (config train_jobs; SAC with
+    learner sac only: PPO, CrossQ and DroQ runs train one per job whatever it says)."""
+    train = config["train"]
+    return config["train_jobs"] == "per-configuration" and train["algo"] == "sac" and \
+        train.get("learner", "sac") == "sac"
 
 
 def helper_processes():

@@ -308,6 +308,43 @@ properties:
         description: >
           weight of the actor's mirror symmetry loss |mu(mirror s, mirror c) - mirror
           mu(s, c)|^2 (not from the paper) (`--mirror-loss-weight`)
+      learner:
+        type: string
+        enum: [sac, crossq, droq]
+        default: sac
+        description: >
+          the learner: sac (the paper), crossq (batch-renormalised critics without target
+          critics) or droq (critics with dropout and layer normalisation); not from the paper
+          but sac (`--learner`)
+      adam_beta1:
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+        default: 0.9
+        description: >
+          beta1 of Adam(W) for actor, critics and temperature (CrossQ: 0.5) (`--adam-beta1`)
+      policy_delay:
+        type: integer
+        minimum: 1
+        default: 1
+        description: >
+          actor and temperature updated at every k-th critic update (CrossQ: 3; DroQ:
+          updates_per_step, one actor step per env step) (`--policy-delay`)
+      renorm_warmup:
+        type: integer
+        minimum: 0
+        default: 1000
+        description: >
+          crossq: critic batches normalised as plain batch normalization before batch
+          renormalization starts (`--renorm-warmup`)
+      critic_dropout:
+        type: number
+        minimum: 0
+        exclusiveMaximum: 1
+        default: 0.01
+        description: >
+          droq: dropout probability of the critics' hidden layers in training
+          (`--critic-dropout`)
       ppo:
         description: >
           PPO settings (with algo ppo): every PPOConfig field (mlpcpg/rl/ppo_settings.py),
