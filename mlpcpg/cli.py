@@ -145,6 +145,18 @@ def _run_walk_check_table(args: argparse.Namespace) -> None:
         print(f"wrote {path}")
 
 
+def _add_learning_table(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("learning-table", help="steps to walk, stability after it and speed of "
+                       "training runs, as a Markdown table (mlpcpg/evaluation/learning.py)")
+    p.add_argument("runs", type=Path, nargs="+", help="run folders (metrics.csv, timing.csv)")
+
+
+def _run_learning_table(args: argparse.Namespace) -> None:
+    from mlpcpg.evaluation.learning import learning_table
+
+    print(learning_table(args.runs), end="")
+
+
 def _add_status(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("status", help="where every training run under a folder is: step, "
                        "speed, ETA, last evaluation (from each run's progress.json)")
@@ -180,6 +192,7 @@ def main(argv: list[str] | None = None) -> int:
     _add_train(sub)
     _add_walk_check(sub)
     _add_walk_check_table(sub)
+    _add_learning_table(sub)
     _add_export(sub)
     _add_status(sub)
     evaluation_cli.add_subcommands(sub)
@@ -194,6 +207,8 @@ def main(argv: list[str] | None = None) -> int:
             _run_walk_check_table(args)
         elif args.command == "status":
             _run_status(args)
+        elif args.command == "learning-table":
+            _run_learning_table(args)
         elif args.command == "export-policy":
             from mlpcpg.run_folder import export_policy
 
