@@ -4,6 +4,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 from mlpcpg import contract
 from mlpcpg.cpg import CPGConstants
@@ -15,6 +16,21 @@ from mlpcpg.policies.phase_mlp import PhaseMLPActor
 def test_the_cpg_steps_with_the_policy_time_step():
     assert EnvConfig().policy_dt == contract.POLICY_DT == CPGConstants().dt == 0.04
     assert PhaseMLPActor(contract.OBS_DIM).dt == contract.POLICY_DT
+
+
+@pytest.mark.parametrize("rates", [{"action_repeat": 20}, {"physics_dt": 0.002},
+                                   {"physics_dt": 0.0005, "action_repeat": 40}])
+def test_a_policy_step_other_than_the_cpgs_is_refused(rates):
+    """The CPG integrates one Euler step of POLICY_DT per env step, so an env whose physics
+    step x action repeat differs from it would desynchronise the oscillators from the robot."""
+    with pytest.raises(ValueError, match=r"env\.physics_dt x env\.action_repeat must be the "
+                                         r"policy step mlpcpg\.contract\.POLICY_DT = 0\.04 s"):
+        EnvConfig(**rates)
+
+
+def test_a_policy_step_of_other_rates_with_the_same_product_is_kept():
+    config = EnvConfig(physics_dt=0.002, action_repeat=20)
+    assert config.policy_dt == contract.POLICY_DT and config.max_episode_steps == 250
 
 
 def test_observation_slices_tile_the_observation_of_the_env():

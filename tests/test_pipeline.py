@@ -112,9 +112,28 @@ def test_a_ppo_run_gets_its_options_and_a_core_per_worker(tmp_path):
 
 
 def test_default_config_meets_the_experiment_design():
+    """The paper's experiment: the four configurations of section IV and the external-phase
+    baseline, at least 3 seeds, SAC with Table III's settings, the Fig. 4 filters and the
+    paper's CPG start, and section IV's evaluation protocol (speed sweep 0-4 m/s in 0.5 m/s
+    steps, 10 s per speed; robustness at 1 m/s, 10 s, at least 10 trials)."""
+    from mlpcpg.train_config import TrainConfig
+
     config = yaml.safe_load(DEFAULT.read_text())
-    assert len(config["configurations"]) == 5
-    assert len(config["seeds"]) >= 3
+    assert config["configurations"] == ["fixed-1.5hz", "fixed-3hz", "adaptive-curve",
+                                        "adaptive-free", "baseline-phase-mlp"]
+    assert len(set(config["seeds"])) == len(config["seeds"]) >= 3
+    train = TrainConfig.from_flat({"configuration": "adaptive-curve", **config["train"]})
+    table_iii = {"discount": 0.95, "target_smoothing": 0.999, "learning_rate": 3e-4,
+                 "weight_decay": 1e-6, "batch_size": 128, "updates_per_step": 4,
+                 "temporal_weight": 1e-3, "spatial_weight": 1e-3, "frequency_weight": 1e-2,
+                 "critic_hidden": 256, "learner": "sac"}
+    assert {key: getattr(train.sac, key) for key in table_iii} == table_iii
+    assert (train.filters, train.cpg_start, train.learn_coupling) == (True, "paper", True)
+    evaluate = config["evaluate"]
+    assert (evaluate["speed_step"], evaluate["max_speed"], evaluate["sweep_seconds"]) == \
+        (0.5, 4.0, 10.0)
+    assert (evaluate["robustness_speed"], evaluate["robustness_seconds"]) == (1.0, 10.0)
+    assert evaluate["trials"] >= 10
 
 
 def test_schema_names_exactly_the_known_configurations():
@@ -240,11 +259,24 @@ def test_changing_the_budget_reruns_training(tmp_path):
     assert "Params have changed since last execution" in changed.stdout
 
 
+JUSTIFIED_LINT = "Specify a conda environment or container for each rule."
+
+
 def test_lint_leaves_only_the_justified_warning(tmp_path):
-    """workflows/README.md explains the one lint left: no conda env or container per rule."""
+    """workflows/README.md explains the one lint left: no conda env or container per rule.
+    Every 'Lints for ...' block of the output is read, and every one of its bullets; a block
+    or bullet the parser does not recognise (a changed format) fails the test."""
     result = snakemake(tmp_path, "--lint")
-    titles = set(re.findall(r"^\s+\* (.+?):$", result.stdout + result.stderr, re.MULTILINE))
-    assert titles <= {"Specify a conda environment or container for each rule."}
+    output = result.stdout + result.stderr
+    blocks = re.findall(r"^Lints for (.+?) \(line \d+, .+?\):\n((?:[ \t]+.*\n?)*)", output,
+                        re.MULTILINE)
+    assert blocks, f"no 'Lints for' block in the lint output:\n{output[-2000:]}"
+    assert len(blocks) == output.count("Lints for")
+    for name, body in blocks:
+        bullets = re.findall(r"^\s+\* (.+?):$", body, re.MULTILINE)
+        assert len(bullets) == body.count("* "), (name, body)
+        assert set(bullets) == {JUSTIFIED_LINT}, (name, bullets)
+    assert {name for name, _ in blocks} >= {"rule train", "rule evaluate"}
 
 
 @pytest.mark.slow

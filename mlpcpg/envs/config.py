@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, fields
 
-from mlpcpg.contract import ACTION_REPEAT, PHYSICS_DT
+from mlpcpg.contract import ACTION_REPEAT, PHYSICS_DT, POLICY_DT
 from mlpcpg.envs.rewards import YAW_RATE_KERNEL
 
 TERRAINS = ("flat", "bumps", "stairs")
@@ -92,7 +92,10 @@ class EnvConfig:
 
     @property
     def policy_dt(self) -> float:
-        return self.physics_dt * self.action_repeat
+        """[s] One policy step: mlpcpg.contract.POLICY_DT, which physics_dt x action_repeat
+        must equal (checked on construction), since the CPG integrates one Euler step of it
+        per env step."""
+        return POLICY_DT
 
     @property
     def max_episode_steps(self) -> int:
@@ -108,6 +111,12 @@ class EnvConfig:
                 raise ValueError(f"env.{name} must be a finite number > 0, got {value!r}")
         if not (isinstance(self.action_repeat, int) and self.action_repeat >= 1):
             raise ValueError(f"env.action_repeat must be an int >= 1, got {self.action_repeat!r}")
+        if not math.isclose(self.physics_dt * self.action_repeat, POLICY_DT, rel_tol=1e-9):
+            raise ValueError(
+                f"env.physics_dt x env.action_repeat must be the policy step "
+                f"mlpcpg.contract.POLICY_DT = {POLICY_DT} s, which the CPG integrates once per "
+                f"env step; got {self.physics_dt} s x {self.action_repeat} = "
+                f"{self.physics_dt * self.action_repeat:g} s (change POLICY_DT to change both)")
         for name in ("observation_filter_hz", "action_filter_hz", "cube_interval_s",
                      "command_resample_s"):
             value = getattr(self, name)

@@ -18,12 +18,12 @@ import numpy as np
 import pandas as pd
 from torch import nn
 
+from mlpcpg.contract import POLICY_DT
 from mlpcpg.evaluation import signals
 from mlpcpg.evaluation.interpret import HIP_PITCH, KNEE, joint_readings, mean_amplitude, phases
 from mlpcpg.evaluation.rollout import LEGS, rollout
 from mlpcpg.evaluation.settings import (
     GAIT_SPEEDS,
-    POLICY_DT,
     EvalSettings,
     cpg_start,
     initial_cpg,

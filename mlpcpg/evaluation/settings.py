@@ -16,7 +16,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from mlpcpg.envs.config import EnvConfig
 from mlpcpg.options import option, validate
 
 if TYPE_CHECKING:
@@ -27,7 +26,6 @@ if TYPE_CHECKING:
 SUITES = ("sweep", "ramp", "gait", "trajectory", "robustness", "interpret")
 
 GAIT_SPEEDS = (1.0, 2.0, 3.0, 4.0)  # [m/s] Fig. 8
-POLICY_DT = EnvConfig().policy_dt  # [s] 25 Hz: the evaluation envs keep the default rates
 
 
 @dataclass(frozen=True)

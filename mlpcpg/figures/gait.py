@@ -15,11 +15,11 @@ import numpy as np
 import pandas as pd
 from matplotlib.axes import Axes
 
+from mlpcpg.contract import POLICY_DT
 from mlpcpg.figures import style
 from mlpcpg.figures.panels import legend_below, say_why_empty
 from mlpcpg.figures.tables import one_seed, rows_of, shown_configuration
 
-DT = 0.04  # [s] one row of gait.csv is one policy step
 NOTE_WIDTH = 34  # characters per line of a panel's note
 
 
@@ -61,7 +61,7 @@ def gait_notes(rows: pd.DataFrame, steady: pd.DataFrame, window_s: float) -> str
     the step frequency is missing (wrapped to the panel's width)."""
     notes = []
     fell = float(rows["fell_time"].iloc[0])
-    seconds = len(steady) * DT
+    seconds = len(steady) * POLICY_DT  # one row of gait.csv is one policy step
     if steady.empty:
         notes.append("no steady window")
     elif seconds < window_s - 1e-6:
