@@ -42,6 +42,7 @@ from tqdm import tqdm
 from mlpcpg.actor_spec import ActorSpec, build_actor
 from mlpcpg.checkpoint import save_checkpoint
 from mlpcpg.contract import N_JOINTS, OBS_DIM
+from mlpcpg.divergence import DivergenceError, check_finite_parameters
 from mlpcpg.provenance import git_commit, now_iso
 from mlpcpg.rl.ensemble import StackedSAC
 from mlpcpg.rl.group_collector import GroupCollector
@@ -49,7 +50,7 @@ from mlpcpg.rl.replay import ReplayBuffer
 from mlpcpg.rl.sac import SAC
 from mlpcpg.run_folder import RunFolder
 from mlpcpg.seeds import SEED_PLAN, check_seed_plan, seed_networks, stream_generator
-from mlpcpg.train import DivergenceError, SACRun, check_finite_parameters
+from mlpcpg.train import SACRun
 from mlpcpg.train_config import TrainConfig, make_env
 
 NEXT_CHECKPOINT = "checkpoint.next.pt"

@@ -11,7 +11,6 @@ exactly where the checkpoint left it. The files are those of mlpcpg.run_folder.
 
 from __future__ import annotations
 
-import math
 import time
 from collections import defaultdict
 from functools import partial
@@ -24,6 +23,7 @@ from tqdm import tqdm
 from mlpcpg.actor_spec import build_actor
 from mlpcpg.checkpoint import save_checkpoint
 from mlpcpg.contract import N_JOINTS, OBS_DIM
+from mlpcpg.divergence import check_finite, check_finite_parameters
 from mlpcpg.provenance import git_commit, now_iso
 from mlpcpg.rl.collector import Collector, ProcessCollector, Transition, for_run
 from mlpcpg.rl.replay import ReplayBuffer
@@ -31,29 +31,6 @@ from mlpcpg.rl.sac import SAC
 from mlpcpg.run_folder import IntervalLog, RunFolder
 from mlpcpg.seeds import SEED_PLAN, check_seed_plan, seed_networks, stream_generator
 from mlpcpg.train_config import TrainConfig, make_env
-
-
-class DivergenceError(RuntimeError):
-    """A loss, parameter or observation became NaN or inf."""
-
-
-def check_finite(step: int, **values: float) -> None:
-    for name, value in values.items():
-        if not math.isfinite(value):
-            raise DivergenceError(
-                f"{name} became {value} at step {step}; the run stopped, the last good "
-                f"checkpoint is kept"
-            )
-
-
-def check_finite_parameters(state: dict[str, torch.Tensor], step: int) -> None:
-    """Refuse to checkpoint an agent state dict with a NaN or inf in it."""
-    for name, value in state.items():
-        if value.is_floating_point() and not torch.isfinite(value).all():
-            raise DivergenceError(
-                f"parameter {name} is not finite at step {step}; the run stopped, "
-                "the last good checkpoint is kept"
-            )
 
 
 class SACRun(IntervalLog):

@@ -17,12 +17,13 @@ import torch
 
 from mlpcpg.checkpoint import CheckpointError, load_checkpoint, load_policy, save_checkpoint
 from mlpcpg.cli import main
+from mlpcpg.divergence import DivergenceError
 from mlpcpg.evaluation.schema import MOTION_SOURCES, WALK_FREQUENCIES
 from mlpcpg.evaluation.walk_checks import WALK_CHECK_MODES, walk_check_markdown
 from mlpcpg.figures.tables import run_identity
 from mlpcpg.rl.sac import SACConfig
 from mlpcpg.run_folder import format_progress, selection_score
-from mlpcpg.train import DivergenceError, TrainConfig, Trainer, train
+from mlpcpg.train import TrainConfig, Trainer, train
 
 TINY = TrainConfig(steps=240, learning_starts=80, log_interval=40, eval_interval=120,
                    eval_episodes=1, checkpoint_interval=60, replay_capacity=1000)

@@ -34,13 +34,13 @@ from rsl_rl.runners import OnPolicyRunner
 from tqdm import tqdm
 
 from mlpcpg.checkpoint import save_checkpoint
+from mlpcpg.divergence import DivergenceError, check_finite
 from mlpcpg.envs.vec_env import JueyingVecEnv
 from mlpcpg.provenance import git_commit, now_iso
 from mlpcpg.rl.ppo.config import runner_config
 from mlpcpg.rl.ppo.cpg_env import CPGStateEnv
 from mlpcpg.run_folder import IntervalLog, RunFolder
 from mlpcpg.seeds import SEED_PLAN, check_seed_plan, seed_networks, stream_generator, stream_seed
-from mlpcpg.train import DivergenceError, check_finite
 from mlpcpg.train_config import TrainConfig, make_env
 
 
