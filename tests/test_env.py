@@ -89,6 +89,7 @@ def test_pd_torques_follow_the_formula_at_every_physics_step(monkeypatch):
     assert max(errors) < 1e-9
     assert np.any(np.abs(commanded[0]) == env.limits.torque)  # the clip is exercised
     assert np.allclose(info["joint_torque"], commanded[-1])
+    np.testing.assert_array_equal(info["joint_torque_samples"], np.array(commanded))
 
 
 def test_filter_hold_response_equals_sequential_steps():

@@ -205,7 +205,8 @@ class JueyingEnv(gym.Env):
         n = self.config.action_repeat
         targets = (self.action_filter.hold_response(target, n) if self.action_filter is not None
                    else np.broadcast_to(target, (n, N_JOINTS)))
-        energy, torque = self._run_pd(targets)
+        energy, torques = self._run_pd(targets)
+        torque = torques[-1]
         self.steps += 1
         body = self._read_base_and_joints()
         raw = self._robot_observation(body)
@@ -218,7 +219,7 @@ class JueyingEnv(gym.Env):
         info = {
             **self._base_info(body), **terms,
             "foot_contact": contacts, "lower_leg_contact": lower_leg_contacts,
-            "joint_torque": torque, "energy": energy,
+            "joint_torque": torque, "joint_torque_samples": torques, "energy": energy,
             "target_joint_angles": target, "tilt": tilt,
         }
         if (self.command_drawn and self._resample_steps
@@ -227,7 +228,8 @@ class JueyingEnv(gym.Env):
         return self._observation(obs_robot), reward, terminated, truncated, info
 
     def _run_pd(self, targets: np.ndarray) -> tuple[float, np.ndarray]:
-        """The 1 kHz PD loop; returns mechanical energy sum |tau qdot| dt [J] and last torque.
+        """The 1 kHz PD loop; returns mechanical energy sum |tau qdot| dt [J] and the torque
+        [N m] of every physics step, shape (n_steps, 12).
 
         The loop body is the per-millisecond cost the physics pays for the exact PD law, so it
         works on plain floats: for 12 joints, Python arithmetic is cheaper than NumPy calls
@@ -236,21 +238,22 @@ class JueyingEnv(gym.Env):
         kp, kd, dt = cfg.kp, cfg.kd, cfg.physics_dt
         limits = self.limits.torque.tolist()
         power = 0.0  # sum over the steps of sum_j |tau_j qdot_j| [W]
-        forces: list[float] = []
+        torques: list[list[float]] = []
         for target in targets.tolist():
             states = p.getJointStates(rob, ids, physicsClientId=cid)
-            forces = []
+            forces: list[float] = []
             for (q, qd, _, _), q_hat, limit in zip(states, target, limits, strict=True):
                 tau = kp * (q_hat - q) - kd * qd
                 tau = limit if tau > limit else (-limit if tau < -limit else tau)
                 forces.append(tau)
                 power += abs(tau * qd)
+            torques.append(forces)
             p.setJointMotorControlArray(rob, ids, p.TORQUE_CONTROL, forces=forces,
                                         physicsClientId=cid)
             self.cubes.maybe_throw(self.sim_time)
             p.stepSimulation(physicsClientId=cid)
             self.sim_time += dt
-        return power * dt, np.array(forces)
+        return power * dt, np.array(torques)
 
     # ------------------------------------------------------------------ sensing
     def _read_base_and_joints(self) -> BodyState:
