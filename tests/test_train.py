@@ -204,8 +204,8 @@ def test_divergence_stops_with_the_step_and_keeps_the_checkpoint(tmp_path, monke
                       progress=False)
     original = trainer.agent.update
 
-    def poisoned(batch, noise):
-        metrics = original(batch, noise)
+    def poisoned(batch, noise, **options):
+        metrics = original(batch, noise, **options)
         if trainer.step >= 100:
             metrics["loss/critic"] = torch.tensor(math.nan)
         return metrics
