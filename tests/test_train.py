@@ -14,11 +14,13 @@ from dataclasses import replace
 import pandas as pd
 import pytest
 import torch
+from outputs import comparable
 
 from mlpcpg.checkpoint import CheckpointError, load_checkpoint, load_policy, save_checkpoint
 from mlpcpg.cli import main
 from mlpcpg.divergence import DivergenceError
 from mlpcpg.evaluation.schema import MOTION_SOURCES, WALK_FREQUENCIES
+from mlpcpg.evaluation.statistics import format_rate, wilson_interval
 from mlpcpg.evaluation.walk_checks import WALK_CHECK_MODES, walk_check_markdown
 from mlpcpg.figures.tables import run_identity
 from mlpcpg.rl.sac import SACConfig
@@ -49,6 +51,9 @@ def test_outputs_and_provenance(tiny_run):
     run = json.loads((tiny_run / "run.json").read_text())
     for key in ("config", "seed", "package_version", "git_commit", "started", "finished"):
         assert key in run, key
+    assert run["arithmetic"]["cpu_capability"] == torch.backends.cpu.get_cpu_capability()
+    assert run["arithmetic"]["threads"] == TINY.threads
+    assert run["resumed_under_other_arithmetic"] == []
     assert run["config"]["configuration"] == "adaptive-curve" and run["steps"] == 240
     actor, payload = load_policy(tiny_run / "policy.pt", "adaptive-curve")
     assert payload["provenance"]["seed"] == 0
@@ -97,9 +102,10 @@ def test_same_seed_same_metrics_and_different_seed_differs(tiny_run, tmp_path):
     """Bit for bit: the same process, capability and thread count run the same kernels."""
     train(TINY, tmp_path / "again", progress=False)
     train(replace(TINY, seed=1), tmp_path / "other", progress=False)
-    reference = (tiny_run / "metrics.csv").read_text()
-    assert (tmp_path / "again" / "metrics.csv").read_text() == reference
-    assert (tmp_path / "other" / "metrics.csv").read_text() != reference
+    reference = comparable(tiny_run / "metrics.csv")
+    assert comparable(tmp_path / "again" / "metrics.csv") == reference
+    assert comparable(tmp_path / "other" / "metrics.csv") != reference
+    assert comparable(tmp_path / "again" / "run.json") == comparable(tiny_run / "run.json")
 
 
 @pytest.fixture(scope="module")
@@ -118,8 +124,8 @@ def test_inline_and_process_collectors_draw_the_same_streams(tmp_path):
     for collector in ("inline", "process"):
         train(replace(no_updates, collector=collector), tmp_path / collector, progress=False)
         buffers.append(load_checkpoint(tmp_path / collector / "checkpoint.pt")["buffer"])
-    assert (tmp_path / "inline" / "metrics.csv").read_text() == \
-        (tmp_path / "process" / "metrics.csv").read_text()
+    assert comparable(tmp_path / "inline" / "metrics.csv") == \
+        comparable(tmp_path / "process" / "metrics.csv")
     inline, process = buffers
     assert (inline["size"], inline["data"].keys()) == (process["size"], process["data"].keys())
     for name, value in inline["data"].items():
@@ -159,7 +165,7 @@ def test_sigkill_then_resume_matches_uninterrupted_run(collector, request, tmp_p
     step_at_kill = load_checkpoint(out / "checkpoint.pt")["progress"]["step"]
     assert step_at_kill < 240, "the run finished before it could be killed"
     subprocess.run([*args, "--resume"], check=True, timeout=300)
-    assert (out / "metrics.csv").read_text() == (reference / "metrics.csv").read_text()
+    assert comparable(out / "metrics.csv") == comparable(reference / "metrics.csv")
     resumed, _ = load_policy(out / "best_policy.pt")
     uninterrupted, _ = load_policy(reference / "best_policy.pt")
     for a, b in zip(resumed.state_dict().values(), uninterrupted.state_dict().values(),
@@ -195,6 +201,34 @@ def test_a_resumed_run_can_extend_its_budget_but_not_cut_it(tiny_run, tmp_path, 
     (out / "checkpoint.stale.pt").unlink(missing_ok=True)
     Trainer(replace(TINY, steps=200), out, resume=True, progress=False)
     assert "steps (below the checkpoint's step)" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("recorded", ["other", "unknown"])
+def test_a_resume_under_other_arithmetic_says_so_and_continues(recorded, tiny_run, tmp_path,
+                                                              capsys):
+    """A checkpoint written under another capability (or before the arithmetic was recorded)
+    resumes, with a warning and a note in run.json: the continuation is not bit-identical."""
+    payload = load_checkpoint(tiny_run / "checkpoint.pt")
+    if recorded == "other":
+        payload["provenance"]["arithmetic"]["cpu_capability"] = "DEFAULT"
+    else:
+        for key in ("arithmetic", "resumed_under_other_arithmetic"):  # as written before them
+            del payload["provenance"][key]
+    out = tmp_path / recorded
+    out.mkdir()
+    save_checkpoint(out / "checkpoint.pt", payload)
+    trainer = Trainer(replace(TINY, steps=280), out, resume=True, progress=False)
+    err = capsys.readouterr().err
+    assert trainer.step == 240
+    if recorded == "other":
+        assert "WARNING" in err and "cpu_capability: DEFAULT -> " in err
+        assert "no longer bit-identical to an uninterrupted run" in err
+    else:
+        assert "arithmetic of " in err and " is unknown" in err
+    trainer.run()
+    notes = json.loads((out / "run.json").read_text())["resumed_under_other_arithmetic"]
+    assert [note["step"] for note in notes] == [240]
+    assert (notes[0]["checkpoint_arithmetic"] is None) == (recorded == "unknown")
 
 
 def test_divergence_stops_with_the_step_and_keeps_the_checkpoint(tmp_path, monkeypatch):
@@ -359,7 +393,7 @@ def test_export_policy_from_a_training_checkpoint(tiny_run, tmp_path):
     for a, b in zip(actor.state_dict().values(), reference.state_dict().values(), strict=True):
         assert torch.equal(a, b)
     assert payload["progress"]["step"] == 240
-    assert (out.parent / "metrics.csv").read_text() == (tiny_run / "metrics.csv").read_text()
+    assert comparable(out.parent / "metrics.csv") == comparable(tiny_run / "metrics.csv")
     exported_run = json.loads((out.parent / "run.json").read_text())
     trained_run = json.loads((tiny_run / "run.json").read_text())
     for key in ("config", "seed", "git_commit", "steps", "episodes", "started"):
@@ -377,6 +411,11 @@ def test_walk_check_cli(tiny_run, tmp_path, capsys):
     assert report["summary"]["episodes"] == 2 and len(report["episodes"]) == 2
     assert report["summary"]["walked"] == sum(e["walked"] for e in report["episodes"])
     assert "walked" in capsys.readouterr().out
+    assert report["arithmetic"]["cpu_capability"] == torch.backends.cpu.get_cpu_capability()
+    again = tmp_path / "again.json"  # the same check, at another time: the same output
+    assert main(["walk-check", "--checkpoint", str(tiny_run / "policy.pt"), "--episodes", "2",
+                 "--out", str(again)]) == 0
+    assert comparable(again) == comparable(out)
     assert main(["walk-check", "--checkpoint", str(tmp_path / "none.pt")]) == 2
     assert "checkpoint not found" in capsys.readouterr().err
 
@@ -414,8 +453,13 @@ def test_walk_checks_of_every_mode_make_one_table(tiny_run, tmp_path, capsys):
     assert hold["oscillator_frequency"] == pytest.approx(sum(parts))
     assert f"{hold['oscillator_frequency']:.2f} = {parts[0]:.2f} + " in markdown
     assert table["coupling_frequency"].item() == pytest.approx(hold["coupling_frequency"])
-    assert f"{yaw['tracked_yaw_rate']}/1 tracked, mean {yaw['mean_yaw_rate']:+.2f} rad/s" \
-        in markdown
+    tracked = format_rate(yaw["tracked_yaw_rate"], 1)  # with its Wilson interval
+    assert f"{tracked} tracked, mean {yaw['mean_yaw_rate']:+.2f} rad/s" in markdown
+    low, high = wilson_interval(hold["walked"], 1)
+    assert (table["heading_hold_walked_ci_low"].item(),
+            table["heading_hold_walked_ci_high"].item()) == pytest.approx((low, high))
+    assert table["heading_hold_episodes"].item() == 1
+    assert "specific to the CPU" in json.loads(paths[1].read_text())["episodes_note"]
     renamed = tmp_path / "check.json"
     renamed.write_text(paths[0].read_text())
     capsys.readouterr()
