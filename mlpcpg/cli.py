@@ -87,7 +87,7 @@ def _add_walk_check(sub: argparse._SubParsersAction) -> None:
 def _run_walk_check(args: argparse.Namespace) -> None:
     from mlpcpg.checkpoint import load_policy
     from mlpcpg.evaluation.rollout import walking_episodes
-    from mlpcpg.evaluation.schema import MOTION_SOURCES, WALK_FREQUENCIES
+    from mlpcpg.evaluation.schema import MOTION_SOURCES, READING_PREFIX, WALK_FREQUENCIES
     from mlpcpg.evaluation.statistics import format_rate
     from mlpcpg.evaluation.walk_checks import EPISODES_NOTE, GAIT_COLUMNS
     from mlpcpg.io import atomic_write_json
@@ -104,7 +104,7 @@ def _run_walk_check(args: argparse.Namespace) -> None:
     trained = TrainConfig.from_checkpoint(payload["train_config"])  # the env it trained in
     with make_env("forward", **trained.env_overrides()) as env:
         table = walking_episodes(actor, env, args.episodes, args.seed, args.speed,
-                                 args.yaw_rate, heading_hold_on=args.heading_hold)
+                                 args.yaw_rate, heading_hold_on=args.heading_hold, gait=True)
     print(table.to_string(index=False))
     summary = {"episodes": args.episodes, "walked": int(table["walked"].sum()),
                "fell": int(table["fell"].sum()),
@@ -113,6 +113,8 @@ def _run_walk_check(args: argparse.Namespace) -> None:
                "heading_hold": args.heading_hold, "commanded_yaw_rate": args.yaw_rate,
                **{name: float(table[name].mean())
                   for name in (*GAIT_COLUMNS, *MOTION_SOURCES, *WALK_FREQUENCIES)},
+               **{name: float(table[name].mean()) for name in table
+                  if name.startswith(READING_PREFIX)},  # NaN where no episode had one
                "checkpoint_step": payload.get("progress", {}).get("step"),
                "configuration": trained.configuration, "run_seed": trained.seed}
     mode = "with heading hold" if args.heading_hold else f"yaw rate {args.yaw_rate:g} rad/s"

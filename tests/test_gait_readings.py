@@ -89,6 +89,9 @@ def test_complete_swings_leave_out_runs_cut_by_the_record():
     contact = np.array([0, 0, 1, 1, 0, 0, 0, 1, 0, 1, 1, 0], dtype=bool)
     assert gait.complete_swings(contact) == [slice(4, 7), slice(8, 9)]
     assert gait.complete_swings(np.ones(5, dtype=bool)) == []
+    # a foot that starts in the air, lands and never lifts again: no complete swing
+    assert gait.complete_swings(np.array([0, 0, 1, 1, 1], dtype=bool)) == []
+    assert gait.complete_swings(np.zeros(5, dtype=bool)) == []
 
 
 def test_a_perfect_trot_duty_half_coordination_one_regular_steps():

@@ -21,7 +21,7 @@ from mlpcpg.cli import main
 from mlpcpg.divergence import DivergenceError
 from mlpcpg.evaluation.schema import MOTION_SOURCES, WALK_FREQUENCIES
 from mlpcpg.evaluation.statistics import format_rate, wilson_interval
-from mlpcpg.evaluation.walk_checks import WALK_CHECK_MODES, walk_check_markdown
+from mlpcpg.evaluation.walk_checks import GAIT_TITLE, WALK_CHECK_MODES, walk_check_markdown
 from mlpcpg.figures.tables import run_identity
 from mlpcpg.rl.sac import SACConfig
 from mlpcpg.run_folder import format_progress, selection_score
@@ -459,6 +459,13 @@ def test_walk_checks_of_every_mode_make_one_table(tiny_run, tmp_path, capsys):
     assert (table["heading_hold_walked_ci_low"].item(),
             table["heading_hold_walked_ci_high"].item()) == pytest.approx((low, high))
     assert table["heading_hold_episodes"].item() == 1
+    # the gait readings of the heading-hold episodes, in the summary, the CSV and the Markdown
+    assert 0.0 <= hold["gait/torque_saturation_max_joint_type"] <= 1.0
+    assert table["gait/action_change_per_step"].item() == \
+        pytest.approx(hold["gait/action_change_per_step"])
+    assert GAIT_TITLE in markdown
+    assert f"{hold['gait/torque_saturation_max_joint_type']:.2f} / " \
+        f"{hold['gait/action_change_per_step']:.2f} / " in markdown
     assert "specific to the CPU" in json.loads(paths[1].read_text())["episodes_note"]
     renamed = tmp_path / "check.json"
     renamed.write_text(paths[0].read_text())

@@ -35,9 +35,9 @@ from mlpcpg.contract import LEGS
 from mlpcpg.envs.jueying import JueyingEnv
 from mlpcpg.envs.simulator import pybullet as p
 from mlpcpg.evaluation.rollout import CommandFn, rollout
+from mlpcpg.evaluation.schema import READING_PREFIX
 from mlpcpg.evaluation.signals import duty_factors, touchdowns, without_bounces
 
-READING_PREFIX = "gait/"
 SATURATION_SHARE = 0.95  # a sample is saturated at |tau| >= this share of the joint's limit
 ROUGH_ABOVE_HZ = 5.0  # [Hz] q-hat power above this counts as rough (policy rate 25 Hz)
 CLEARANCE_PERCENTILES = (10, 50)  # of the swing apexes, per foot: the low end and the median
@@ -130,8 +130,9 @@ def complete_swings(contact: np.ndarray) -> list[slice]:
     edges = np.diff(c.astype(int))
     lifts = np.flatnonzero(edges == -1) + 1  # first swing sample
     lands = np.flatnonzero(edges == 1) + 1  # first stance sample after a swing
-    if lifts.size:
-        lands = lands[lands > lifts[0]]  # a landing before the first lift ends a cut run
+    if not lifts.size:
+        return []
+    lands = lands[lands > lifts[0]]  # a landing before the first lift ends a cut run
     return [slice(lift, land) for lift, land in zip(lifts[:lands.size], lands, strict=True)]
 
 

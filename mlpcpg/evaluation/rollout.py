@@ -118,7 +118,7 @@ def heading_hold(speed: float, heading: float = 0.0) -> CommandFn:
     return command
 def walking_episodes(actor: nn.Module, env: JueyingEnv, episodes: int, seed: int,
                      speed: float = 1.0, yaw_rate: float = 0.0,
-                     heading_hold_on: bool = False) -> pd.DataFrame:
+                     heading_hold_on: bool = False, gait: bool = False) -> pd.DataFrame:
     """The walking check, one row per episode: `speed` m/s forward and `yaw_rate` rad/s
     commanded for one episode from random joint and CPG states (episode i uses seed + i), or,
     with `heading_hold_on`, the yaw rate from the heading-hold P law (`heading_hold`) keeping
@@ -130,13 +130,18 @@ def walking_episodes(actor: nn.Module, env: JueyingEnv, episodes: int, seed: int
     leg on the ground), base_height (mean trunk height [m], flat ground) and, averaged over the
     joints, `interpret.joint_readings`' motion sources (oscillation_std, setpoint_std,
     setpoint_step) and frequencies (`schema.WALK_FREQUENCIES` [Hz]: the oscillators' and its
-    f, coupling and xi parts); NaN without a CPG."""
+    f, coupling and xi parts); NaN without a CPG; and, with `gait`, the gait readings of
+    mlpcpg.evaluation.gait_readings ("gait/..." columns: torque saturation, action roughness,
+    foot clearance, duty factor, trot coordination, step-period regularity, slip)."""
+    from mlpcpg.evaluation.gait_readings import gait_readings, record_gait  # it imports rollout
+
     if heading_hold_on and yaw_rate != 0.0:
         raise ValueError("heading hold sets the yaw rate itself; give no yaw rate with it")
     command = heading_hold(speed) if heading_hold_on else np.array([speed, 0.0, yaw_rate])
     rows = []
     for i in range(episodes):
-        trace = rollout(actor, env, seed + i, command)
+        trace, signals = (record_gait(actor, env, seed + i, command) if gait
+                          else (rollout(actor, env, seed + i, command), None))
         fell = bool(trace["fell"].any())
         distance = distance_along_initial_heading(trace)
         mean_yaw_rate = float(trace["yaw_rate"].mean())
@@ -153,6 +158,7 @@ def walking_episodes(actor: nn.Module, env: JueyingEnv, episodes: int, seed: int
                               .any(axis=1).mean()),
             "base_height": float(trace["z"].mean()),
             **_cpg_means(trace, actor, env.config.policy_dt),
+            **(gait_readings(signals) if signals is not None else {}),
         })
     return pd.DataFrame(rows)
 

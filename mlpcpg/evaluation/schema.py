@@ -20,6 +20,14 @@ FREQUENCY_SOURCES = ("intrinsic_frequency", "coupling_frequency", "feedback_freq
 #: The walk check's per-episode means over the joints of the oscillators' frequency (cpg_joints'
 #: `frequency`) and of its FREQUENCY_SOURCES [Hz].
 WALK_FREQUENCIES = ("oscillator_frequency", *FREQUENCY_SOURCES)
+#: The gait readings' columns (mlpcpg.evaluation.gait_readings) start with this; the walk-check
+#: table shows GAIT_HEADLINE of them: the worst joint type's share of 1 kHz torque samples at
+#: >= 95 % of the limit, the mean change of q-hat per policy step, q-hat's power share above
+#: 5 Hz, the lowest foot's 10th-percentile swing apex [m], and the trot coordination.
+READING_PREFIX = "gait/"
+GAIT_HEADLINE = tuple(READING_PREFIX + name for name in (
+    "torque_saturation_max_joint_type", "action_change_per_step", "action_power_above_5hz",
+    "clearance_p10_lowest", "trot_coordination"))
 #: Beside the tables: how the evaluation was made (evaluate.py), with the training run's
 #: provenance (its train config) under `config.checkpoint_provenance`.
 PROVENANCE = "provenance.json"

@@ -18,7 +18,12 @@ from pathlib import Path
 
 import pandas as pd
 
-from mlpcpg.evaluation.schema import MOTION_SOURCES, WALK_FREQUENCIES
+from mlpcpg.evaluation.schema import (
+    GAIT_HEADLINE,
+    MOTION_SOURCES,
+    READING_PREFIX,
+    WALK_FREQUENCIES,
+)
 from mlpcpg.evaluation.statistics import format_rate, wilson_interval
 from mlpcpg.io import atomic_write_text
 
@@ -36,6 +41,8 @@ MODE_TITLES = {"plain": "plain", "heading_hold": "heading hold", "yaw+0.5": "yaw
 MOTION_TITLE = "std r cos(theta) / std chi / change of chi per step"
 #: The walk check's means of `schema.WALK_FREQUENCIES`, read off the heading-hold episodes.
 FREQUENCY_TITLE = "oscillators = f + coupling + xi [Hz]"
+GAIT_TITLE = ("torque at limit (worst joint type) / change of q-hat per step / q-hat power "
+              "above 5 Hz / lowest swing apex p10 [m] / trot coordination")
 #: How it walks, from the heading-hold episodes (CSV only): the fraction of steps with a lower
 #: leg on the ground and the mean trunk height [m].
 GAIT_COLUMNS = ("kneeling", "base_height")
@@ -73,6 +80,15 @@ def _rate_columns(mode: str, summary: dict) -> dict[str, float]:
     return columns
 
 
+def _gait_cell(row: pd.Series) -> str:
+    """The headline gait readings (GAIT_HEADLINE) of the heading-hold episodes, or "n/a" for a
+    check written before they were measured."""
+    values = [row.get(name, float("nan")) for name in GAIT_HEADLINE]
+    if all(pd.isna(v) for v in values):
+        return "n/a"
+    return " / ".join("n/a" if pd.isna(v) else f"{v:.2f}" for v in values)
+
+
 def _frequency_cell(row: pd.Series) -> str:
     """"oscillators = f + coupling + xi" in Hz, or "n/a" for a check without the readings (one
     written before them, or a policy without a CPG)."""
@@ -104,7 +120,10 @@ def walk_check_table(paths: Sequence[Path]) -> pd.DataFrame:
         row |= _rate_columns(mode, summary)
         if mode == "heading_hold":  # NaN in checks written before they were measured
             row.update({name: summary.get(name, float("nan"))
-                        for name in (*GAIT_COLUMNS, *MOTION_SOURCES, *WALK_FREQUENCIES)})
+                        for name in (*GAIT_COLUMNS, *MOTION_SOURCES, *WALK_FREQUENCIES,
+                                     *GAIT_HEADLINE)})
+            row.update({name: value for name, value in summary.items()
+                        if name.startswith(READING_PREFIX)})
     if not rows:
         raise ValueError("no walk checks given")
     return pd.DataFrame(sorted(rows.values(), key=lambda r: (r["configuration"], r["seed"])))
@@ -122,16 +141,19 @@ def walk_check_markdown(table: pd.DataFrame) -> str:
              "the single episodes of each check's JSON do not (its `episodes_note`)."
              + (f" Last columns, from the heading-hold episodes: {MOTION_TITLE} (pre-tanh "
                 "units), what moves the joints, the oscillators or the setpoint feedback chi; "
-                f"{FREQUENCY_TITLE}, the oscillators' mean frequency and its parts in eq. 1."
+                f"{FREQUENCY_TITLE}, the oscillators' mean frequency and its parts in eq. 1; "
+                f"{GAIT_TITLE} (mlpcpg/evaluation/gait_readings.py)."
                 if motion else ""), "",
              "| configuration | seed | step | " + " | ".join(MODE_TITLES[m] for m in modes)
-             + (f" | {MOTION_TITLE} | {FREQUENCY_TITLE}" if motion else "") + " |",
-             "|---" * (3 + len(modes) + 2 * motion) + "|"]
+             + (f" | {MOTION_TITLE} | {FREQUENCY_TITLE} | {GAIT_TITLE}" if motion else "")
+             + " |",
+             "|---" * (3 + len(modes) + 3 * motion) + "|"]
     for _, row in table.iterrows():
         cells = [str(row[key]) for key in ("configuration", "seed", "step", *modes)]
         if motion:
             cells.append(" / ".join(f"{row[name]:.2f}" for name in MOTION_SOURCES))
             cells.append(_frequency_cell(row))
+            cells.append(_gait_cell(row))
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
