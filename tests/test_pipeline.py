@@ -143,41 +143,36 @@ def test_schema_names_exactly_the_known_configurations():
     assert schema["properties"]["configurations"]["items"]["enum"] == list(CONFIGURATIONS)
 
 
-def test_schema_and_settings_dataclasses_agree():
-    """The schema's train, evaluate and videos blocks say what the dataclasses say: every
-    field but the wildcards, the task, threads and env workers (machine facts), with the same
-    type, default, allowed values and bounds (mlpcpg.options.schema_properties)."""
-    from mlpcpg.evaluation.settings import EvalSettings
-    from mlpcpg.figures.video_settings import VideoSettings
-    from mlpcpg.options import schema_properties
-    from mlpcpg.rl.ppo_settings import PPOConfig
-    from mlpcpg.rl.sac import SACConfig
+def test_the_committed_schema_is_generated_from_the_dataclasses():
+    """workflows/schemas/config.schema.yaml is what mlpcpg.pipeline_schema makes from the
+    template and the settings dataclasses (regenerate with `python -m mlpcpg.pipeline_schema
+    --write`); its train block holds every TrainConfig field but the wildcards, the task and
+    the machine facts, and every SACConfig field, as `mlpcpg train` options."""
+    from mlpcpg.pipeline_schema import NOT_TRAIN_KEYS, schema_text
+    from mlpcpg.rl.sac_settings import SACConfig
     from mlpcpg.train_config import TrainConfig
 
+    assert SCHEMA.read_text() == schema_text(), \
+        "stale schema: run python -m mlpcpg.pipeline_schema --write"
     schema = yaml.safe_load(SCHEMA.read_text())["properties"]
     train = schema["train"]["properties"]
-    blocks = {"train": {k: v for k, v in train.items() if k != "ppo"},
-              "train.ppo": train["ppo"]["properties"],
-              "evaluate": schema["evaluate"]["properties"],
-              "videos": schema["videos"]["properties"]}
-    expected = {
-        "train": {**schema_properties(TrainConfig, skip=("configuration", "seed", "task",
-                                                         "threads", "env_workers")),
-                  **schema_properties(SACConfig)},
-        "train.ppo": schema_properties(PPOConfig, prefix="ppo_"),
-        "evaluate": schema_properties(EvalSettings),
-        "videos": schema_properties(VideoSettings),
-    }
-    for block, properties in expected.items():
-        written = blocks[block]
-        assert set(written) == set(properties), block
-        for name, prop in properties.items():
-            for key in set(prop) | set(written[name]):
-                if key != "description":
-                    assert written[name].get(key) == prop.get(key), (block, name, key)
+    fields = {*TrainConfig.__dataclass_fields__, *SACConfig.__dataclass_fields__}
+    assert set(train) == (fields - {*NOT_TRAIN_KEYS, "sac"})
+    assert train["learner"]["enum"] == ["sac", "crossq", "droq"]
+    assert "(`--learner`)" in train["learner"]["description"]
     task = schema["task"]
     assert set(task["enum"]) == set(TrainConfig.__dataclass_fields__["task"].metadata["choices"])
     assert task["default"] == TrainConfig().task
+
+
+def test_the_schema_generator_refuses_unknown_names():
+    from mlpcpg.pipeline_schema import _expand, main
+
+    with pytest.raises(ValueError, match="unknown settings 'trian'"):
+        _expand({"x-properties-from": "trian"})
+    with pytest.raises(ValueError, match="unknown list 'seeds'"):
+        _expand({"x-enum-from": "seeds"})
+    assert main(["--check"]) == 2
 
 
 def test_dag_draws_every_figure_and_snapshot_scene(tmp_path):

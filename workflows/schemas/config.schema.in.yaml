@@ -1,0 +1,128 @@
+# The pipeline config's schema, less what the settings dataclasses say: python -m
+# mlpcpg.pipeline_schema --write expands it into config.schema.yaml (x-properties-from:
+# the object's properties from the dataclasses named; x-enum-from: the known list).
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: >
+  Experiment facts of the MLP-CPG replication pipeline (workflows/config/*.yaml).
+  Machine facts (threads, memory, executor) belong in workflows/profiles/, not here.
+  Every object forbids unknown keys, so a typo fails at parse time instead of being ignored.
+type: object
+additionalProperties: false
+properties:
+  configurations:
+    description: Policy configurations to train and compare (section IV-A of the paper).
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items:
+      type: string
+      x-enum-from: configurations
+    default: [fixed-1.5hz, fixed-3hz, adaptive-curve, adaptive-free, baseline-phase-mlp]
+  seeds:
+    description: Training seeds; every configuration is trained once per seed.
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {type: integer, minimum: 0}
+    default: [0, 1, 2]
+  train_jobs:
+    description: >
+      How the runs are trained: `per-run`, one `train` job per configuration and seed, or
+      `per-configuration`, one `train_group` job per configuration training all its seeds in
+      one learner (`mlpcpg train --seeds`, mlpcpg/group_train.py), each run into its own
+      folder as `per-run` writes it (SAC with learner sac only: PPO, CrossQ and DroQ runs
+      train one per job). A run of a group is the run trained alone up to the rounding of the
+      batched kernels, so this is a machine fact: profiles set it (the workstation profile
+      groups, the SLURM profile keeps one run per job).
+    type: string
+    enum: [per-run, per-configuration]
+    default: per-run
+  task:
+    description: >
+      Initial-state and goal distribution of training: `paper` (section III-H), `forward`
+      (1 m/s straight ahead, the reduced task for short budgets) or `steer` (commands drawn
+      per episode from v_x in [0, 2] m/s, v_y in [-0.5, 0.5] m/s, yaw rate in [-1, 1] rad/s)
+      or `turn` (`steer` with v_y = 0).
+    type: string
+    enum: [forward, steer, turn, paper]
+    default: forward
+  train:
+    description: >
+      One training run's settings: every TrainConfig and SACConfig field (mlpcpg/train_config.py,
+      mlpcpg/rl/sac_settings.py) but the configuration and seed (the wildcards), the task (above) and
+      torch threads (a machine fact, from the job's threads). Each key is the `mlpcpg train`
+      option of the same name; the properties are generated from the dataclasses
+      (mlpcpg/pipeline_schema.py). Budgets are environment steps of 0.04 s.
+    type: object
+    additionalProperties: false
+    default: {}
+    x-properties-from: train
+    properties:
+      ppo:
+        description: >
+          PPO settings (with algo ppo): every PPOConfig field (mlpcpg/rl/ppo_settings.py),
+          as the `mlpcpg train --ppo-<field-name>` option.
+        type: object
+        additionalProperties: false
+        default: {}
+        x-properties-from: train.ppo
+  evaluate:
+    description: >
+      Section IV evaluation protocol, one `mlpcpg evaluate --<key-with-dashes>` option per key
+      (mlpcpg.evaluation.settings.EvalSettings; defaults are the documented protocol).
+    type: object
+    additionalProperties: false
+    default: {}
+    x-properties-from: evaluate
+  snapshots:
+    description: The policy photographed for Fig. 1 and 10, and how (`mlpcpg snapshots`).
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      configuration:
+        type: string
+        x-enum-from: configurations
+        default: adaptive-curve
+        description: must be one of `configurations`
+      run_seed:
+        {type: integer, minimum: 0, default: 0, description: training seed, one of `seeds`}
+      frames: {type: integer, minimum: 1, default: 6, description: frames per scene}
+      width: {type: integer, minimum: 16, default: 320, description: "[px]"}
+      height: {type: integer, minimum: 16, default: 240, description: "[px]"}
+      speed: {type: number, exclusiveMinimum: 0, default: 1.0, description: "[m/s] forward"}
+      seed: {type: integer, minimum: 0, default: 0, description: initial-state seed}
+  videos:
+    description: >
+      Rollout videos of every trained policy, one per scene, one `mlpcpg video
+      --<key-with-dashes>` option per key (mlpcpg.figures.video_settings.VideoSettings).
+    type: object
+    additionalProperties: false
+    default: {}
+    x-properties-from: videos
+  walk_check:
+    description: >
+      The walk checks of every trained policy (plain, heading hold, yaw rates +-0.5 rad/s;
+      mlpcpg.evaluation.walk_checks), one `mlpcpg walk-check --<key>` option per key.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      episodes:
+        type: integer
+        minimum: 1
+        default: 20
+        description: episodes of 10 s per mode (rates with Wilson 95 % intervals)
+      speed:
+        {type: number, exclusiveMinimum: 0, default: 1.0, description: "[m/s] forward command"}
+  figures:
+    description: Settings of `mlpcpg figures`.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      seed:
+        type: [integer, "null"]
+        minimum: 0
+        default: null
+        description: training seed of the one-run panels (Fig. 6D, 8, 9); null = lowest
