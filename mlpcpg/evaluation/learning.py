@@ -72,7 +72,8 @@ class LearningSummary:
 
 
 def summarise(folder: Path, name: str | None = None) -> LearningSummary:
-    """The learning readings of the run in `folder` (its metrics.csv and timing.csv)."""
+    """The learning readings of the run in `folder` (its metrics.csv and timing.csv), named
+    `name` or by the folder and its parent ("adaptive-curve/seed0")."""
     folder = Path(folder)
     metrics = pd.read_csv(folder / "metrics.csv")
     timing = pd.read_csv(folder / "timing.csv").set_index("step")["wall_time_s"]
@@ -83,7 +84,8 @@ def summarise(folder: Path, name: str | None = None) -> LearningSummary:
     after = evals[evals["step"] > walked] if walked is not None else None
     last_step = int(metrics["step"].iloc[-1])
     return LearningSummary(
-        run=name or folder.name, steps=last_step, evaluations=len(evals),
+        run=name or f"{folder.resolve().parent.name}/{folder.name}", steps=last_step,
+        evaluations=len(evals),
         steps_to_walk=walked,
         wall_time_to_walk_s=None if walked is None or walked not in timing.index
         else float(timing[walked]),
