@@ -87,7 +87,7 @@ def _add_walk_check(sub: argparse._SubParsersAction) -> None:
 def _run_walk_check(args: argparse.Namespace) -> None:
     from mlpcpg.checkpoint import load_policy
     from mlpcpg.evaluation.rollout import walking_episodes
-    from mlpcpg.evaluation.schema import MOTION_SOURCES, WALK_FREQUENCIES
+    from mlpcpg.evaluation.schema import MOTION_SOURCES, READING_PREFIX, WALK_FREQUENCIES
     from mlpcpg.evaluation.statistics import format_rate
     from mlpcpg.evaluation.walk_checks import EPISODES_NOTE, GAIT_COLUMNS
     from mlpcpg.io import atomic_write_json
@@ -104,7 +104,7 @@ def _run_walk_check(args: argparse.Namespace) -> None:
     trained = TrainConfig.from_checkpoint(payload["train_config"])  # the env it trained in
     with make_env("forward", **trained.env_overrides()) as env:
         table = walking_episodes(actor, env, args.episodes, args.seed, args.speed,
-                                 args.yaw_rate, heading_hold_on=args.heading_hold)
+                                 args.yaw_rate, heading_hold_on=args.heading_hold, gait=True)
     print(table.to_string(index=False))
     summary = {"episodes": args.episodes, "walked": int(table["walked"].sum()),
                "fell": int(table["fell"].sum()),
@@ -113,6 +113,8 @@ def _run_walk_check(args: argparse.Namespace) -> None:
                "heading_hold": args.heading_hold, "commanded_yaw_rate": args.yaw_rate,
                **{name: float(table[name].mean())
                   for name in (*GAIT_COLUMNS, *MOTION_SOURCES, *WALK_FREQUENCIES)},
+               **{name: float(table[name].mean()) for name in table
+                  if name.startswith(READING_PREFIX)},  # NaN where no episode had one
                "checkpoint_step": payload.get("progress", {}).get("step"),
                "configuration": trained.configuration, "run_seed": trained.seed}
     mode = "with heading hold" if args.heading_hold else f"yaw rate {args.yaw_rate:g} rad/s"
@@ -150,6 +152,18 @@ def _run_walk_check_table(args: argparse.Namespace) -> None:
         print(f"wrote {path}")
 
 
+def _add_learning_table(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("learning-table", help="steps to walk, stability after it and speed of "
+                       "training runs, as a Markdown table (mlpcpg/evaluation/learning.py)")
+    p.add_argument("runs", type=Path, nargs="+", help="run folders (metrics.csv, timing.csv)")
+
+
+def _run_learning_table(args: argparse.Namespace) -> None:
+    from mlpcpg.evaluation.learning import learning_table
+
+    print(learning_table(args.runs), end="")
+
+
 def _add_status(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("status", help="where every training run under a folder is: step, "
                        "speed, ETA, last evaluation (from each run's progress.json)")
@@ -185,6 +199,7 @@ def main(argv: list[str] | None = None) -> int:
     _add_train(sub)
     _add_walk_check(sub)
     _add_walk_check_table(sub)
+    _add_learning_table(sub)
     _add_export(sub)
     _add_status(sub)
     evaluation_cli.add_subcommands(sub)
@@ -199,6 +214,8 @@ def main(argv: list[str] | None = None) -> int:
             _run_walk_check_table(args)
         elif args.command == "status":
             _run_status(args)
+        elif args.command == "learning-table":
+            _run_learning_table(args)
         elif args.command == "export-policy":
             from mlpcpg.run_folder import export_policy
 

@@ -18,13 +18,14 @@ from outputs import comparable
 
 from mlpcpg.checkpoint import CheckpointError, load_checkpoint, load_policy, save_checkpoint
 from mlpcpg.cli import main
+from mlpcpg.divergence import DivergenceError
 from mlpcpg.evaluation.schema import MOTION_SOURCES, WALK_FREQUENCIES
 from mlpcpg.evaluation.statistics import format_rate, wilson_interval
-from mlpcpg.evaluation.walk_checks import WALK_CHECK_MODES, walk_check_markdown
+from mlpcpg.evaluation.walk_checks import GAIT_TITLE, WALK_CHECK_MODES, walk_check_markdown
 from mlpcpg.figures.tables import run_identity
 from mlpcpg.rl.sac import SACConfig
 from mlpcpg.run_folder import format_progress, selection_score
-from mlpcpg.train import DivergenceError, TrainConfig, Trainer, train
+from mlpcpg.train import TrainConfig, Trainer, train
 
 TINY = TrainConfig(steps=240, learning_starts=80, log_interval=40, eval_interval=120,
                    eval_episodes=1, checkpoint_interval=60, replay_capacity=1000)
@@ -96,7 +97,9 @@ def test_selection_score_adds_the_tracked_rate_where_turning_was_evaluated():
     assert selection_score(turner) > selection_score({**walker, "yaw_tracked_rate": 0.2})
 
 
+@pytest.mark.numerics
 def test_same_seed_same_metrics_and_different_seed_differs(tiny_run, tmp_path):
+    """Bit for bit: the same process, capability and thread count run the same kernels."""
     train(TINY, tmp_path / "again", progress=False)
     train(replace(TINY, seed=1), tmp_path / "other", progress=False)
     reference = comparable(tiny_run / "metrics.csv")
@@ -112,6 +115,7 @@ def tiny_process_run(tmp_path_factory):
     return out
 
 
+@pytest.mark.numerics
 def test_inline_and_process_collectors_draw_the_same_streams(tmp_path):
     """Without updates the acting weights never change, so the two collectors differ in
     nothing: the same episodes, the same replay buffer, the same metrics."""
@@ -139,8 +143,10 @@ def test_a_checkpoint_of_another_seed_plan_is_not_resumed(tiny_run, tmp_path):
         Trainer(replace(TINY, steps=480), out, resume=True, progress=False)
 
 
+@pytest.mark.numerics
 @pytest.mark.parametrize("collector", ["inline", "process"])
 def test_sigkill_then_resume_matches_uninterrupted_run(collector, request, tmp_path):
+    """Bit for bit: resumed on the machine and capability that made the checkpoint."""
     reference = request.getfixturevalue("tiny_run" if collector == "inline"
                                         else "tiny_process_run")
     out = tmp_path / "killed"
@@ -232,8 +238,8 @@ def test_divergence_stops_with_the_step_and_keeps_the_checkpoint(tmp_path, monke
                       progress=False)
     original = trainer.agent.update
 
-    def poisoned(batch, noise):
-        metrics = original(batch, noise)
+    def poisoned(batch, noise, **options):
+        metrics = original(batch, noise, **options)
         if trainer.step >= 100:
             metrics["loss/critic"] = torch.tensor(math.nan)
         return metrics
@@ -453,6 +459,13 @@ def test_walk_checks_of_every_mode_make_one_table(tiny_run, tmp_path, capsys):
     assert (table["heading_hold_walked_ci_low"].item(),
             table["heading_hold_walked_ci_high"].item()) == pytest.approx((low, high))
     assert table["heading_hold_episodes"].item() == 1
+    # the gait readings of the heading-hold episodes, in the summary, the CSV and the Markdown
+    assert 0.0 <= hold["gait/torque_saturation_max_joint_type"] <= 1.0
+    assert table["gait/action_change_per_step"].item() == \
+        pytest.approx(hold["gait/action_change_per_step"])
+    assert GAIT_TITLE in markdown
+    assert f"{hold['gait/torque_saturation_max_joint_type']:.2f} / " \
+        f"{hold['gait/action_change_per_step']:.2f} / " in markdown
     assert "specific to the CPU" in json.loads(paths[1].read_text())["episodes_note"]
     renamed = tmp_path / "check.json"
     renamed.write_text(paths[0].read_text())
