@@ -545,7 +545,7 @@ properties:
         minimum: 1
         default: 20
         description: trials per robustness scenario (different seeds; each success rate is reported
-          with its Wilson 95 % interval) (`--trials`)
+          with its Wilson interval) (`--trials`)
   snapshots:
     description: The policy photographed for Fig. 1 and 10, and how (`mlpcpg snapshots`).
     type: object
