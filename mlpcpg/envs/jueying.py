@@ -35,10 +35,6 @@ from mlpcpg.envs.scenarios import CubeThrower, Payload
 from mlpcpg.envs.simulator import pybullet as p
 from mlpcpg.envs.terrain import make_terrain
 
-CONTACT_LINKS = ("foot",)
-BODY_LINKS = ("upper",)  # with the trunk: contact with the ground ends the episode
-
-
 class BodyState(NamedTuple):
     """Base and joint state read from the simulator once per policy step (SI units)."""
 
