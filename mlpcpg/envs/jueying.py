@@ -35,6 +35,7 @@ from mlpcpg.envs.scenarios import CubeThrower, Payload
 from mlpcpg.envs.simulator import pybullet as p
 from mlpcpg.envs.terrain import make_terrain
 
+
 class BodyState(NamedTuple):
     """Base and joint state read from the simulator once per policy step (SI units)."""
 
