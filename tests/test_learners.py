@@ -152,13 +152,20 @@ def test_crossq_scores_the_policy_with_the_running_statistics():
 
 
 def test_policy_delay_steps_the_critics_alone():
+    """A critics-only update moves the critics, not the actor or the temperature, and reports
+    no actor, mirror or temperature loss (it computes none); the actor's step reports them."""
     agent = _agent("crossq", policy_delay=3)
     actor_before = copy.deepcopy(agent.actor.state_dict())
     critic_before = agent.critic.weights[0].detach().clone()
-    agent.update(_batch(agent.actor), update_actor=False)
+    alpha_before = agent.log_alpha.detach().clone()
+    metrics = agent.update(_batch(agent.actor), update_actor=False)
     assert all(torch.equal(value, actor_before[name])
                for name, value in agent.actor.state_dict().items())
+    assert torch.equal(agent.log_alpha.detach(), alpha_before)
     assert not torch.equal(agent.critic.weights[0], critic_before)
+    actor_losses = {"loss/actor", "loss/temperature"}
+    assert not actor_losses & set(metrics) and {"loss/critic", "loss/temporal"} <= set(metrics)
+    assert actor_losses <= set(agent.update(_batch(agent.actor), update_actor=True))
 
 
 def test_learner_settings_are_checked():

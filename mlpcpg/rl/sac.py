@@ -154,8 +154,8 @@ class SAC(nn.Module):
                noise: dict[str, torch.Tensor] | None = None, update_actor: bool = True
                ) -> dict[str, torch.Tensor]:
         """One gradient step on every loss (on the critics' alone unless `update_actor`);
-        returns detached metrics, scalars for one run and (K,) for K stacked runs (the actor's
-        and temperature's losses of this batch also where they were not stepped). Batch fields
+        returns detached metrics, scalars for one run and (K,) for K stacked runs (the actor's,
+        mirror and temperature losses only where they were stepped). Batch fields
         are (B, ...) or (K, B, ...); `noise` is `draw_noise`'s (stacked likewise), drawn from
         torch's global generator if not given."""
         cfg = self.config
@@ -173,8 +173,9 @@ class SAC(nn.Module):
         #    s' (next action for the target, chi for L_T) and at the perturbed s_hat (chi for
         #    L_S): eq. 4 is applied with a stop-gradient on the neighbour, which halves the
         #    actor's backward cost.
-        out = self.actor(obs, state)
-        action_pi, log_prob_pi = sample_squashed(out.mean, out.log_std, noise["action"])
+        with torch.set_grad_enabled(update_actor):  # a critics-only update builds no graph
+            out = self.actor(obs, state)
+            action_pi, log_prob_pi = sample_squashed(out.mean, out.log_std, noise["action"])
         next_state = (out.next_state.detach() if cfg.next_cpg_state == "recomputed"
                       else batch["next_state"])
         with torch.no_grad():
@@ -208,33 +209,33 @@ class SAC(nn.Module):
 
         # 3. Actor with the smoothness regularisers (eq. 4), the frequency loss (eq. 5) and
         #    the mirror symmetry loss where asked for; a batch-renormalised critic scores the
-        #    policy with its running statistics (no update of them).
-        batch_renormalised = self.target_critic is None
-        self.critic.train(not batch_renormalised)
-        q_pi = self.critic(torch.cat(scored_pi, dim=-1), detach_params=True)
-        self.critic.train()
-        sac_loss = (alpha_ * log_prob_pi - q_pi.min(-2).values).mean(-1)
+        #    policy with its running statistics (no update of them). A critics-only update
+        #    (`update_actor=False`) logs the regularisers and skips the rest of steps 3-4.
         temporal = (out.setpoint - setpoint_next).pow(2).sum(-1).mean(-1)
         spatial = (out.setpoint - setpoint_perturbed).pow(2).sum(-1).mean(-1)
         frequency = out.frequency[..., 0]
         f_ref = reference_frequency(obs[..., self.command_slice].norm(dim=-1))
         frequency_loss = (frequency - f_ref).pow(2).mean(-1)
-        actor_loss = sac_loss + cfg.temporal_weight * temporal + cfg.spatial_weight * spatial
-        if self.frequency_loss:
-            actor_loss = actor_loss + cfg.frequency_weight * frequency_loss
-        symmetry = {}
-        if cfg.mirror_loss_weight > 0:
-            mirror_loss = self._mirror_loss(obs, state, out.mean)
-            actor_loss = actor_loss + cfg.mirror_loss_weight * mirror_loss
-            symmetry["loss/mirror"] = mirror_loss.detach()
+        stepped: dict[str, torch.Tensor] = {}  # the losses of the actor and temperature steps
         if update_actor:
+            self.critic.train(self.target_critic is not None)
+            q_pi = self.critic(torch.cat(scored_pi, dim=-1), detach_params=True)
+            self.critic.train()
+            sac_loss = (alpha_ * log_prob_pi - q_pi.min(-2).values).mean(-1)
+            actor_loss = sac_loss + cfg.temporal_weight * temporal + cfg.spatial_weight * spatial
+            if self.frequency_loss:
+                actor_loss = actor_loss + cfg.frequency_weight * frequency_loss
+            if cfg.mirror_loss_weight > 0:
+                mirror_loss = self._mirror_loss(obs, state, out.mean)
+                actor_loss = actor_loss + cfg.mirror_loss_weight * mirror_loss
+                stepped["loss/mirror"] = mirror_loss.detach()
             _descend(self.actor_opt, actor_loss)
+            stepped["loss/actor"] = sac_loss.detach()
 
-        # 4. Temperature: the loss -log alpha (log pi + H_target), averaged, has the gradient
-        #    -(log pi + H_target) averaged; it is set directly (no graph for one scalar).
-        entropy_gap = (log_prob_pi.detach() + self.target_entropy).mean(-1)
-        alpha_loss = -self.log_alpha.detach() * entropy_gap
-        if update_actor:
+            # 4. Temperature: the loss -log alpha (log pi + H_target), averaged, has the
+            #    gradient -(log pi + H_target) averaged; set directly (no graph for one scalar).
+            entropy_gap = (log_prob_pi.detach() + self.target_entropy).mean(-1)
+            stepped["loss/temperature"] = -self.log_alpha.detach() * entropy_gap
             self.log_alpha.grad = -entropy_gap
             self.alpha_opt.step()
 
@@ -243,15 +244,17 @@ class SAC(nn.Module):
             with torch.no_grad():
                 torch._foreach_lerp_(self._target, self._online, 1.0 - cfg.target_smoothing)
 
-        return {
-            **self._saturation(out), **symmetry,
-            "loss/critic": critic_loss.detach(), "loss/actor": sac_loss.detach(),
+        metrics = {
+            **self._saturation(out), "loss/mirror": stepped.get("loss/mirror"),
+            "loss/critic": critic_loss.detach(), "loss/actor": stepped.get("loss/actor"),
             "loss/temporal": temporal.detach(), "loss/spatial": spatial.detach(),
-            "loss/frequency": frequency_loss.detach(), "loss/temperature": alpha_loss.detach(),
+            "loss/frequency": frequency_loss.detach(),
+            "loss/temperature": stepped.get("loss/temperature"),
             "temperature": alpha, "q_mean": q.detach().mean((-2, -1)),
             "entropy": -log_prob_pi.detach().mean(-1),
             "frequency_mean": frequency.detach().mean(-1),
         }
+        return {key: value for key, value in metrics.items() if value is not None}
 
     def _saturation(self, out: ActorOutput) -> dict[str, torch.Tensor]:
         """Per output group (the actor's OUTPUT_GROUPS), the fraction of the batch's outputs
