@@ -19,7 +19,7 @@ def _add_train(sub: argparse._SubParsersAction) -> None:
 
     p = sub.add_parser("train", help="train one configuration and seed with SAC (or PPO)",
                        description="Every TrainConfig, SACConfig and PPOConfig field is an "
-                                   "option (mlpcpg/train_config.py, mlpcpg/rl/sac.py, "
+                                   "option (mlpcpg/train_config.py, mlpcpg/rl/sac_settings.py, "
                                    "mlpcpg/rl/ppo_settings.py).")
     p.add_argument("--out", type=Path, required=True, help="run directory")
     add_arguments(p, TrainConfig, required=("configuration", "steps"))
@@ -38,9 +38,9 @@ def _add_train(sub: argparse._SubParsersAction) -> None:
 
 
 def _run_train(args: argparse.Namespace) -> None:
-    from mlpcpg.train import train
     from mlpcpg.train_config import TrainConfig
 
+    # the settings are checked before torch and the physics load: a bad flag fails at once
     if args.seeds is not None and args.seed != TrainConfig.seed:
         raise ValueError("pass --seed or --seeds, not both")
     config = TrainConfig(**from_arguments(args, TrainConfig),
@@ -49,6 +49,8 @@ def _run_train(args: argparse.Namespace) -> None:
     options = {"resume": args.resume, "progress": not args.no_progress,
                "overwrite": args.overwrite}
     if args.seeds is None:
+        from mlpcpg.train import train
+
         paths = [train(config, args.out, **options)]
     else:
         from mlpcpg.group_train import run_folders, train_group
@@ -165,32 +167,17 @@ def _run_learning_table(args: argparse.Namespace) -> None:
 
 
 def _add_status(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("status", help="where every training run under a folder is: step, "
-                       "speed, ETA, last evaluation (from each run's progress.json)")
+    p = sub.add_parser("status", help="where every training run under a folder is: running, "
+                       "stopped or done, step, speed, ETA, last evaluation, the config file "
+                       "and settings it came from (mlpcpg/status.py)")
     p.add_argument("folder", type=Path, nargs="?", default=Path("results/runs"),
                    help="folder searched for runs (default: results/runs)")
 
 
 def _run_status(args: argparse.Namespace) -> None:
-    import json
+    from mlpcpg.status import status_table  # reads the run folders' small files only
 
-    import pandas as pd
-
-    from mlpcpg.run_folder import format_duration
-
-    records = [{"run": str(path.parent.relative_to(args.folder)), **json.loads(path.read_text())}
-               for path in sorted(Path(args.folder).rglob("progress.json"))]
-    if not records:
-        raise FileNotFoundError(f"no training runs (progress.json) under {args.folder}")
-    table = pd.DataFrame([{
-        "run": r["run"], "configuration": r["configuration"], "seed": r["seed"],
-        "step": f"{r['step']:,} / {r['steps']:,}", "steps/s": r["steps_per_s"],
-        "ETA": "done" if r["step"] >= r["steps"] else format_duration(r["eta_s"]),
-        "eval at": r.get("eval_step", ""), "survival [s]": r.get("eval_survival_s", ""),
-        "distance [m]": r.get("eval_distance_m", ""), "walks": r.get("eval_walk_rate", ""),
-        "updated": r["updated"],
-    } for r in records])
-    print(table.to_string(index=False))
+    print(status_table(args.folder))
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -35,6 +35,23 @@ def test_parsing_loads_no_heavy_module(argv):
     assert result.stdout.strip().splitlines()[-1] == "[]", result.stdout[-500:]
 
 
+@pytest.mark.parametrize(("argv", "message"), [
+    (["--batch-size", "0"], "sac.batch_size must be an integer >= 1, got 0"),
+    (["--temporal-weight", "nan"], "sac.temporal_weight must be a finite number"),
+    (["--seed", "1", "--seeds", "0", "1"], "pass --seed or --seeds, not both"),
+])
+def test_a_bad_training_setting_is_refused_before_torch_loads(argv, message, tmp_path):
+    """The settings are checked before the trainer (torch, PyBullet) is imported, so a bad
+    flag is answered at once, with the field and what it may be."""
+    argv = ["train", "--config", "adaptive-curve", "--steps", "10", "--out", str(tmp_path / "r"),
+            *argv]
+    result = subprocess.run([sys.executable, "-c", PROBE.format(argv=argv, heavy=HEAVY)],
+                            capture_output=True, text=True, check=True)
+    assert message in result.stderr
+    assert result.stdout.strip().splitlines()[-1] == "[]", result.stdout[-500:]
+    assert not (tmp_path / "r").exists()
+
+
 def test_settings_modules_load_no_heavy_module():
     """What the pipeline imports at parse time (check_config, the registries) is as light."""
     modules = ("mlpcpg.train_config", "mlpcpg.evaluation.settings", "mlpcpg.configurations",
