@@ -8,7 +8,10 @@ Experiment facts are in workflows/config/ (validated by workflows/schemas/), mac
 (threads, resources, executor) in workflows/profiles/. See workflows/README.md.
 """
 
-from snakemake.utils import min_version, validate
+import yaml
+from snakemake.utils import min_version, update_config, validate
+
+from mlpcpg.pipeline_schema import SCHEMA, typed
 
 min_version("9.0")
 
@@ -16,6 +19,10 @@ min_version("9.0")
 configfile: os.path.join(workflow.basedir, "workflows/config/default.yaml")
 
 
+# `--config` values below the top level arrive as strings: typed by the schema, so that
+# `--config train='{steps: 100}'` and `--config 'seeds=[0, 1]'` work as a --configfile does
+update_config(config, typed(workflow.config_settings.overwrite_config,
+                            yaml.safe_load(SCHEMA.read_text())))
 validate(config, "workflows/schemas/config.schema.yaml")
 
 

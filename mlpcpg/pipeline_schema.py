@@ -74,6 +74,34 @@ def _expand(node: Any) -> Any:
     return out
 
 
+def typed(value: Any, node: dict) -> Any:
+    """A `--config` value typed as the schema `node` declares it. Snakemake reads each
+    `--config key=value` with YAML's BaseLoader, so below the top level every scalar arrives
+    as a string (`train='{steps: 100}'` gives {"steps": "100"}, `seeds=[0]` gives ["0"]); a
+    string where the schema allows no string becomes the null, boolean, integer or number it
+    spells. One it does not spell stays a string, for validation to name."""
+    if isinstance(value, dict):
+        properties = node.get("properties", {})
+        return {key: typed(item, properties.get(key, {})) for key, item in value.items()}
+    if isinstance(value, list):
+        return [typed(item, node.get("items", {})) for item in value]
+    kinds = node.get("type", [])
+    kinds = [kinds] if isinstance(kinds, str) else kinds
+    if not isinstance(value, str) or "string" in kinds or not kinds:
+        return value
+    if "null" in kinds and value in ("null", "~", ""):
+        return None
+    if "boolean" in kinds and value.lower() in ("true", "false"):
+        return value.lower() == "true"
+    for kind, parse in (("integer", int), ("number", int), ("number", float)):
+        if kind in kinds:
+            try:
+                return parse(value)
+            except ValueError:
+                pass
+    return value
+
+
 def schema() -> dict:
     """The pipeline config's schema: the template, expanded."""
     return _expand(yaml.safe_load(TEMPLATE.read_text()))

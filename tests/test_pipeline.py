@@ -111,6 +111,52 @@ def test_a_ppo_run_gets_its_options_and_a_core_per_worker(tmp_path):
     assert job_counts(result.stdout) == {"train": 1}
 
 
+def test_nested_and_list_config_overrides_work_as_a_configfile_does(tmp_path):
+    """Snakemake reads --config values below the top level as strings; the Snakefile types
+    them by the schema before validating."""
+    result = snakemake(tmp_path, "results/runs/adaptive-curve/seed0/policy.pt", "-n", "-p",
+                       "--config", "train={steps: 100, filters: false, target_entropy: null, "
+                       "temporal_weight: 1e-2}", "seeds=[0]", "configurations=[adaptive-curve]",
+                       "figures={seed: 0}")
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    assert job_counts(result.stdout) == {"train": 1}
+    for option in ("--steps 100 ", "--no-filters ", "--temporal-weight 0.01 "):
+        assert f" {option}" in result.stdout, option
+    assert "--target-entropy" not in result.stdout
+    bad = snakemake(tmp_path, "-n", "--config", "train={steps: many}")
+    assert bad.returncode != 0 and "'many' is not of type 'integer'" in bad.stdout + bad.stderr
+
+
+def test_values_are_typed_by_the_schema():
+    from mlpcpg.pipeline_schema import typed
+
+    schema = yaml.safe_load(SCHEMA.read_text())
+    assert typed({"train": {"steps": "100", "xi_bound": "1.5", "filters": "False",
+                            "target_entropy": "null", "cpg_init": "trot"},
+                  "seeds": ["0", "1"], "task": "steer", "unknown": {"x": "1"}}, schema) == \
+        {"train": {"steps": 100, "xi_bound": 1.5, "filters": False, "target_entropy": None,
+                   "cpg_init": "trot"},
+         "seeds": [0, 1], "task": "steer", "unknown": {"x": "1"}}
+
+
+def test_a_run_starts_with_its_training_jobs_and_expected_wall_time(tmp_path):
+    """The onstart line (workflows/rules/train.smk), here in --touch mode: no job runs."""
+    run_dir = tmp_path / "results" / "runs" / "adaptive-curve" / "seed0"
+    run_dir.mkdir(parents=True)
+    for name in ("policy.pt", "metrics.csv", "run.json"):
+        (run_dir / name).write_text("stand-in for a finished run\n")
+    (run_dir / "progress.json").write_text('{"step": 50000}')  # resumed half way
+    result = snakemake(tmp_path, "results/runs/adaptive-curve/seed0/policy.pt", "--cores", "2",
+                       "--touch", "--forcerun", "train", "--configfile", str(WALKING),
+                       "--config", "seeds=[0]", "configurations=[adaptive-curve]",
+                       "train={steps: 100000}")
+    assert result.returncode == 0, result.stderr[-3000:]
+    line = next(line for line in result.stdout.splitlines() if line.startswith("training: "))
+    assert line.startswith("training: 1 job, 50,000 environment steps in all (SAC with 1 "
+                           "update per step): expect about ")
+    assert "committed reference runs (results/reference)" in line
+
+
 def test_default_config_meets_the_experiment_design():
     """The paper's experiment: the four configurations of section IV and the external-phase
     baseline, at least 3 seeds, SAC with Table III's settings, the Fig. 4 filters and the
@@ -304,6 +350,7 @@ def test_smoke_pipeline_end_to_end(tmp_path):
     walk_checks = pd.read_csv(tmp_path / "results" / "tables" / "walk_checks.csv")
     config = {**yaml.safe_load(DEFAULT.read_text()), **yaml.safe_load(SMOKE.read_text())}
     assert len(walk_checks) == len(config["configurations"]) * len(config["seeds"])
+    assert f"training: {len(walk_checks)} jobs, " in result.stdout  # the onstart line
     again = snakemake(tmp_path, "figures", "tables", "-n", "--configfile", str(SMOKE))
     assert "Nothing to be done" in again.stdout + again.stderr
     report = snakemake(tmp_path, "--configfile", str(SMOKE), "--report",

@@ -67,3 +67,22 @@ else:
             " --task {params.task} --out '{params.out}' {params.options}"
             " --env-workers {params.env_workers} --threads {params.learner_threads}"
             " --resume --no-progress > {log} 2>&1"
+
+
+onstart:
+    # One line before the first job: how many training jobs and how long they will take here
+    # (mlpcpg/training_time.py: the rate of finished runs of the same learner work).
+    from mlpcpg.training_time import measured_rate, start_line, steps_done, work
+
+    steps_left = []
+    for job in workflow.dag.needrun_jobs():
+        if job.rule.name not in ("train", "train_group"):
+            continue
+        seeds = [job.wildcards.seed] if job.rule.name == "train" else config["seeds"]
+        steps_left.append(sum(
+            max(0, config["train"]["steps"] - steps_done(
+                f"results/runs/{job.wildcards.configuration}/seed{seed}"))
+            for seed in seeds))
+    key = work(config["train"])
+    print(start_line(steps_left, max(1, workflow.cores // (1 + helper_processes())), key,
+                     measured_rate(key), cluster=not workflow.local_exec), flush=True)
