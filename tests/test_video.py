@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pybullet as p
 import pytest
 import torch
 from PIL import Image
@@ -16,7 +17,12 @@ from mlpcpg.cli import main
 from mlpcpg.configurations import get_configuration
 from mlpcpg.evaluation.rollout import rollout
 from mlpcpg.figures.catalog import SCENARIOS
-from mlpcpg.figures.scene import follow_targets, scene_env
+from mlpcpg.figures.scene import (
+    FOLLOW_DISTANCE,
+    follow_targets,
+    following_camera,
+    scene_env,
+)
 from mlpcpg.figures.video import END_HOLD_S, record_video
 from mlpcpg.figures.video_settings import VideoSettings, frame_stride
 from mlpcpg.train import TrainConfig
@@ -153,6 +159,52 @@ def test_following_camera_goes_through_a_steady_walk_and_smooths_the_sway():
     heights = follow_targets(drop, dt)[:, 2]
     assert heights.min() > 0.2 - 0.02 and heights.max() < 0.5 + 0.02  # little overshoot
     assert np.count_nonzero(np.abs(np.diff(heights)) > 0.01) >= 5
+
+
+def image_points(camera, client, points, width, height) -> np.ndarray:
+    """Pixel (column, row) of world `points` (n, 3) in the camera's picture."""
+    view, proj = (np.array(m).reshape(4, 4).T for m in camera.matrices(client, width, height))
+    clip = (proj @ view @ np.c_[points, np.ones(len(points))].T).T
+    ndc = clip[:, :2] / clip[:, 3:]
+    return np.c_[(ndc[:, 0] + 1) / 2 * width, (1 - ndc[:, 1]) / 2 * height]
+
+
+def test_the_video_camera_follows_the_base_from_2_m_with_the_feet_in_the_frame():
+    """Along a 1 m/s walk the camera's target moves with the base, 2 m from it; in the
+    default 640 x 360 frame the standing robot's feet, hips and trunk are inside the picture,
+    the robot over a quarter of its height (a frame rendered to check the size)."""
+    settings = VideoSettings()
+    assert (settings.width, settings.height) == (640, 360)
+    dt = 0.04
+    env = scene_env("flat", {}, 1.0)
+    try:
+        env.reset(seed=0)
+        base, _ = p.getBasePositionAndOrientation(env.robot, physicsClientId=env.client)
+        feet = np.array([s[0] for s in p.getLinkStates(env.robot, env.foot_links,
+                                                         physicsClientId=env.client)])
+        hips = np.array([s[0] for s in p.getLinkStates(env.robot, env.hip_links,
+                                                         physicsClientId=env.client)])
+        t = np.arange(76) * dt
+        walk = np.asarray(base) + np.c_[1.0 * t, np.zeros_like(t), np.zeros_like(t)]
+        view = following_camera(walk, dt)
+        for i in (0, 40, 75):
+            camera = view({"time": t[i]})
+            assert camera.distance == FOLLOW_DISTANCE
+            assert camera.target[:2] == pytest.approx(tuple(walk[i, :2]), abs=1e-6)
+            assert camera.target[2] < walk[i, 2]  # aimed below the trunk, toward the feet
+        camera = view({"time": t[40]})
+        shift = walk[40] - walk[0]
+        trunk_top = np.asarray(base) + np.array([0.0, 0.0, 0.15])
+        pixels = image_points(camera, env.client, np.vstack([feet, hips, trunk_top]) + shift,
+                              settings.width, settings.height)
+        margin = 0.05 * settings.height
+        assert (pixels[:, 0] > margin).all() and (pixels[:, 0] < settings.width - margin).all()
+        assert (pixels[:, 1] > margin).all() and (pixels[:, 1] < settings.height - margin).all()
+        assert pixels[:4, 1].max() - pixels[-1, 1] > 0.25 * settings.height
+        frame = camera.render(env.client, settings.width, settings.height)
+        assert frame.shape == (360, 640, 3) and frame.std() > 10
+    finally:
+        env.close()
 
 
 def test_rollout_observes_the_state_after_reset_first(tmp_path):

@@ -343,12 +343,22 @@ class JueyingEnv(gym.Env):
         return render_rgb(self.client, pos)
 
 
-def render_rgb(client: int, target, width: int = 320, height: int = 240,
-               distance: float = 2.5, yaw: float = 30.0, pitch: float = -20.0) -> np.ndarray:
-    """A TinyRenderer (CPU, headless) snapshot looking at `target`, shape (height, width, 3)."""
+def camera_matrices(client: int, target, width: int, height: int, distance: float, yaw: float,
+                    pitch: float, fov: float) -> tuple[tuple, tuple]:
+    """PyBullet's view and projection matrices (column-major 4 x 4, OpenGL) of a camera
+    `distance` [m] from `target` (world, m) at `yaw`, `pitch` [deg], with a vertical field of
+    view `fov` [deg]."""
     view = p.computeViewMatrixFromYawPitchRoll(list(target), distance, yaw, pitch, 0, 2,
                                                physicsClientId=client)
-    proj = p.computeProjectionMatrixFOV(60, width / height, 0.05, 50, physicsClientId=client)
+    proj = p.computeProjectionMatrixFOV(fov, width / height, 0.05, 50, physicsClientId=client)
+    return view, proj
+
+
+def render_rgb(client: int, target, width: int = 320, height: int = 240,
+               distance: float = 2.5, yaw: float = 30.0, pitch: float = -20.0,
+               fov: float = 60.0) -> np.ndarray:
+    """A TinyRenderer (CPU, headless) snapshot looking at `target`, shape (height, width, 3)."""
+    view, proj = camera_matrices(client, target, width, height, distance, yaw, pitch, fov)
     _, _, rgba, _, _ = p.getCameraImage(width, height, view, proj,
                                         renderer=p.ER_TINY_RENDERER, physicsClientId=client)
     return np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]

@@ -3,10 +3,11 @@ TinyRenderer: what `mlpcpg snapshots` (a fixed camera, a few frames for the over
 and `mlpcpg video` (a camera following the robot, every k-th policy step) share.
 
 Both cameras look from the side (+x to the right, slightly down), aimed with the base path of
-a first rollout (`measure_path`): the fixed one at its middle, the following one along it,
-smoothed. A `FrameRecorder`, the `observe` hook of a second, identical rollout
-(`mlpcpg.evaluation.rollout.rollout`), photographs the state each policy step reached, the
-state after reset included.
+a first rollout (`measure_path`): the fixed one at its middle, from as far as the whole path
+needs; the following one (`following_camera`) along it, smoothed, from about 2 m, aimed below
+the trunk so that the legs and the feet on the ground fill the frame. A `FrameRecorder`, the
+`observe` hook of a second, identical rollout (`mlpcpg.evaluation.rollout.rollout`),
+photographs the state each policy step reached, the state after reset included.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from torch import nn
 
-from mlpcpg.envs.jueying import JueyingEnv, render_rgb
+from mlpcpg.envs.jueying import JueyingEnv, camera_matrices, render_rgb
 from mlpcpg.evaluation.rollout import rollout
 from mlpcpg.evaluation.settings import make_env
 from mlpcpg.figures.catalog import SCENARIOS
@@ -28,6 +29,13 @@ CAMERA_YAW_DEG, CAMERA_PITCH_DEG = 0.0, -15.0  # side view, looking slightly dow
 MIN_CAMERA_DISTANCE = 2.5  # [m]
 FRAME_MARGIN = 0.7  # [m] kept in view beyond the base path on each side (half body + legs)
 FOLLOW_SMOOTHING_S = 0.3  # [s] of the following camera's path: a 2 Hz sway kept 0.1 %, 1 Hz 17 %
+# The following camera: 2 m from a point 0.2 m below the base (between trunk and feet), with a
+# 45 deg vertical field of view: at 640 x 360 the standing robot (0.63 m from feet to trunk
+# top) is about 140 px tall, its 0.85 m trunk about 200 px long, the ground under the feet in
+# the frame.
+FOLLOW_DISTANCE = 2.0  # [m]
+FOLLOW_TARGET_DROP = 0.2  # [m]
+FOLLOW_FOV_DEG = 45.0
 
 
 def check_scenario(scenario: str) -> None:
@@ -45,14 +53,21 @@ def scene_env(scenario: str, trained: dict, seconds: float) -> JueyingEnv:
 
 @dataclass(frozen=True)
 class Camera:
-    """Where the camera looks: `target` (world, m) from `distance` [m]."""
+    """Where the camera looks: `target` (world, m) from `distance` [m], with a vertical field
+    of view `fov` [deg]."""
 
     target: tuple[float, float, float]
     distance: float
+    fov: float = RENDER_FOV_DEG
 
     def render(self, client: int, width: int, height: int) -> np.ndarray:
         return render_rgb(client, self.target, width, height, self.distance, CAMERA_YAW_DEG,
-                          CAMERA_PITCH_DEG)
+                          CAMERA_PITCH_DEG, self.fov)
+
+    def matrices(self, client: int, width: int, height: int) -> tuple[tuple, tuple]:
+        """The view and projection matrices `render` uses (`camera_matrices`)."""
+        return camera_matrices(client, self.target, width, height, self.distance,
+                               CAMERA_YAW_DEG, CAMERA_PITCH_DEG, self.fov)
 
 
 def camera_for_path(x: np.ndarray, y: np.ndarray, z: np.ndarray, aspect: float) -> Camera:
@@ -81,6 +96,19 @@ def follow_targets(path: np.ndarray, dt: float,
     m0, m1 = w @ path, (w * lag) @ path
     # weighted least squares of path ~ c0 + c1 * lag; the target is c0
     return (s2[:, None] * m0 - s1[:, None] * m1) / (s0 * s2 - s1**2)[:, None]
+
+
+def following_camera(path: np.ndarray, dt: float) -> Callable[[dict], Camera]:
+    """The camera of a video as a function of a step's info (its `time`): from the side,
+    FOLLOW_DISTANCE from the smoothed base path (`follow_targets` of `path`, the base positions
+    (n, 3) of a first rollout, `dt` [s] apart) lowered by FOLLOW_TARGET_DROP."""
+    targets = follow_targets(path, dt) - np.array([0.0, 0.0, FOLLOW_TARGET_DROP])
+
+    def view(info: dict) -> Camera:
+        x, y, z = targets[min(round(info["time"] / dt), len(targets) - 1)]
+        return Camera((float(x), float(y), float(z)), FOLLOW_DISTANCE, FOLLOW_FOV_DEG)
+
+    return view
 
 
 def measure_path(actor: nn.Module, scenario: str, trained: dict, seconds: float, seed: int,

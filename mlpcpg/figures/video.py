@@ -3,11 +3,11 @@
 `record_video` runs the deterministic policy for one episode (until it falls or the time limit)
 in the scene's environment as the policy trained in it (e.g. without filters), from rest with
 mild joint noise and `speed` m/s commanded straight ahead, like the snapshots. A side-view
-camera follows the base along its smoothed path (measured by a first, identical rollout:
-mlpcpg.figures.scene.follow_targets) and photographs the state after reset and after every
-k-th policy step (k = 25 Hz / fps), and the last state reached if a fall ends the episode
-between two of them. Each frame is shown for the episode time until the next one (real time),
-the last for `END_HOLD_S` before the GIF loops.
+camera 2 m away follows the base along its smoothed path (measured by a first, identical
+rollout: mlpcpg.figures.scene.following_camera), legs and feet in the frame, and photographs
+the state after reset and after every k-th policy step (k = 25 Hz / fps), and the last state
+reached if a fall ends the episode between two of them. Each frame is shown for the episode
+time until the next one (real time), the last for `END_HOLD_S` before the GIF loops.
 
 It writes `<out>/<scenario>.gif` and `<out>/<scenario>.json`: provenance (config, seed,
 package version, git commit) and the outcome: whether and when the robot fell, the episode
@@ -28,11 +28,9 @@ from mlpcpg.envs.config import EnvConfig
 from mlpcpg.evaluation.rollout import rollout
 from mlpcpg.evaluation.settings import initial_cpg, trained_env
 from mlpcpg.figures.scene import (
-    MIN_CAMERA_DISTANCE,
-    Camera,
     FrameRecorder,
     check_scenario,
-    follow_targets,
+    following_camera,
     measure_path,
     scene_env,
 )
@@ -72,13 +70,8 @@ def record_video(checkpoint: Path, scenario: str, out_dir: Path,
     stride = frame_stride(settings.fps, dt)  # at the trained env's rate, should it differ
 
     command = np.array([settings.speed, 0.0, 0.0])
-    targets = follow_targets(
+    view = following_camera(
         measure_path(actor, scenario, trained, settings.seconds, settings.seed, command), dt)
-
-    def view(info: dict) -> Camera:
-        target = targets[min(round(info["time"] / dt), len(targets) - 1)]
-        return Camera((float(target[0]), float(target[1]), float(target[2])),
-                      MIN_CAMERA_DISTANCE)
 
     env = scene_env(scenario, trained, settings.seconds)
     try:

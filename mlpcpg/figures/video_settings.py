@@ -32,8 +32,8 @@ class VideoSettings:
                             gt=0, unit="s")
     fps: float = option(12.5, "frames per second of episode time: the policy rate (25 Hz) "
                         "divided by a whole number", gt=0, le=POLICY_RATE_HZ, unit="Hz")
-    width: int = option(320, "frame width", ge=16, unit="px")
-    height: int = option(240, "frame height", ge=16, unit="px")
+    width: int = option(640, "frame width", ge=16, unit="px")
+    height: int = option(360, "frame height", ge=16, unit="px")
     speed: float = option(1.0, "forward command", ge=0, unit="m/s")
     seed: int = option(0, "initial-state seed (joint noise, CPG state, cube throws)", ge=0)
 

@@ -41,8 +41,8 @@ snapshots:  # Fig. 1 and 10
 videos:  # rollout GIFs of every trained policy, one per scene (mlpcpg video)
   seconds: 10.0
   fps: 12.5  # 25 Hz / k
-  width: 320
-  height: 240
+  width: 640  # [px] the camera 2 m from the robot: about 140 px from feet to trunk top
+  height: 360
   speed: 1.0  # [m/s]
   seed: 0
 walk_check:  # does each policy walk, hold its heading and turn (mlpcpg walk-check)

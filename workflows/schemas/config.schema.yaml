@@ -618,12 +618,12 @@ properties:
       width:
         type: integer
         minimum: 16
-        default: 320
+        default: 640
         description: '[px] frame width (`--width`)'
       height:
         type: integer
         minimum: 16
-        default: 240
+        default: 360
         description: '[px] frame height (`--height`)'
       speed:
         type: number
