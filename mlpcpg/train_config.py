@@ -3,7 +3,7 @@
 Every field is declared once with `mlpcpg.options.option` (default, help, bounds), and from that
 declaration come its validation, its `mlpcpg train --<field-name>` flag and (checked by
 tests/test_pipeline.py) its key in the pipeline config's `train` block. Options marked "not
-from the paper" are choices of the walking campaign (results/reference/README.md).
+from the paper" are choices of the walking campaign (results/reference/CAMPAIGN.md).
 """
 
 from __future__ import annotations

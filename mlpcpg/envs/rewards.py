@@ -3,7 +3,7 @@
 Every term is an RBF kernel (eq. 7) or an indicator and lies in [0, 1]; the weights are those of
 Table V (they sum to 31, so the total reward lies in [0, 1]).
 
-Choices the paper leaves open (the README lists every such choice), made here:
+Choices the paper leaves open (docs/spec.md lists every such choice), made here:
 
 * v_x, v_y and the angular velocities are expressed in the heading frame (the base frame turned
   by the base yaw only); v_z is the world vertical velocity.

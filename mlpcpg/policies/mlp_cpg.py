@@ -1,6 +1,6 @@
 """The MLP-CPG actor (section III-D): a feedback MLP modulating 12 coupled Hopf oscillators.
 
-Feedback bounds the paper leaves open (the README lists every such choice), chosen here:
+Feedback bounds the paper leaves open (docs/spec.md lists every such choice), chosen here:
 * f in [0, 3] Hz (paper), one frequency for all oscillators;
 * kappa in [-0.8, 0.6], so the target amplitude eta + kappa of hip pitch and knee (eta = 0.8)
   spans [0, 1.4]: the policy can stop a joint's oscillation, and with gamma dt = 0.48 the
@@ -10,7 +10,7 @@ Feedback bounds the paper leaves open (the README lists every such choice), chos
   and the joint-range rescaling, 0.8 swings the hip pitch by about +-1 rad, which topples the
   untrained robot within about a second;
 * xi in [-xi_bound, xi_bound] rad/s, by default 2 pi (at most one extra cycle per second);
-  what trained policies do with it is in results/reference/README.md;
+  what trained policies do with it is in results/reference/CAMPAIGN.md;
 * chi in [-1, 1] (pre-tanh units, the same as psi);
 * sigma in [0.05, 0.5] (see policies/base.py).
 

@@ -136,7 +136,7 @@ def test_sac_update_speed(benchmark):
 def test_torch_compile_speed(benchmark, compiled):
     """The issue's idea "torch.compile if it pays", measured: the update with the actor's or
     the critics' forward compiled by TorchInductor, against the eager update in the same run
-    (the README gives the numbers)."""
+    (docs/performance.md gives the numbers)."""
     torch.set_num_threads(1)
     torch.manual_seed(0)
     actor = MLPCPGActor(OBS_DIM)
