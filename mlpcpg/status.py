@@ -7,10 +7,10 @@ end of a run) and the settings record inside `checkpoint.pt`, read without torch
 
 A run is
 * done: its step reached its budget;
-* stopped: its process is gone: `progress.json` names a process (`pid` on `host`) that is not
-  alive on this host, or its heartbeat (`updated`, else the file's modification time, as in
-  runs written before the pid was recorded) is older than `stale_after_s`: 3 times the longest
-  the training loop waits between two reports;
+* stopped: its process is gone: `progress.json` names a process (`pid` on `host`) of this
+  host that is not alive, or, where the process cannot be asked (another host, or a run written
+  before the pid was recorded), its heartbeat (`updated`, else the file's modification time)
+  is older than `stale_after_s`: 3 times the longest the training loop waits between reports;
 * running otherwise.
 
 Its settings are named by the pipeline config file that makes them (`workflows/config/*.yaml`
@@ -99,8 +99,11 @@ def run_state(record: dict, age_s: float, stale_s: float,
     old."""
     if record["step"] >= record["steps"]:
         return "done", ""
-    here = (host or socket.gethostname()) == record.get("host")
-    if here and record.get("pid") is not None and not process_alive(int(record["pid"])):
+    if record.get("pid") is not None and record.get("host") == (host or socket.gethostname()):
+        # its process can be asked: alive is running, even while an evaluation holds the
+        # next report back
+        if process_alive(int(record["pid"])):
+            return "running", ""
         return "stopped", f"process {record['pid']} gone"
     if age_s > stale_s:
         return "stopped", f"silent {format_age(age_s)}"

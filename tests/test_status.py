@@ -62,6 +62,8 @@ def dead_pid() -> int:
 def test_a_run_whose_process_is_gone_reads_as_stopped(tmp_path):
     here = socket.gethostname()
     write_run(tmp_path / "alive", pid=os.getpid(), host=here)
+    write_run(tmp_path / "evaluating", pid=os.getpid(), host=here,  # alive, silent a while
+              updated="2026-01-01T00:00:00+00:00")
     write_run(tmp_path / "killed", pid=dead_pid(), host=here)
     write_run(tmp_path / "elsewhere", pid=dead_pid(), host="another-host")  # pid not checkable
     write_run(tmp_path / "done", step=1000, pid=dead_pid(), host=here)
@@ -75,6 +77,7 @@ def test_a_run_whose_process_is_gone_reads_as_stopped(tmp_path):
     assert rows["killed"]["state"].startswith("stopped (process ")
     assert rows["killed"]["ETA"] == "-"
     assert rows["elsewhere"]["state"] == "running"
+    assert rows["evaluating"]["state"] == "running"
     assert rows["done"]["state"] == "done" and rows["done"]["ETA"] == "done"
     assert rows["silent"]["state"].startswith("stopped (silent ")
     assert rows["old-format"]["state"] == "stopped (silent 60 min)"
