@@ -19,7 +19,7 @@ def _add_train(sub: argparse._SubParsersAction) -> None:
 
     p = sub.add_parser("train", help="train one configuration and seed with SAC (or PPO)",
                        description="Every TrainConfig, SACConfig and PPOConfig field is an "
-                                   "option (mlpcpg/train_config.py, mlpcpg/rl/sac.py, "
+                                   "option (mlpcpg/train_config.py, mlpcpg/rl/sac_settings.py, "
                                    "mlpcpg/rl/ppo_settings.py).")
     p.add_argument("--out", type=Path, required=True, help="run directory")
     add_arguments(p, TrainConfig, required=("configuration", "steps"))
@@ -29,17 +29,20 @@ def _add_train(sub: argparse._SubParsersAction) -> None:
                   PPOConfig, prefix="ppo_")
     p.add_argument("--seeds", type=int, nargs="+", metavar="SEED",
                    help="train the configuration once per seed, as one group in one learner "
-                        "(mlpcpg/group_train.py), instead of --seed; OUT names the runs' "
+                        "(mlpcpg/training/group.py), instead of --seed; OUT names the runs' "
                         "folders with {seed}, e.g. results/runs/adaptive-curve/seed{seed}")
     p.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
     p.add_argument("--overwrite", action="store_true",
                    help="start afresh in an OUT that already holds a run")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--no-progress", action="store_true",
+                   help="no progress bar: a progress line every 30 s or 1,000 steps instead")
+    p.add_argument("--no-tensorboard", action="store_true",
+                   help="no TensorBoard event files beside metrics.csv")
 
 
 def _run_train(args: argparse.Namespace) -> None:
-    from mlpcpg.train import train
     from mlpcpg.train_config import TrainConfig
+    from mlpcpg.training.dispatch import run_folders, train, train_group
 
     if args.seeds is not None and args.seed != TrainConfig.seed:
         raise ValueError("pass --seed or --seeds, not both")
@@ -47,12 +50,10 @@ def _run_train(args: argparse.Namespace) -> None:
                          sac=SACConfig(**from_arguments(args, SACConfig)),
                          ppo=PPOConfig(**from_arguments(args, PPOConfig, prefix="ppo_")))
     options = {"resume": args.resume, "progress": not args.no_progress,
-               "overwrite": args.overwrite}
+               "overwrite": args.overwrite, "tensorboard": not args.no_tensorboard}
     if args.seeds is None:
         paths = [train(config, args.out, **options)]
     else:
-        from mlpcpg.group_train import run_folders, train_group
-
         paths = train_group(config, args.seeds, run_folders(args.out, args.seeds), **options)
     for path in paths:
         print(f"checkpoint: {path}")
@@ -86,10 +87,10 @@ def _add_walk_check(sub: argparse._SubParsersAction) -> None:
 
 def _run_walk_check(args: argparse.Namespace) -> None:
     from mlpcpg.checkpoint import load_policy
-    from mlpcpg.evaluation.rollout import walking_episodes
     from mlpcpg.evaluation.schema import MOTION_SOURCES, READING_PREFIX, WALK_FREQUENCIES
     from mlpcpg.evaluation.statistics import format_rate
     from mlpcpg.evaluation.walk_checks import EPISODES_NOTE, GAIT_COLUMNS
+    from mlpcpg.evaluation.walking import walking_episodes
     from mlpcpg.io import atomic_write_json
     from mlpcpg.provenance import provenance
     from mlpcpg.train_config import TrainConfig, make_env
@@ -176,7 +177,7 @@ def _run_status(args: argparse.Namespace) -> None:
 
     import pandas as pd
 
-    from mlpcpg.run_folder import format_duration
+    from mlpcpg.training.progress import format_duration
 
     records = [{"run": str(path.parent.relative_to(args.folder)), **json.loads(path.read_text())}
                for path in sorted(Path(args.folder).rglob("progress.json"))]
@@ -217,7 +218,7 @@ def main(argv: list[str] | None = None) -> int:
         elif args.command == "learning-table":
             _run_learning_table(args)
         elif args.command == "export-policy":
-            from mlpcpg.run_folder import export_policy
+            from mlpcpg.training.run_folder import export_policy
 
             print(f"policy: {export_policy(args.checkpoint, args.out)}")
         elif args.command in evaluation_cli.COMMANDS:

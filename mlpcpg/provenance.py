@@ -23,10 +23,11 @@ import mlpcpg
 #: (recorded in `arithmetic()` where set).
 ISA_VARIABLES = ("ATEN_CPU_CAPABILITY", "MKL_ENABLE_INSTRUCTIONS", "MKL_CBWR",
                  "ONEDNN_MAX_CPU_ISA")
-#: Run records: the wall time of a run [s] (mlpcpg.run_folder.run_record).
+#: Run records: the wall time of a run [s] (mlpcpg.training.run_folder.run_record).
 WALL_TIME_KEY = "wall_time_s"
 #: Run records: every resumption of the run under other arithmetic than its checkpoint's
-#: (mlpcpg.run_folder.RunFolder.start), a list of {"step", "changes", "checkpoint_arithmetic"}.
+#: (mlpcpg.training.run_folder.RunFolder.start), a list of {"step", "changes",
+#: "checkpoint_arithmetic"}.
 RESUMED_KEY = "resumed_under_other_arithmetic"
 #: The keys of a provenance or run record that tell the circumstances of an output's making
 #: (when, from which commit, on which machine and arithmetic, how long), not what it was made

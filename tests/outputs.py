@@ -9,7 +9,8 @@ Two runs agree on what an output holds, not on the circumstances of its making:
 * in every file, an absolute path under the folder the run wrote into reads relative to it.
 Not compared at all (`comparable` gives None): binaries whose bytes hold more than their
 content (`BINARY_SUFFIXES`: zip archives with timestamps, matplotlib's PNG and PDF metadata)
-and wall-clock records (`WALL_CLOCK_FILES`, and the logs and benchmarks under `WALL_CLOCK_FOLDERS`).
+and wall-clock records (`WALL_CLOCK_FILES`, TensorBoard's event files, and the logs and
+benchmarks under `WALL_CLOCK_FOLDERS`).
 
 Runs on one machine only: outputs of other arithmetic may differ in their last bits
 (mlpcpg.provenance).
@@ -27,6 +28,8 @@ from mlpcpg.provenance import PROVENANCE_KEYS
 
 BINARY_SUFFIXES = (".pt", ".npz", ".png", ".pdf")
 WALL_CLOCK_FILES = ("timing.csv", "progress.json")  # a run's speed and where it is
+#: TensorBoard's event files: their names and records hold the wall time of their writing.
+EVENTS_PREFIX = "events.out.tfevents."
 WALL_CLOCK_FOLDERS = ("results/logs", "results/benchmarks")  # job logs, Snakemake benchmarks
 ROOT_MARK = "<root>"  # what an absolute path under the run's folder begins with
 
@@ -54,7 +57,8 @@ def comparable(path: Path, root: Path | None = None) -> object:
     """What two runs' copies of the output at `path` must agree on (module docstring), or None
     for a file not compared. `root`: the folder the run wrote into."""
     path = Path(path)
-    if path.suffix in BINARY_SUFFIXES or path.name in WALL_CLOCK_FILES:
+    if path.suffix in BINARY_SUFFIXES or path.name in WALL_CLOCK_FILES or \
+            path.name.startswith(EVENTS_PREFIX):
         return None
     data = path.read_bytes()
     if root is not None:
@@ -71,11 +75,14 @@ def comparable(path: Path, root: Path | None = None) -> object:
 def comparable_tree(root: Path, folders: Sequence[str] = ("results", "paper_figures")) -> dict:
     """Every output file under `folders` of `root`, by its path relative to `root`, with what
     of it is compared (`comparable`; None for a file only its presence is compared of), the
-    wall-clock folders left out."""
+    wall-clock folders left out; a folder's TensorBoard event files as one, named by their
+    prefix (their names hold the time, host and process of their writing)."""
     files = {}
     for folder in folders:
         for path in sorted((Path(root) / folder).rglob("*")):
             relative = path.relative_to(root).as_posix()
+            if path.name.startswith(EVENTS_PREFIX):
+                relative = path.parent.relative_to(root).as_posix() + f"/{EVENTS_PREFIX}*"
             if path.is_file() and not relative.startswith(
                     tuple(f"{wall_clock}/" for wall_clock in WALL_CLOCK_FOLDERS)):
                 files[relative] = comparable(path, root)

@@ -12,7 +12,7 @@ from mlpcpg.checkpoint import save_checkpoint
 from mlpcpg.cli import main
 from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.evaluation.schema import AGGREGATE_TABLES, ID_COLUMNS, TABLES
-from mlpcpg.train import TrainConfig
+from mlpcpg.train_config import TrainConfig
 
 TINY = ["--sweep-seconds", "2", "--warmup-seconds", "0.5", "--speed-step", "2",
         "--frequency-window-seconds", "1", "--ramp-seconds", "1", "--ramp-hold-seconds", "1",

@@ -1,4 +1,4 @@
-"""A group of runs in one learner (mlpcpg/group_train.py): run folders, determinism, resume."""
+"""A group of runs in one learner (mlpcpg/training/group.py): run folders, determinism, resume."""
 
 import json
 import random
@@ -17,14 +17,9 @@ import torch
 
 from mlpcpg.checkpoint import load_checkpoint, load_policy, save_checkpoint
 from mlpcpg.cli import main
-from mlpcpg.group_train import (
-    NEXT_CHECKPOINT,
-    GroupTrainer,
-    run_folders,
-    settle_checkpoints,
-    train_group,
-)
-from mlpcpg.train import TrainConfig, Trainer, train
+from mlpcpg.train_config import TrainConfig
+from mlpcpg.training.dispatch import run_folders, train, train_group, trainer
+from mlpcpg.training.run_folder import NEXT_CHECKPOINT, settle_checkpoints
 
 pytestmark = pytest.mark.numerics
 GROUP_TINY = TrainConfig(steps=160, learning_starts=40, log_interval=40, eval_interval=80,
@@ -182,16 +177,16 @@ def test_a_group_resumes_only_as_a_whole_and_with_its_size(group_run, tmp_path, 
     (partial / "seed0").mkdir(parents=True)
     shutil.copy(group_run / "seed0" / "checkpoint.pt", partial / "seed0" / "checkpoint.pt")
     with pytest.raises(ValueError, match="seed 0 is at step 160, seed 1 has no checkpoint"):
-        GroupTrainer(GROUP_TINY, SEEDS, run_folders(partial / "seed{seed}", SEEDS),
-                     resume=True, progress=False)
+        trainer(GROUP_TINY, run_folders(partial / "seed{seed}", SEEDS), SEEDS, resume=True,
+                progress=False)
     # a run of a group of two, resumed alone or in a group of one: another run, afresh
     for resume_alone in (
-            lambda out: Trainer(GROUP_TINY, out, resume=True, progress=False),
-            lambda out: GroupTrainer(GROUP_TINY, (0,), [out], resume=True, progress=False)):
+            lambda out: trainer(GROUP_TINY, [out], resume=True, progress=False),
+            lambda out: trainer(GROUP_TINY, [out], (0,), resume=True, progress=False)):
         out = tmp_path / "alone"
         out.mkdir(exist_ok=True)
         shutil.copy(group_run / "seed0" / "checkpoint.pt", out / "checkpoint.pt")
-        resume_alone(out)
+        resume_alone(out).algorithm.close()
         assert "other settings (group size" in capsys.readouterr().err
         assert (out / "checkpoint.stale.pt").exists()
 
@@ -209,10 +204,10 @@ def test_the_cli_names_each_run_folder_of_a_group(tmp_path, capsys):
 
 def test_a_gpu_learner_is_for_groups_and_needs_a_gpu(tmp_path):
     with pytest.raises(ValueError, match="is for a group of runs: pass --seeds"):
-        Trainer(replace(GROUP_TINY, device="cuda"), tmp_path, progress=False)
+        trainer(replace(GROUP_TINY, device="cuda"), [tmp_path], progress=False)
     if not torch.cuda.is_available():
         with pytest.raises(ValueError, match="finds no GPU"):
-            GroupTrainer(replace(GROUP_TINY, device="cuda"), (0,), [tmp_path], progress=False)
+            trainer(replace(GROUP_TINY, device="cuda"), [tmp_path], (0,), progress=False)
 
 
 @pytest.mark.skipif(not torch.cuda.is_available(), reason="needs a GPU")
@@ -225,8 +220,7 @@ def test_a_group_on_the_gpu_writes_cpu_run_folders_and_resumes(tmp_path):
         assert all(t.device.type == "cpu" for t in actor.state_dict().values())
         payload = torch.load(folder / "checkpoint.pt", weights_only=False)
         assert all(t.device.type == "cpu" for t in payload["agent"].values())
-    resumed = GroupTrainer(replace(config, steps=120), SEEDS, folders, resume=True,
-                           progress=False)
-    assert resumed.runs[0].step == 80
+    resumed = trainer(replace(config, steps=120), folders, SEEDS, resume=True, progress=False)
+    assert resumed.step == 80
     resumed.run()
     assert pd.read_csv(folders[1] / "metrics.csv")["step"].tolist()[-1] == 120

@@ -16,7 +16,9 @@ from mlpcpg.rl.batch_renorm import EPS, MOMENTUM, BatchRenorm
 from mlpcpg.rl.critic import TwinQ
 from mlpcpg.rl.ensemble import StackedSAC
 from mlpcpg.rl.sac import SAC, SACConfig
-from mlpcpg.train import TrainConfig, Trainer, train
+from mlpcpg.train_config import TrainConfig
+from mlpcpg.training.dispatch import train, trainer
+from mlpcpg.training.loop import TrainingLoop
 
 X = torch.tensor([[[1.0], [3.0]]])  # one group, a batch of two, one feature
 BATCH_STD = math.sqrt(1.0 + EPS)  # its batch mean is 2, its biased variance 1
@@ -190,19 +192,19 @@ def test_a_resumed_run_of_each_learner_is_the_uninterrupted_run(learner, tmp_pat
                   updates_per_step=2)
     config = replace(TINY, sac=sac)
     train(config, tmp_path / "whole", progress=False)
-    checkpoint = Trainer._checkpoint
+    checkpoint = TrainingLoop._checkpoint
 
-    def checkpoint_then_die(trainer: Trainer, t0: float) -> dict:
-        payload = checkpoint(trainer, t0)
-        if trainer.step < trainer.config.steps:
+    def checkpoint_then_die(loop: TrainingLoop, t0: float) -> list[dict]:
+        payloads = checkpoint(loop, t0)
+        if loop.step < loop.config.steps:
             raise _Killed
-        return payload
+        return payloads
 
-    monkeypatch.setattr(Trainer, "_checkpoint", checkpoint_then_die)
+    monkeypatch.setattr(TrainingLoop, "_checkpoint", checkpoint_then_die)
     with pytest.raises(_Killed):
         train(config, tmp_path / "killed", progress=False)
     monkeypatch.undo()
-    resumed = Trainer(config, tmp_path / "killed", resume=True, progress=False)
+    resumed = trainer(config, [tmp_path / "killed"], resume=True, progress=False)
     assert 60 <= resumed.step < 240
     resumed.run()
     assert (tmp_path / "killed" / "metrics.csv").read_text() == \

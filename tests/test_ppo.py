@@ -16,13 +16,15 @@ from mlpcpg.checkpoint import load_checkpoint, load_policy
 from mlpcpg.configurations import get_configuration
 from mlpcpg.envs.jueying import OBS_DIM
 from mlpcpg.envs.vec_env import OBS_GROUP, JueyingVecEnv
-from mlpcpg.rl.ppo import PPOConfig, make_runner, runner_config, train_ppo
 from mlpcpg.rl.ppo.algorithm import successor_positions
+from mlpcpg.rl.ppo.config import make_runner, runner_config
 from mlpcpg.rl.ppo.cpg_env import STATE_GROUP, CPGStateEnv
 from mlpcpg.rl.ppo.mirror import mirror_batch
 from mlpcpg.rl.ppo.models import CPGActorModel
+from mlpcpg.rl.ppo_settings import PPOConfig
 from mlpcpg.symmetry import action_mirror, observation_mirror
-from mlpcpg.train import TrainConfig, make_env, train
+from mlpcpg.train_config import TrainConfig, make_env
+from mlpcpg.training.dispatch import train
 
 TINY_PPO = PPOConfig(num_envs=4, workers=0, num_steps_per_env=8, num_mini_batches=2,
                      num_learning_epochs=2)
@@ -201,7 +203,7 @@ def test_runner_learns_with_mirror_augmentation_and_loss():
 @pytest.fixture(scope="module")
 def tiny_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("ppo-run")
-    train_ppo(TINY, out, progress=False)
+    train(TINY, out, progress=False)
     return out
 
 
@@ -227,26 +229,26 @@ def test_run_folder_is_that_of_the_sac_trainer(tiny_run):
 
 def test_baseline_trains_and_loads(tmp_path):
     train(replace(TINY, configuration="baseline-phase-mlp", steps=32), tmp_path,
-          progress=False)  # mlpcpg.train.train dispatches on algo
+          progress=False)  # train dispatches on algo
     actor, _ = load_policy(tmp_path / "policy.pt", "baseline-phase-mlp")
     assert type(actor).__name__ == "PhaseMLPActor"
 
 
 @pytest.mark.numerics
 def test_same_seed_same_metrics_on_any_number_of_workers(tiny_run, tmp_path):
-    train_ppo(replace(TINY, ppo=replace(TINY_PPO, workers=2)), tmp_path, progress=False)
+    train(replace(TINY, ppo=replace(TINY_PPO, workers=2)), tmp_path, progress=False)
     assert comparable(tmp_path / "metrics.csv") == comparable(tiny_run / "metrics.csv")
 
 
 @pytest.mark.numerics
 def test_resume_continues_and_refuses_changed_settings(tiny_run, tmp_path):
     shutil.copytree(tiny_run, tmp_path / "run")
-    train_ppo(replace(TINY, steps=160), tmp_path / "run", resume=True, progress=False)
+    train(replace(TINY, steps=160), tmp_path / "run", resume=True, progress=False)
     metrics = pd.read_csv(tmp_path / "run" / "metrics.csv")
     assert metrics["step"].tolist() == [32, 64, 96, 128, 160]
     assert load_checkpoint(tmp_path / "run" / "checkpoint.pt")["progress"]["step"] == 160
-    train_ppo(replace(TINY, steps=160, ppo=replace(TINY_PPO, clip_param=0.1)),
-              tmp_path / "run", resume=True, progress=False)
+    train(replace(TINY, steps=160, ppo=replace(TINY_PPO, clip_param=0.1)),
+          tmp_path / "run", resume=True, progress=False)
     assert (tmp_path / "run" / "checkpoint.stale.pt").exists()
     assert pd.read_csv(tmp_path / "run" / "metrics.csv")["step"].tolist()[:2] == [32, 64]
 

@@ -1,11 +1,14 @@
 """The training entry point: outputs, provenance, determinism, resume after SIGKILL, bad input."""
 
+import datetime
+import itertools
 import json
 import math
 import os
 import random
 import re
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -24,8 +27,16 @@ from mlpcpg.evaluation.statistics import format_rate, wilson_interval
 from mlpcpg.evaluation.walk_checks import GAIT_TITLE, WALK_CHECK_MODES, walk_check_markdown
 from mlpcpg.figures.tables import run_identity
 from mlpcpg.rl.sac import SACConfig
-from mlpcpg.run_folder import format_progress, selection_score
-from mlpcpg.train import TrainConfig, Trainer, train
+from mlpcpg.train_config import TrainConfig
+from mlpcpg.training.dispatch import train, trainer
+from mlpcpg.training.progress import (
+    LEARNING,
+    WARMING_UP,
+    Heartbeat,
+    format_progress,
+    progress_record,
+)
+from mlpcpg.training.run_folder import selection_score
 
 TINY = TrainConfig(steps=240, learning_starts=80, log_interval=40, eval_interval=120,
                    eval_episodes=1, checkpoint_interval=60, replay_capacity=1000)
@@ -140,7 +151,7 @@ def test_a_checkpoint_of_another_seed_plan_is_not_resumed(tiny_run, tmp_path):
     save_checkpoint(out / "checkpoint.pt", payload)
     (out / "run.json").write_text((tiny_run / "run.json").read_text())
     with pytest.raises(ValueError, match="written with seed plan 1; this code draws seed plan 2"):
-        Trainer(replace(TINY, steps=480), out, resume=True, progress=False)
+        trainer(replace(TINY, steps=480), [out], resume=True, progress=False)
 
 
 @pytest.mark.numerics
@@ -178,28 +189,29 @@ def test_resume_after_a_settings_change_starts_afresh_and_keeps_the_old_checkpoi
     out = tmp_path / "changed"
     out.mkdir()
     (out / "checkpoint.pt").write_bytes((tiny_run / "checkpoint.pt").read_bytes())
-    trainer = Trainer(replace(TINY, log_interval=20, threads=2), out, resume=True,
-                      progress=False)
-    assert trainer.step == 0
+    loop = trainer(replace(TINY, log_interval=20, threads=2), [out], resume=True,
+                   progress=False)
+    assert loop.step == 0
     assert "other settings (log_interval); moved to checkpoint.stale.pt" in \
         capsys.readouterr().err
     assert (out / "checkpoint.stale.pt").exists() and not (out / "checkpoint.pt").exists()
     # a machine fact alone (threads) does not invalidate a checkpoint
-    resumed = Trainer(replace(TINY, threads=2), tiny_run, resume=True, progress=False)
+    resumed = trainer(replace(TINY, threads=2), [tiny_run], resume=True, progress=False)
     assert resumed.step == 240
+    resumed.algorithm.close()
 
 
 def test_a_resumed_run_can_extend_its_budget_but_not_cut_it(tiny_run, tmp_path, capsys):
     out = tmp_path / "extended"
     out.mkdir()
     (out / "checkpoint.pt").write_bytes((tiny_run / "checkpoint.pt").read_bytes())
-    trainer = Trainer(replace(TINY, steps=280), out, resume=True, progress=False)
-    assert trainer.step == 240
-    trainer.run()
+    loop = trainer(replace(TINY, steps=280), [out], resume=True, progress=False)
+    assert loop.step == 240
+    loop.run()
     metrics = pd.read_csv(out / "metrics.csv")
     assert metrics["step"].tolist()[-2:] == [240, 280]
     (out / "checkpoint.stale.pt").unlink(missing_ok=True)
-    Trainer(replace(TINY, steps=200), out, resume=True, progress=False)
+    trainer(replace(TINY, steps=200), [out], resume=True, progress=False)
     assert "steps (below the checkpoint's step)" in capsys.readouterr().err
 
 
@@ -217,15 +229,15 @@ def test_a_resume_under_other_arithmetic_says_so_and_continues(recorded, tiny_ru
     out = tmp_path / recorded
     out.mkdir()
     save_checkpoint(out / "checkpoint.pt", payload)
-    trainer = Trainer(replace(TINY, steps=280), out, resume=True, progress=False)
+    loop = trainer(replace(TINY, steps=280), [out], resume=True, progress=False)
     err = capsys.readouterr().err
-    assert trainer.step == 240
+    assert loop.step == 240
     if recorded == "other":
         assert "WARNING" in err and "cpu_capability: OTHER -> " in err
         assert "no longer bit-identical to an uninterrupted run" in err
     else:
         assert "arithmetic of " in err and " is unknown" in err
-    trainer.run()
+    loop.run()
     notes = json.loads((out / "run.json").read_text())["resumed_under_other_arithmetic"]
     assert [note["step"] for note in notes] == [240]
     assert (notes[0]["checkpoint_arithmetic"] is None) == (recorded == "unknown")
@@ -234,19 +246,19 @@ def test_a_resume_under_other_arithmetic_says_so_and_continues(recorded, tiny_ru
 def test_divergence_stops_with_the_step_and_keeps_the_checkpoint(tmp_path, monkeypatch):
     # The paper's start (section III-H): its first episodes end within a few steps, so
     # checkpoints fall before the divergence at step 100.
-    trainer = Trainer(replace(TINY, task="paper", checkpoint_interval=20), tmp_path,
-                      progress=False)
-    original = trainer.agent.update
+    loop = trainer(replace(TINY, task="paper", checkpoint_interval=20), [tmp_path],
+                   progress=False)
+    original = loop.algorithm.agent.update
 
     def poisoned(batch, noise, **options):
         metrics = original(batch, noise, **options)
-        if trainer.step >= 100:
+        if loop.step >= 100:
             metrics["loss/critic"] = torch.tensor(math.nan)
         return metrics
 
-    monkeypatch.setattr(trainer.agent, "update", poisoned)
+    monkeypatch.setattr(loop.algorithm.agent, "update", poisoned)
     with pytest.raises(DivergenceError, match="loss/critic became nan at step 100"):
-        trainer.run()
+        loop.run()
     assert 20 <= load_checkpoint(tmp_path / "checkpoint.pt")["progress"]["step"] < 100
 
 
@@ -284,13 +296,14 @@ def test_unknown_config_key_is_named():
 
 
 def test_non_finite_parameters_never_overwrite_the_checkpoint(tmp_path):
-    trainer = Trainer(TINY, tmp_path, progress=False)
-    trainer.save()
+    loop = trainer(TINY, [tmp_path], progress=False)
+    loop._checkpoint(loop.clock())
     good = (tmp_path / "checkpoint.pt").read_bytes()
     with torch.no_grad():
-        trainer.actor.coupling[0, 0] = math.inf
+        loop.algorithm.actor.coupling[0, 0] = math.inf
     with pytest.raises(DivergenceError, match=r"parameter actor\.coupling is not finite at step 0"):
-        trainer.save()
+        loop._checkpoint(loop.clock())
+    loop.algorithm.close()
     assert (tmp_path / "checkpoint.pt").read_bytes() == good
 
 
@@ -478,13 +491,14 @@ def test_walk_checks_of_every_mode_make_one_table(tiny_run, tmp_path, capsys):
 def test_a_policy_is_rebuilt_with_its_architecture_options(tmp_path):
     config = replace(TINY, steps=60, learning_starts=20, log_interval=20, eval_interval=60,
                      checkpoint_interval=60, phase_features="sincos", xi_bound=1.0)
-    trainer = Trainer(config, tmp_path, progress=False)
-    trainer.run()
+    loop = trainer(config, [tmp_path], progress=False)
+    loop.run()
     actor, _ = load_policy(tmp_path / "policy.pt", "adaptive-curve")
     assert actor.phase_features == "sincos" and actor.xi_bound == 1.0
-    obs = torch.zeros(1, trainer.actor.feedback[0].in_features - 36)
-    state = trainer.actor.initial_state(1, torch.Generator().manual_seed(0))
-    assert torch.equal(actor(obs, state).mean, trainer.actor.eval()(obs, state).mean)
+    trained = loop.algorithm.actor
+    obs = torch.zeros(1, trained.feedback[0].in_features - 36)
+    state = trained.initial_state(1, torch.Generator().manual_seed(0))
+    assert torch.equal(actor(obs, state).mean, trained.eval()(obs, state).mean)
 
 
 def test_progress_is_readable_in_the_log_and_in_status(tiny_run, capsys):
@@ -497,13 +511,80 @@ def test_progress_is_readable_in_the_log_and_in_status(tiny_run, capsys):
     assert main(["status", str(tiny_run / "nothing-here")]) == 2
 
 
+def _fake_clock(seconds_per_reading: float):
+    """A wall clock that advances `seconds_per_reading` at every reading."""
+    readings = itertools.count()
+    return lambda: next(readings) * seconds_per_reading
+
+
+def _step_of(line: str) -> int:
+    return int(re.search(r"step ([\d,]+) /", line).group(1).replace(",", ""))
+
+
 def test_a_run_without_progress_bar_prints_a_line_per_evaluation(tmp_path, capsys):
     config = replace(TINY, steps=120, eval_interval=60, log_interval=30, checkpoint_interval=120)
-    train(config, tmp_path, progress=False)
+    trainer(config, [tmp_path], progress=False, tensorboard=False,
+            clock=_fake_clock(1e-3)).run()  # no heartbeat within 120 steps: 30 s not reached
     lines = [line for line in capsys.readouterr().out.splitlines() if "steps/s" in line]
     assert len(lines) == 2  # at 60 and 120 steps
-    assert re.match(r"adaptive-curve seed 0: step 60 / 120 \(50 %\), [\d.]+ steps/s, ETA "
-                    r"\d+:\d\d h; eval at 60: survives [\d.]+ s, [-\d.]+ m, walks \d+%", lines[0])
+    assert re.match(r"adaptive-curve seed 0: step 60 / 120 \(50 %\), [\d.]+ steps/s, warming up "
+                    r"\(no ETA before the updates start\); eval at 60: survives [\d.]+ s, "
+                    r"[-\d.]+ m, walks \d+%", lines[0])
+    assert re.match(r"adaptive-curve seed 0: step 120 / 120 \(100 %\), [\d.]+ steps/s, "
+                    r"ETA 0:00 h; eval at 120", lines[1])
+    assert not list(tmp_path.glob("events.out.tfevents.*"))  # tensorboard=False
+
+
+def test_a_run_without_progress_bar_reports_every_30_s_and_measures_its_eta_when_learning(
+        tmp_path, capsys):
+    """A fake clock of 1 s per reading (a few readings per step): progress lines from the
+    first 30 s on, "warming up" until the updates start (learning_starts 80), then an ETA from
+    the learning phase's speed; progress.json rewritten at each line, naming its process."""
+    config = replace(TINY, steps=160, eval_interval=160, log_interval=40,
+                     checkpoint_interval=160)
+    trainer(config, [tmp_path], progress=False, tensorboard=False,
+            clock=_fake_clock(1.0)).run()
+    lines = [line for line in capsys.readouterr().out.splitlines() if "steps/s" in line]
+    steps = [_step_of(line) for line in lines]
+    assert steps[0] <= 30 and max(b - a for a, b in itertools.pairwise([0, *steps])) <= 30
+    assert all(("warming up" in line) == (step <= 80) for line, step in zip(lines, steps,
+                                                                              strict=True))
+    assert all("ETA" in line for line in lines if "warming up" not in line)
+    record = json.loads((tmp_path / "progress.json").read_text())
+    assert (record["pid"], record["host"]) == (os.getpid(), socket.gethostname())
+    assert record["phase"] == "learning" and record["step"] == 160
+    assert datetime.datetime.fromisoformat(record["updated"]).tzinfo is not None
+
+
+def test_the_heartbeat_beats_every_30_s_or_1000_steps_and_times_the_learning_phase():
+    beat = Heartbeat(step=0, elapsed=0.0)
+    assert not beat.due(999, 29.9) and beat.due(1000, 1.0) and beat.due(10, 30.0)
+    assert beat.beat(500, 5.0) == (WARMING_UP, 100.0)  # collecting: fast, and no ETA
+    beat.updating_since(500, 5.0)
+    beat.updating_since(600, 9.0)  # only the first update marks the learning phase
+    assert not beat.due(1000, 34.9) and beat.due(1500, 10.0)
+    assert beat.beat(1500, 55.0) == (LEARNING, 20.0)
+    resumed = Heartbeat(step=40_000, elapsed=3600.0)  # a resumed run, learning at once
+    resumed.updating_since(40_000, 3600.0)
+    assert resumed.beat(40_000, 3601.0)[0] == WARMING_UP  # nothing measured yet
+    assert resumed.beat(40_250, 3610.0) == (LEARNING, 25.0)
+    record = progress_record(TINY, 120, LEARNING, 2.0, None)
+    assert record["eta_s"] == 60.0 and "ETA 0:01 h" in format_progress(record)
+    assert progress_record(TINY, 60, WARMING_UP, 50.0, None)["eta_s"] is None
+
+
+def test_tensorboard_events_hold_the_metrics_scalars(tiny_run):
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    events = EventAccumulator(str(tiny_run))
+    events.Reload()
+    metrics = pd.read_csv(tiny_run / "metrics.csv")
+    assert set(events.Tags()["scalars"]) == set(metrics.columns) - {"step"}
+    for column in metrics.columns.drop("step"):
+        logged = metrics[["step", column]].dropna()
+        scalars = events.Scalars(column)
+        assert [s.step for s in scalars] == logged["step"].tolist(), column
+        assert [s.value for s in scalars] == pytest.approx(logged[column].tolist(), rel=1e-6)
 
 
 def test_a_finished_run_is_not_overwritten_unless_asked(tiny_run, tmp_path, capsys):
@@ -511,9 +592,9 @@ def test_a_finished_run_is_not_overwritten_unless_asked(tiny_run, tmp_path, caps
     out.mkdir()
     (out / "run.json").write_text((tiny_run / "run.json").read_text())
     with pytest.raises(ValueError, match=r"already holds a run \(run.json\); pass --resume"):
-        Trainer(TINY, out, progress=False)
-    Trainer(TINY, out, progress=False, overwrite=True)  # asked: starts afresh
-    Trainer(TINY, tmp_path / "empty", resume=True, progress=False)
+        trainer(TINY, [out], progress=False)
+    trainer(TINY, [out], progress=False, overwrite=True)  # asked: starts afresh
+    trainer(TINY, [tmp_path / "empty"], resume=True, progress=False)
     assert "no checkpoint in" in capsys.readouterr().err
 
 
@@ -532,11 +613,11 @@ def test_a_run_also_checkpoints_by_wall_time(tmp_path):
     # and the paper's start, whose episodes end within a few steps
     config = replace(TINY, steps=120, checkpoint_interval=10_000, checkpoint_seconds=1e-3,
                      task="paper")
-    trainer = Trainer(config, tmp_path, progress=False)
+    loop = trainer(config, [tmp_path], progress=False)
     saved = []
-    original = trainer._checkpoint
-    trainer._checkpoint = lambda t0: saved.append(trainer.step) or original(t0)
-    trainer.run()
+    original = loop._checkpoint
+    loop._checkpoint = lambda t0: saved.append(loop.step) or original(t0)
+    loop.run()
     assert len(saved) > 2 and saved[-1] == 120  # at episode ends, and the final one
 
 

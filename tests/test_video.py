@@ -19,7 +19,7 @@ from mlpcpg.figures.catalog import SCENARIOS
 from mlpcpg.figures.scene import follow_targets, scene_env
 from mlpcpg.figures.video import END_HOLD_S, record_video
 from mlpcpg.figures.video_settings import VideoSettings, frame_stride
-from mlpcpg.train import TrainConfig
+from mlpcpg.train_config import TrainConfig
 
 TINY = {"width": 64, "height": 48}  # [px]
 

@@ -17,11 +17,11 @@ from mlpcpg.cpg import wrap_phase
 from mlpcpg.envs.config import InitDistribution
 from mlpcpg.envs.jueying import OBS_DIM
 from mlpcpg.envs.rewards import YAW_RATE_KERNEL, yaw_velocity
-from mlpcpg.evaluation.rollout import heading_hold
+from mlpcpg.evaluation.walking import heading_hold
 from mlpcpg.policies.mlp_cpg import MLPCPGActor, trot_phases
 from mlpcpg.rl.sac import SAC, SACConfig
-from mlpcpg.train import TrainConfig, Trainer
-from mlpcpg.train_config import make_env
+from mlpcpg.train_config import TrainConfig, make_env
+from mlpcpg.training.dispatch import trainer
 
 
 def test_locked_start_puts_the_phases_on_the_trot_pattern_with_one_common_phase():
@@ -121,11 +121,12 @@ def test_policy_without_filters_is_checked_in_the_env_it_trained_in(tmp_path, ca
                          configuration="fixed-2hz", cpg_init="trot", learn_coupling=False,
                          cpg_start="locked", filters=False, initial_amplitude=0.1,
                          sac=SACConfig(next_cpg_state="recomputed", updates_per_step=1))
-    trainer = Trainer(config, tmp_path, progress=False)
-    assert trainer.env.obs_filter is None and trainer.env.action_filter is None
-    assert trainer.eval_env.action_filter is None
-    trainer.run()
-    assert trainer.env.client is None and trainer.eval_env.client is None  # closed at the end
+    loop = trainer(config, [tmp_path], progress=False)
+    sac = loop.algorithm
+    assert sac.env.obs_filter is None and sac.env.action_filter is None
+    assert sac.eval_env.action_filter is None
+    loop.run()
+    assert sac.env.client is None and sac.eval_env.client is None  # closed at the end
     actor, _ = load_policy(tmp_path / "policy.pt", "fixed-2hz")
     assert actor.cpg_start == "locked" and actor.cpg_parameters() == []
     for mode in (["--heading-hold"], ["--yaw-rate", "0.5"]):
@@ -147,7 +148,7 @@ def test_the_untrained_actor_of_the_walking_recipe_stands():
     8 episodes of 10 s): with the trot prior and the locked start of workflows/config/
     walking.yaml, the untrained adaptive-curve actor lasts about 7.8 s on average (5 of 8 the
     full 10 s); from the paper's random phases it lasts about 3.7 s."""
-    from mlpcpg.evaluation.rollout import walking_episodes
+    from mlpcpg.evaluation.walking import walking_episodes
     from mlpcpg.train_config import make_env
 
     survival = {}

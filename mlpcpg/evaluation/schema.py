@@ -123,6 +123,6 @@ SUMMARY_COLUMNS = (
 PER_SEED_COLUMNS = ("configuration", "seed", "metric", "value")
 CLAIMS_COLUMNS = ("claim", "evidence", "verdict", "configurations", "metric", "criterion")
 
-#: Training metrics per run: `metrics.csv` in the run folder (see mlpcpg/train.py), with
+#: Training metrics per run: `metrics.csv` in the run folder (mlpcpg.training.run_folder), with
 #: columns step, wall_time_s, train/episode_return, reward/<term>, loss/<name>, eval/<name>.
 TRAINING_METRICS = "metrics.csv"

@@ -1,4 +1,4 @@
-"""Experience collection for a group of K runs trained in one learner (mlpcpg.group_train).
+"""Experience collection for a group of K runs trained in one learner (mlpcpg.training.group).
 
 Each run acts in the learner's process with its own actor (its views of the stacked networks)
 through its own `Collector`, with its own action-noise and CPG-state generators; the physics

@@ -1,4 +1,4 @@
-"""Many runs in one learner (mlpcpg/group_train.py): the stacked update and the machine's
+"""Many runs in one learner (mlpcpg/training/group.py): the stacked update and the machine's
 throughput, against single runs. Run on an otherwise idle machine: the ratios are those of the
 cores the runs share.
 
@@ -22,11 +22,11 @@ import pytest
 import torch
 
 from mlpcpg.envs.jueying import OBS_DIM
-from mlpcpg.group_train import run_folders, train_group
 from mlpcpg.policies.mlp_cpg import MLPCPGActor
 from mlpcpg.rl.ensemble import StackedSAC
 from mlpcpg.rl.sac import SAC, SACConfig
-from mlpcpg.train import TrainConfig
+from mlpcpg.train_config import TrainConfig
+from mlpcpg.training.dispatch import run_folders, train_group
 
 from .test_bench_sac import ACTION_DIM, BATCH, _batch, matmul_flops_per_second, update_flops
 

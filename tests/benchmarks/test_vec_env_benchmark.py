@@ -66,7 +66,7 @@ import torch
 
 from mlpcpg import robot
 from mlpcpg.envs.vec_env import JueyingVecEnv, WorkerBlock
-from mlpcpg.train import make_env
+from mlpcpg.train_config import make_env
 
 pytestmark = pytest.mark.benchmark
 

@@ -5,12 +5,7 @@
 * `models`: the actor and critic as rsl-rl model classes, named in the runner configuration;
 * `algorithm.CPGPPO`: rsl-rl's PPO plus the chi regularisers (eq. 4) and the frequency loss
   (eq. 5-6);
-* `config`: the runner configuration built from PPOConfig (mlpcpg.rl.ppo_settings);
-* `train`: `train_ppo`, writing the run folder of mlpcpg/train.py.
+* `config`: the runner and its configuration, built from PPOConfig (mlpcpg.rl.ppo_settings).
+
+The training loop trains it as one of its algorithms (mlpcpg.training.ppo).
 """
-
-from mlpcpg.rl.ppo.config import runner_config
-from mlpcpg.rl.ppo.train import PPOTrainer, make_runner, train_ppo
-from mlpcpg.rl.ppo_settings import PPOConfig
-
-__all__ = ["PPOConfig", "PPOTrainer", "make_runner", "runner_config", "train_ppo"]

@@ -1,4 +1,4 @@
-"""The rsl-rl runner configuration built from the PPO settings (mlpcpg.rl.ppo_settings).
+"""The rsl-rl runner built from the PPO settings (mlpcpg.rl.ppo_settings), and its configuration.
 
 rsl-rl names its model and algorithm classes inside the runner configuration; here they are
 the classes themselves (rsl-rl's `resolve_callable` accepts a callable), not strings, so a
@@ -8,8 +8,11 @@ intervals, actor spec, filters) is the shared `mlpcpg.train_config.TrainConfig`.
 
 from __future__ import annotations
 
+from rsl_rl.runners import OnPolicyRunner
+
 from mlpcpg.actor_spec import ActorSpec
 from mlpcpg.rl.ppo.algorithm import CPGPPO
+from mlpcpg.rl.ppo.cpg_env import CPGStateEnv
 from mlpcpg.rl.ppo.mirror import symmetry_config
 from mlpcpg.rl.ppo.models import INPUT_GROUPS, CPGActorModel, CPGCriticModel
 from mlpcpg.rl.ppo_settings import PPOConfig
@@ -40,3 +43,11 @@ def runner_config(actor_spec: ActorSpec, ppo: PPOConfig) -> dict:
             "rnd_cfg": None, "symmetry_cfg": symmetry_config(ppo),
         },
     }
+
+
+def make_runner(env: CPGStateEnv, cfg: dict) -> OnPolicyRunner:
+    """rsl-rl's OnPolicyRunner on `env` (no rsl-rl log folder), with the env bound to the
+    actor the runner built, so that it advances the CPG state with the trained weights."""
+    runner = OnPolicyRunner(env, cfg, log_dir=None, device="cpu")
+    env.bind(runner.alg.get_policy().actor)
+    return runner

@@ -1,40 +1,47 @@
-"""The run folder every trainer (SAC, PPO) writes, and what reads and exports it.
+"""The run folder the training loop writes (one per run), and what reads and exports it.
 
     checkpoint.pt    rolling training checkpoint (atomic; what `--resume` continues from)
     best_policy.pt   the actor of the best in-training evaluation (selection_score)
     policy.pt        the final actor (small: what evaluations and figures read)
     metrics.csv      one row per log interval (deterministic for a config and seed)
+    events.out.tfevents.*  the same rows as TensorBoard scalars (`tensorboard --logdir`)
     timing.csv       wall-clock speed (kept apart: it differs between runs)
-    progress.json    where the run is (what `mlpcpg status` tabulates)
+    progress.json    where the run is (what `mlpcpg status` tabulates; mlpcpg.training.progress)
     run.json         provenance, steps, episodes, wall time (written at the end); with
                      `resumed_under_other_arithmetic`, every resumption of the run under
                      other arithmetic than its checkpoint's (mlpcpg.provenance.arithmetic)
+
+The runs of one loop checkpoint together (`save_checkpoints`): each run's checkpoint.next.pt,
+then all renamed, so that a kill leaves every run's old checkpoint or every run's new one
+(`settle_checkpoints` finishes or undoes a write a kill interrupted).
 """
 
 from __future__ import annotations
 
 import csv
 import io
-import math
 import os
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 
-import numpy as np
+import torch
 
 from mlpcpg.checkpoint import load_checkpoint, policy_payload, save_checkpoint
-from mlpcpg.evaluation.rollout import evaluate_turning, evaluate_walking
 from mlpcpg.io import atomic_write_json, atomic_write_text
 from mlpcpg.provenance import (
     RESUMED_KEY,
     WALL_TIME_KEY,
     arithmetic,
     arithmetic_changes,
-    now_iso,
     provenance,
 )
-from mlpcpg.seeds import selection_seed
 from mlpcpg.train_config import RETIRED_KEYS, TrainConfig
+from mlpcpg.training.progress import format_progress, progress_record
+from mlpcpg.training.run_state import RunState
+
+NEXT_CHECKPOINT = "checkpoint.next.pt"
+EVENTS_PREFIX = "events.out.tfevents."  # TensorBoard's event file names
 
 #: Settings that may change between a run and its resumption: threads, the wall-time checkpoint
 #: period and PPO's and a group's worker counts (machine facts), and the budget `steps`, which a
@@ -44,10 +51,17 @@ RESUMABLE_ACROSS = ("threads", "checkpoint_seconds", "steps", "ppo.workers", "en
 
 
 class RunFolder:
-    """The files of one run in `out` (module docstring), for a trainer of `config`."""
+    """The files of one run in `out` (module docstring), for a run of `config` that started
+    at `started` (ISO time) from the code of `commit`; of a group of runs in one learner, whose
+    seeds `group_seeds` its provenance names; with TensorBoard events if `tensorboard`."""
 
-    def __init__(self, out: Path, config: TrainConfig, started: str, commit: str | None):
+    def __init__(self, out: Path, config: TrainConfig, started: str, commit: str | None,
+                 group_seeds: Sequence[int] | None = None, tensorboard: bool = True):
         self.out, self.config, self.started, self.commit = Path(out), config, started, commit
+        self.group_seeds = None if group_seeds is None else list(group_seeds)
+        self.tensorboard = tensorboard
+        self._events = None  # the SummaryWriter, from the first row
+        self._purge_step: int | None = None  # a resumed run's events after it are replaced
         try:
             self.out.mkdir(parents=True, exist_ok=True)
         except OSError as e:
@@ -59,9 +73,12 @@ class RunFolder:
         self.resumed_under_other_arithmetic: list[dict] = []  # RESUMED_KEY of the provenance
 
     def provenance(self) -> dict:
-        return {**provenance(self.config.to_dict(), self.config.seed, self.started,
-                             self.commit),
-                RESUMED_KEY: self.resumed_under_other_arithmetic}
+        record = {**provenance(self.config.to_dict(), self.config.seed, self.started,
+                               self.commit),
+                  RESUMED_KEY: self.resumed_under_other_arithmetic}
+        if self.group_seeds is not None:
+            record["group"] = {"seeds": self.group_seeds}
+        return record
 
     def start(self, resume: bool, overwrite: bool, expected_configuration: str,
               extra_changes=None) -> dict | None:
@@ -69,7 +86,17 @@ class RunFolder:
         that continues this run, else None (a fresh start). A folder that already holds a run
         is refused unless `resume` or `overwrite` is given; a checkpoint written with other
         settings (or `extra_changes(payload)`, a list of reasons) is moved aside to
-        checkpoint.stale.pt."""
+        checkpoint.stale.pt. A fresh start removes the event files of an earlier run."""
+        payload = self._start(resume, overwrite, expected_configuration, extra_changes)
+        if payload is None:
+            for events in self.out.glob(EVENTS_PREFIX + "*"):
+                events.unlink()
+        else:
+            self._purge_step = payload["progress"]["step"] + 1
+        return payload
+
+    def _start(self, resume: bool, overwrite: bool, expected_configuration: str,
+               extra_changes) -> dict | None:
         held = [name for name in ("checkpoint.pt", "run.json") if (self.out / name).exists()]
         if held and not (resume or overwrite):
             raise ValueError(f"{self.out} already holds a run ({', '.join(held)}); pass "
@@ -124,8 +151,25 @@ class RunFolder:
              "checkpoint_arithmetic": before})
 
     def write_metrics(self, rows: list[dict], timing: list[dict]) -> None:
+        """metrics.csv and timing.csv, and the last row of `rows` as TensorBoard scalars."""
         write_csv(self.out / "metrics.csv", rows)
         write_csv(self.out / "timing.csv", timing)
+        if self.tensorboard and rows:
+            if self._events is None:
+                from torch.utils.tensorboard import SummaryWriter  # tensorboard loads here
+
+                self._events = SummaryWriter(self.out, purge_step=self._purge_step)
+            row = rows[-1]
+            for key, value in row.items():
+                if key != "step":
+                    self._events.add_scalar(key, value, row["step"])
+            self._events.flush()  # visible while the run trains
+
+    def close(self) -> None:
+        """Close the event file (the run is over, or failed)."""
+        if self._events is not None:
+            self._events.close()
+            self._events = None
 
     def keep_best(self, best: dict | None, report: dict[str, float], step: int, elapsed: float,
                   actor_spec: dict, actor_state: dict) -> dict | None:
@@ -144,23 +188,24 @@ class RunFolder:
         }))
         return {"step": step, **{key: report[key] for key in SELECTION_KEYS if key in report}}
 
-    def report_progress(self, step: int, steps_per_s: float, rows: list[dict],
+    def report_progress(self, step: int, phase: str, steps_per_s: float, rows: list[dict],
                         print_line: bool) -> None:
-        """Write `progress.json` and, if `print_line`, its readable line (a job's log)."""
+        """Write `progress.json` and, if `print_line`, its readable line (a job's log), for a
+        run at `step` going `steps_per_s` [env steps/s] in `phase` (mlpcpg.training.progress)."""
         last_eval = next((row for row in reversed(rows) if "eval/length_s" in row), None)
-        record = progress_record(self.config, step, steps_per_s, last_eval)
+        record = progress_record(self.config, step, phase, steps_per_s, last_eval)
         atomic_write_json(self.out / "progress.json", record)
         if print_line:
             print(format_progress(record), flush=True)
 
-    def finish(self, payload: dict, rows: list[dict], timing: list[dict], step: int,
-               episodes: int, wall_time: float) -> None:
-        """The end of a run: `policy.pt` from the final checkpoint payload, the metrics, and
-        `run.json`."""
+    def finish(self, payload: dict, state: RunState) -> None:
+        """The end of a run: `policy.pt` from the final checkpoint payload, the metrics (a
+        run resumed from its final checkpoint logs no row), and `run.json`."""
         save_checkpoint(self.out / "policy.pt", policy_payload(payload))
-        self.write_metrics(rows, timing)
-        atomic_write_json(self.out / "run.json",
-                          run_record(self.provenance(), step, episodes, wall_time))
+        write_csv(self.out / "metrics.csv", state.rows)
+        write_csv(self.out / "timing.csv", state.timing)
+        atomic_write_json(self.out / "run.json", run_record(
+            self.provenance(), state.step, state.episodes, state.wall_time))
 
 
 #: What `best_policy.pt` is chosen on, from an in-training evaluation report.
@@ -172,54 +217,6 @@ def selection_score(report: dict) -> tuple[float, float]:
     distance along the initial heading [m]): the larger, the better the policy."""
     return (report["walk_success_rate"] + report.get("yaw_tracked_rate", 0.0),
             report["distance_m"])
-
-
-class IntervalLog:
-    """The log both trainers keep, one row per log interval: the means of the values gathered
-    since the last row, the deterministic walking evaluation where due (keeping the best
-    policy), the metrics files and the progress report.
-
-    A trainer provides `config`, `folder` (RunFolder), `actor_spec` (its ActorSpec),
-    `actor`, `eval_env`, `progress` (whether a progress bar shows), `step`, `episodes`, `rows`,
-    `timing`, `interval`, `best`, and `_session_start_step` / `_session_start_time` (where this
-    process began: its speed is measured from there).
-    """
-
-    def _log(self, elapsed: float, bar, evaluate: bool) -> None:
-        cfg = self.config
-        self.timing.append({"step": self.step, "wall_time_s": round(elapsed, 2),
-                            "steps_per_s": round(self.step / max(elapsed, 1e-9), 2)})
-        row = log_row(self.step, self.episodes, self.interval)
-        if evaluate:
-            report = evaluate_walking(self.actor, self.eval_env, cfg.eval_episodes,
-                                      seed=selection_seed(cfg.seed))
-            if cfg.eval_yaw_rate > 0:
-                report.update(evaluate_turning(self.actor, self.eval_env, cfg.eval_episodes,
-                                               selection_seed(cfg.seed), cfg.eval_yaw_rate))
-            row.update({f"eval/{k}": v for k, v in report.items()})
-            self.best = self.folder.keep_best(self.best, report, self.step, elapsed,
-                                              self.actor_spec.to_dict(),
-                                              self.actor.state_dict())
-        self.interval.clear()
-        self.rows.append(row)
-        self.folder.write_metrics(self.rows, self.timing)
-        bar.set_postfix({k.split("/")[-1]: f"{row[k]:.2f}" for k in
-                         ("train/episode_return", "eval/distance_m") if k in row})
-        self.folder.report_progress(
-            self.step, speed(self.step - self._session_start_step,
-                             elapsed - self._session_start_time),
-            self.rows, print_line=not self.progress and evaluate)
-
-
-def log_row(step: int, episodes: int, interval: dict[str, list[float]]) -> dict:
-    """One metrics.csv row: the mean of every value logged since the last row, and the spread
-    of the CPG frequency."""
-    row: dict[str, float | int | str] = {"step": step, "episodes": episodes}
-    for key, values in interval.items():
-        row[key] = float(np.mean(values))
-    if "train/frequency" in interval:
-        row["train/frequency_std"] = float(np.std(interval["train/frequency"]))
-    return row
 
 
 def changed_settings(saved: dict, current: dict) -> list[str]:
@@ -237,49 +234,6 @@ def changed_settings(saved: dict, current: dict) -> list[str]:
     b = flat(current)
     return sorted(k for k in a.keys() | b.keys()
                   if k not in RESUMABLE_ACROSS and a.get(k) != b.get(k))
-
-
-def progress_record(config: TrainConfig, step: int, steps_per_s: float,
-                    last_eval: dict | None) -> dict:
-    """What `progress.json` holds: where a run is, how fast it goes, its last evaluation."""
-    remaining = config.steps - step
-    eta = remaining / steps_per_s if steps_per_s > 0 else math.nan
-    record = {"configuration": config.configuration, "seed": config.seed, "algo": config.algo,
-              "step": step, "steps": config.steps, "steps_per_s": round(steps_per_s, 2),
-              "eta_s": round(eta, 1) if math.isfinite(eta) else None, "updated": now_iso()}
-    if last_eval is not None:
-        record.update({"eval_step": last_eval["step"],
-                       "eval_survival_s": last_eval["eval/length_s"],
-                       "eval_distance_m": last_eval["eval/distance_m"],
-                       "eval_walk_rate": last_eval["eval/walk_success_rate"]})
-        if "eval/yaw_tracked_rate" in last_eval:
-            record.update({"eval_yaw_tracked_rate": last_eval["eval/yaw_tracked_rate"],
-                           "eval_yaw_rates": [last_eval["eval/yaw_rate_pos"],
-                                              last_eval["eval/yaw_rate_neg"]]})
-    return record
-
-
-def format_duration(seconds: float | None) -> str:
-    """"1:05 h" for 3900 s; "?" when unknown."""
-    if seconds is None:
-        return "?"
-    minutes = round(seconds / 60)
-    return f"{minutes // 60}:{minutes % 60:02d} h"
-
-
-def format_progress(record: dict) -> str:
-    """One readable line of a progress record."""
-    text = (f"{record['configuration']} seed {record['seed']}: step {record['step']:,} / "
-            f"{record['steps']:,} ({100 * record['step'] / record['steps']:.0f} %), "
-            f"{record['steps_per_s']:.1f} steps/s, ETA {format_duration(record['eta_s'])}")
-    if "eval_step" in record:
-        text += (f"; eval at {record['eval_step']:,}: survives {record['eval_survival_s']:.1f}"
-                 f" s, {record['eval_distance_m']:.2f} m, walks {record['eval_walk_rate']:.0%}")
-    if "eval_yaw_tracked_rate" in record:
-        pos, neg = record["eval_yaw_rates"]
-        text += (f", turns {pos:+.2f} / {neg:+.2f} rad/s (tracked "
-                 f"{record['eval_yaw_tracked_rate']:.0%})")
-    return text
 
 
 def run_record(provenance_record: dict, steps: int, episodes: int, wall_time_s: float) -> dict:
@@ -321,6 +275,35 @@ def write_csv(path: Path, rows: list[dict], first_columns: tuple[str, ...] = ("s
     atomic_write_text(path, buffer.getvalue())
 
 
-def speed(steps: int, seconds: float) -> float:
-    """Environment steps per second (nan for no time)."""
-    return steps / seconds if seconds > 0 else math.nan
+def save_checkpoints(paths: Sequence[Path], payloads: Sequence[dict]) -> None:
+    """Write every run's checkpoint so that a kill leaves all the old ones or all the new ones
+    (`settle_checkpoints` decides which): each payload to its checkpoint.next.pt, then each of
+    those renamed to checkpoint.pt."""
+    for path, payload in zip(paths, payloads, strict=True):
+        save_checkpoint(path.with_name(NEXT_CHECKPOINT), payload)
+    for path in paths:
+        path.with_name(NEXT_CHECKPOINT).replace(path)
+
+
+def settle_checkpoints(paths: Sequence[Path]) -> None:
+    """Finish a `save_checkpoints` that a kill interrupted during its renames (every run has
+    its new checkpoint at the step of the pending ones), or undo one interrupted while it
+    wrote them (the pending ones are removed)."""
+    pending = [path for path in paths if path.with_name(NEXT_CHECKPOINT).exists()]
+    if not pending:
+        return
+    step = _checkpoint_step(pending[0].with_name(NEXT_CHECKPOINT))
+    complete = all(path in pending or _checkpoint_step(path) == step for path in paths)
+    for path in pending:
+        if complete:
+            path.with_name(NEXT_CHECKPOINT).replace(path)
+        else:
+            path.with_name(NEXT_CHECKPOINT).unlink()
+
+
+def _checkpoint_step(path: Path) -> int | None:
+    """The step of a checkpoint, read without loading its tensors; None if there is none."""
+    try:
+        return torch.load(path, mmap=True, weights_only=False)["progress"]["step"]
+    except (OSError, RuntimeError, KeyError, EOFError):
+        return None
