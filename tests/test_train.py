@@ -37,6 +37,7 @@ from mlpcpg.training.progress import (
     progress_record,
 )
 from mlpcpg.training.run_folder import selection_score
+from mlpcpg.training.run_state import RunState
 
 TINY = TrainConfig(steps=240, learning_starts=80, log_interval=40, eval_interval=120,
                    eval_episodes=1, checkpoint_interval=60, replay_capacity=1000)
@@ -571,6 +572,20 @@ def test_the_heartbeat_beats_every_30_s_or_1000_steps_and_times_the_learning_pha
     record = progress_record(TINY, 120, LEARNING, 2.0, None)
     assert record["eta_s"] == 60.0 and "ETA 0:01 h" in format_progress(record)
     assert progress_record(TINY, 60, WARMING_UP, 50.0, None)["eta_s"] is None
+
+
+def test_a_run_state_reads_the_progress_every_trainer_wrote_in_format_1():
+    older_sac = {"step": 163, "episodes": 9, "rows": [{"step": 100}], "wall_time": 12.5,
+                 "next_checkpoint": 150, "started": "2026-01-01T00:00:00+00:00", "best": None}
+    state = RunState.from_checkpoint(older_sac, 150)  # before timing and interval were kept
+    assert (state.step, state.episodes, state.timing, dict(state.interval),
+            state.next_checkpoint) == (163, 9, [], {}, 150)
+    older_ppo = {"step": 96, "iteration": 3, "episodes": 2, "rows": [], "timing": [],
+                 "interval": {"train/episode_return": [1.0, 2.0]}, "wall_time": 3.0,
+                 "started": "2026-01-01T00:00:00+00:00", "best": None}
+    state = RunState.from_checkpoint(older_ppo, 64)  # counted its episodes at the log row
+    assert (state.episodes, state.next_checkpoint) == (4, 128)
+    assert RunState.from_checkpoint(state.to_checkpoint(), 64) == state
 
 
 def test_tensorboard_events_hold_the_metrics_scalars(tiny_run):
