@@ -23,7 +23,10 @@ committed policy's checks reproduce:
 * SELECTION_SEED + run seed + i: episode i of the in-training walking evaluations (they pick
   `best_policy.pt`);
 * ACCEPTANCE_SEED + i: episode i of `mlpcpg walk-check`, disjoint from the selection seeds;
-* 1000 s + k: robustness trial k of an evaluation with seed s.
+* 1000 s + k: robustness trial k of an evaluation with seed s (k < 1000). The pipeline and
+  the committed evaluations use s = 0 (seeds 0-19); s = 1..9 give seeds no check has used
+  (the graded robustness measurement of results/reference/robustness/ uses s = 1, seeds
+  1000-1009); from s = 10 they run into the selection seeds.
 
 The RNG states of the training streams are saved in every checkpoint, so `--resume` continues
 each stream where it stopped. Seed plan 1 (before commit 889f44b: offsets from the run seed,
@@ -84,5 +87,8 @@ def selection_seed(run_seed: int) -> int:
 
 
 def robustness_trial_seed(eval_seed: int, trial: int) -> int:
-    """Seed of robustness trial `trial` (terrain, cube throws, initial state)."""
+    """Seed of robustness trial `trial` (terrain, cube throws, initial state); ValueError for
+    a trial number >= 1000, whose seed would be another evaluation seed's."""
+    if not 0 <= trial < 1000:
+        raise ValueError(f"robustness trial must be in [0, 1000), got {trial}")
     return 1000 * eval_seed + trial

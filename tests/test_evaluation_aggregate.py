@@ -152,12 +152,30 @@ def test_trained_speed_comes_from_the_recorded_task():
 
 def test_robustness_metrics_average_trials():
     trials = pd.DataFrame({"scenario": ["stairs"] * 4, "trial": range(4),
-                           "success": [True, True, False, True], "distance": [4.0, 5, 1, 6],
+                           "success": [False, True, False, True],
+                           "no_fall": [True, True, False, True], "distance": [4.0, 7, 1, 8],
+                           "commanded_distance": 10.0,
                            "velocity_tracking_error": [0.1, 0.2, 0.3, 0.2]})
     m = metrics.robustness_metrics(trials)
-    assert m["robustness/success_rate@stairs"] == 0.75
-    assert m["robustness/distance@stairs"] == 4.0
+    assert m["robustness/success_rate@stairs"] == 0.5
+    assert m["robustness/no_fall_rate@stairs"] == 0.75
+    assert m["robustness/distance@stairs"] == 5.0
     assert m["robustness/trials@stairs"] == 4
+
+
+def test_a_robustness_table_from_before_the_progress_rule_reads_under_both_rules():
+    """Its `success` was "no fall": it becomes no_fall, and success is recomputed from the
+    distance and the commanded distance of the recorded settings (NaN without them)."""
+    legacy = pd.DataFrame({"scenario": ["stairs"] * 3, "trial": range(3),
+                           "success": [True, True, False], "distance": [2.0, 8.0, 9.0],
+                           "velocity_tracking_error": 0.1})
+    record = {"config": {"settings": {"robustness_speed": 1.0, "robustness_seconds": 10.0}}}
+    m = metrics.robustness_metrics(legacy, record)
+    assert m["robustness/no_fall_rate@stairs"] == pytest.approx(2 / 3)
+    assert m["robustness/success_rate@stairs"] == pytest.approx(1 / 3)  # 8 m of 10 m only
+    unknown = metrics.robustness_metrics(legacy)
+    assert np.isnan(unknown["robustness/success_rate@stairs"])
+    assert unknown["robustness/no_fall_rate@stairs"] == pytest.approx(2 / 3)
 
 
 # ---------------------------------------------------------------- claims
@@ -281,9 +299,11 @@ def write_eval(folder, configuration, seed, frequency_gain, task=None):
     write_table(folder, "velocity_sweep.csv", sweep_table(frequency_gain), configuration, seed)
     if task:
         (folder / "provenance.json").write_text(json.dumps(provenance_of(task)))
-    trials = pd.DataFrame({"scenario": ["stairs", "load"], "trial": [0, 0],
-                           "trial_seed": [0, 0], "success": [True, True],
-                           "distance": [5.0, 6.0], "velocity_tracking_error": [0.1, 0.2]})
+    trials = pd.DataFrame({"scenario": ["stairs", "load", "blocks_2cm"], "trial": [0, 0, 0],
+                           "trial_seed": [0, 0, 0], "success": [True, True, False],
+                           "no_fall": [True, True, True], "distance": [8.0, 9.0, 1.0],
+                           "commanded_distance": 10.0,
+                           "velocity_tracking_error": [0.1, 0.2, 0.3]})
     write_table(folder, "robustness.csv", trials, configuration, seed)
     return folder
 
@@ -304,7 +324,9 @@ def test_aggregate_writes_every_table(tmp_path):
                     & (summary["configuration"] == "adaptive-curve")].iloc[0]
     assert slope["n_seeds"] == 3 and slope["iqm_ci_low"] > 0
     group = summary[summary["metric"] == "robustness/success_rate"].iloc[0]
-    assert group["strata"] == 2 and group["iqm"] == 1.0
+    assert group["strata"] == 2 and group["iqm"] == 1.0  # the paper's scenes only
+    graded = summary[summary["metric"] == "robustness/success_rate@blocks_2cm"].iloc[0]
+    assert graded["iqm"] == 0.0
     assert not summary["metric"].str.startswith("robustness/trials").any()  # counts
     claims_table = pd.read_csv(tmp_path / "tables" / "claims.csv")
     assert claims_table.loc[0, "verdict"] == claims.REPRODUCED
@@ -317,6 +339,9 @@ def test_aggregate_writes_every_table(tmp_path):
     assert "## adaptive-curve (n = 3 seeds: 0, 1, 2)" in md and "Power model" in md
     stairs = next(line for line in md.splitlines() if "robustness/success_rate@stairs" in line)
     assert stairs.endswith("| 0: 1/1 [0.21, 1.00], 1: 1/1 [0.21, 1.00], 2: 1/1 [0.21, 1.00] |")
+    blocks = next(line for line in md.splitlines()
+                  if "robustness/no_fall_rate@blocks_2cm" in line)
+    assert blocks.endswith("| 0: 1/1 [0.21, 1.00], 1: 1/1 [0.21, 1.00], 2: 1/1 [0.21, 1.00] |")
     claims_md = (tmp_path / "tables" / "claims.md").read_text()
     assert "adaptive-free: 3, fixed-1.5hz: 2" in claims_md
     assert "both seeds agree" in claims_md

@@ -11,6 +11,7 @@ from mlpcpg.actor_spec import build_actor
 from mlpcpg.checkpoint import save_checkpoint
 from mlpcpg.cli import main
 from mlpcpg.configurations import CONFIGURATIONS
+from mlpcpg.evaluation.robustness_scenes import SCENE_SETS
 from mlpcpg.evaluation.schema import AGGREGATE_TABLES, ID_COLUMNS, TABLES
 from mlpcpg.train import TrainConfig
 
@@ -57,7 +58,8 @@ def test_evaluate_writes_every_table_with_the_schema_columns(evaluated):
     assert summary["trajectory"].tolist() == ["square_wave", "cosine_wave", "figure_eight",
                                               "four_leaved_clover"]
     robust = pd.read_csv(evaluated / "robustness.csv")
-    assert len(robust) == 4 * 2 and robust["trial_seed"].nunique() == 2
+    assert len(robust) == len(SCENE_SETS["all"]) * 2 and robust["trial_seed"].nunique() == 2
+    assert tuple(robust["scenario"].unique()) == SCENE_SETS["all"]
     matrices = pd.read_csv(evaluated / "cpg_matrices.csv")
     assert len(matrices) == 2 * 144
     record = json.loads((evaluated / "provenance.json").read_text())

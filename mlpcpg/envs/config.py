@@ -7,8 +7,9 @@ from dataclasses import dataclass, field, fields
 
 from mlpcpg.contract import ACTION_REPEAT, PHYSICS_DT, POLICY_DT
 from mlpcpg.envs.rewards import YAW_RATE_KERNEL
+from mlpcpg.envs.terrain_specs import TERRAIN_SPECS
 
-TERRAINS = ("flat", "bumps", "stairs")
+TERRAINS = tuple(TERRAIN_SPECS)  # mlpcpg/envs/terrain_specs.py
 TASKS = ("paper", "forward", "steer", "turn")
 
 Range = tuple[float, float]
@@ -82,7 +83,7 @@ class EnvConfig:
     max_tilt_rad: float = math.radians(60.0)  # early termination: base tilt from upright
     self_collision: bool = True  # leg-leg collisions (trunk-leg pairs are excluded)
     terrain: str = "flat"  # one of TERRAINS
-    terrain_seed: int = 0  # seed of the random bump heights
+    terrain_seed: int = 0  # seed of the random bump and block heights
     cube_interval_s: float | None = None  # throw a 5 kg cube at the body every N s
     payload_kg: float = 0.0  # extra mass fixed on top of the trunk
     foot_friction: float = 1.0

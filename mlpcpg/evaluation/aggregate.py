@@ -4,8 +4,10 @@ per_seed.csv holds every metric of every (configuration, seed) (metrics.py) plus
 stratified group metrics below, as the mean of their members. summary.csv/.md give per
 configuration and metric the number of seeds, IQM and mean with 95 % stratified-bootstrap
 intervals (statistics.py); a plain metric is one stratum, a group metric has one stratum per
-member (robustness scenario, trajectory, low commanded speed). summary.md gives each seed's
-robustness success rate as successes/trials with its Wilson 95 % interval (the trial counts,
+member (one of the paper's four robustness tests, trajectory, low commanded speed; the graded
+robustness scenes are metrics of their own, in no group). summary.md gives each seed's
+robustness success rate (no fall and 70 % of the commanded distance) and no-fall rate (the
+rule before it) as successes/trials with its Wilson 95 % interval (the trial counts,
 robustness/trials@<scenario>, are in per_seed.csv, not summarised). claims.csv/.md judge the
 section IV claims from these data (claims.py).
 """
@@ -20,7 +22,8 @@ import pandas as pd
 
 from mlpcpg.evaluation import claims, statistics
 from mlpcpg.evaluation.locomotion import POWER_MODEL
-from mlpcpg.evaluation.metrics import SUCCESS_RATE, TRIALS, folder_metrics
+from mlpcpg.evaluation.metrics import NO_FALL_RATE, RATES, SUCCESS_RATE, TRIALS, folder_metrics
+from mlpcpg.evaluation.robustness_scenes import PAPER_SCENES
 from mlpcpg.evaluation.schema import PER_SEED_COLUMNS, SUMMARY_COLUMNS
 from mlpcpg.evaluation.tables import read_provenance
 from mlpcpg.io import atomic_write_json, atomic_write_text
@@ -40,11 +43,18 @@ def _any_task_of(base: str) -> Callable[[str], bool]:
     return lambda metric: metric.startswith(f"{base}@")
 
 
+def _paper_scene_of(base: str) -> Callable[[str], bool]:
+    """Predicate: the metric is `base@<scene>` for one of the paper's four robustness tests
+    (the graded terrain scenes are not members: a group keeps the meaning it had before)."""
+    return lambda metric: metric.partition("@")[::2] in {(base, s) for s in PAPER_SCENES}
+
+
 #: Group metric -> which per-task metrics are its strata.
 GROUPS: dict[str, Callable[[str], bool]] = {
     "sweep/cost_of_transport@low": _low_speed_cot,
+    **{base: _paper_scene_of(base) for base in (
+        SUCCESS_RATE, NO_FALL_RATE, "robustness/velocity_tracking_error")},
     **{base: _any_task_of(base) for base in (
-        "robustness/success_rate", "robustness/velocity_tracking_error",
         "trajectory/tracking_error", "trajectory/path_completed",
         "trajectory/velocity_tracking_error",
     )},
@@ -106,12 +116,13 @@ def _fmt(value: float, low: float, high: float) -> str:
 
 def _per_seed_cells(own: pd.DataFrame, metric: str) -> str:
     """The per-seed values of `metric` in one configuration's rows `own` of the per-seed
-    table, "seed: value" each; a robustness success rate as "seed: successes/trials [Wilson
-    95 % interval]" where its trial count is there."""
+    table, "seed: value" each; a robustness success or no-fall rate (metrics.RATES) as
+    "seed: successes/trials [Wilson 95 % interval]" where its trial count is there."""
     values = own[own["metric"] == metric].sort_values("seed")
     trials: dict[int, float] = {}
-    if metric.startswith(f"{SUCCESS_RATE}@"):
-        counts = own[own["metric"] == TRIALS + metric.removeprefix(SUCCESS_RATE)]
+    base, _, scene = metric.partition("@")
+    if base in RATES and scene:
+        counts = own[own["metric"] == f"{TRIALS}@{scene}"]
         trials = dict(zip(counts["seed"], counts["value"], strict=True))
     cells = []
     for seed, value in zip(values["seed"], values["value"], strict=True):

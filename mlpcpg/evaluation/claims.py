@@ -31,8 +31,8 @@ import numpy as np
 import pandas as pd
 
 from mlpcpg.evaluation import statistics
-from mlpcpg.evaluation.metrics import TRAINED_SPEED, speed_label
-from mlpcpg.evaluation.robustness import SCENARIOS
+from mlpcpg.evaluation.metrics import SUCCESS_RATE, TRAINED_SPEED, speed_label
+from mlpcpg.evaluation.robustness_scenes import PAPER_SCENES, PROGRESS_FRACTION
 from mlpcpg.evaluation.schema import CLAIMS_COLUMNS
 
 REPRODUCED, NOT_REPRODUCED, INCONCLUSIVE = "reproduced", "not reproduced", "inconclusive"
@@ -195,9 +195,12 @@ STEP_LENGTH_SPEED_CLAIM = ThresholdClaim(
 AMPLITUDE_CLAIM = ThresholdClaim(
     "Step length grows with CPG amplitude of hip and knee (Fig. 7B/C)", CPG_CONFIGURATIONS,
     ("sweep/step_length_hip_amplitude_corr", "sweep/step_length_knee_amplitude_corr"), 0.0)
+# Success: no fall and >= 70 % of the commanded distance (robustness_scenes); the paper's
+# scenes only, the graded terrains are beyond its claim.
 ROBUSTNESS_CLAIM = ThresholdClaim(
-    f"All configurations pass the four robustness tests (success rate >= {PASS_RATE:g})",
-    CPG_CONFIGURATIONS, tuple(f"robustness/success_rate@{s}" for s in SCENARIOS), PASS_RATE,
+    f"All configurations pass the four robustness tests (success rate >= {PASS_RATE:g}; "
+    f"success: no fall and >= {PROGRESS_FRACTION:.0%} of the commanded distance)",
+    CPG_CONFIGURATIONS, tuple(f"{SUCCESS_RATE}@{s}" for s in PAPER_SCENES), PASS_RATE,
     inclusive=True)
 
 

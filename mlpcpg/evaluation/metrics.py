@@ -23,8 +23,12 @@ commanded speed [m/s], a trajectory or a robustness scenario:
   initial CPG distribution, for a policy trained from another (rows with as_trained false);
 * trajectory/<column>@<curve> for tracking_error, path_completed, fall_time,
   velocity_tracking_error, fell;
-* robustness/<success_rate|distance|velocity_tracking_error>@<scenario>: means over trials;
-* robustness/trials@<scenario>: the trials behind them (the count of a success rate's Wilson
+* robustness/<success_rate|no_fall_rate|distance|velocity_tracking_error>@<scenario>: means
+  over trials; success_rate by the rule of robustness_scenes.robustness_success (no fall and
+  70 % of the commanded distance), no_fall_rate by the rule before it (no fall), kept so that
+  earlier results stay comparable; a table from before the new rule is read under both
+  (`robustness_trials`);
+* robustness/trials@<scenario>: the trials behind them (the count of a rate's Wilson
   interval; a count, not a measurement: the summary tabulates it with the rates, not alone);
 * trained/command_vx_max [m/s]: the top of the forward-command range the run trained on, from
   the task in its recorded train config (provenance.json, config.checkpoint_provenance.config;
@@ -40,6 +44,11 @@ import pandas as pd
 from scipy import stats
 
 from mlpcpg.envs.config import InitDistribution
+from mlpcpg.evaluation.robustness_scenes import (
+    PROGRESS_FRACTION,
+    commanded_distance,
+    robustness_success,
+)
 from mlpcpg.evaluation.tables import read_provenance, read_table
 
 SWEEP_COLUMNS = ("measured_speed", "cost_of_transport", "step_frequency", "frequency_feedback",
@@ -51,6 +60,8 @@ PAPER_START_COLUMNS = ("measured_speed", "fell")
 MIN_SPEEDS = 3  # commanded speeds needed for a slope or a correlation
 TRAINED_SPEED = "trained/command_vx_max"
 SUCCESS_RATE, TRIALS = "robustness/success_rate", "robustness/trials"
+NO_FALL_RATE = "robustness/no_fall_rate"
+RATES = (SUCCESS_RATE, NO_FALL_RATE)  # robustness rates, read with TRIALS' Wilson intervals
 
 
 def speed_label(speed: float) -> str:
@@ -112,10 +123,32 @@ def trajectory_metrics(summary: pd.DataFrame) -> dict[str, float]:
             for _, row in summary.iterrows() for column in TRAJECTORY_COLUMNS}
 
 
-def robustness_metrics(trials: pd.DataFrame) -> dict[str, float]:
+def robustness_trials(trials: pd.DataFrame, record: dict | None = None) -> pd.DataFrame:
+    """robustness.csv read under the current success rule. A table written before it (no
+    `no_fall` column; its `success` meant no fall) gets `no_fall` = that `success`,
+    `commanded_distance` from the evaluation's settings in its provenance record `record`
+    (robustness_speed x robustness_seconds; without them both are NaN), and
+    `success` by robustness_scenes.robustness_success at the recorded or default fraction."""
+    if "no_fall" in trials:
+        return trials
+    settings = (record or {}).get("config", {}).get("settings", {})
+    commanded = (commanded_distance(settings["robustness_speed"], settings["robustness_seconds"])
+                 if {"robustness_speed", "robustness_seconds"} <= settings.keys()
+                 else float("nan"))
+    fraction = settings.get("progress_fraction", PROGRESS_FRACTION)
+    no_fall = trials["success"].astype(bool)
+    success = [robustness_success(not ok, d, commanded, fraction) if np.isfinite(commanded)
+               else float("nan") for ok, d in zip(no_fall, trials["distance"], strict=True)]
+    return trials.assign(no_fall=no_fall, commanded_distance=commanded, success=success)
+
+
+def robustness_metrics(trials: pd.DataFrame, record: dict | None = None) -> dict[str, float]:
+    """The robustness/ metrics of one robustness.csv (see the module docstring); `record`: the
+    evaluation's provenance, to read a table from before the progress rule."""
     out: dict[str, float] = {}
-    for scenario, group in trials.groupby("scenario", sort=False):
+    for scenario, group in robustness_trials(trials, record).groupby("scenario", sort=False):
         out[f"{SUCCESS_RATE}@{scenario}"] = float(group["success"].astype(float).mean())
+        out[f"{NO_FALL_RATE}@{scenario}"] = float(group["no_fall"].astype(float).mean())
         out[f"{TRIALS}@{scenario}"] = float(len(group))
         out[f"robustness/distance@{scenario}"] = float(group["distance"].mean())
         out[f"robustness/velocity_tracking_error@{scenario}"] = float(
@@ -148,11 +181,12 @@ def folder_metrics(folder: Path) -> tuple[str, int, dict[str, float]]:
     ids = pd.concat([t[["configuration", "seed"]] for t in present.values()]).drop_duplicates()
     if len(ids) != 1:
         raise ValueError(f"{folder} mixes configurations/seeds: {ids.to_dict('records')}")
-    metrics = trained_metrics(read_provenance(folder))
+    record = read_provenance(folder)
+    metrics = trained_metrics(record)
     if "velocity_sweep.csv" in present:
         metrics |= sweep_metrics(present["velocity_sweep.csv"])
     if "trajectory_summary.csv" in present:
         metrics |= trajectory_metrics(present["trajectory_summary.csv"])
     if "robustness.csv" in present:
-        metrics |= robustness_metrics(present["robustness.csv"])
+        metrics |= robustness_metrics(present["robustness.csv"], record)
     return str(ids["configuration"].iloc[0]), int(ids["seed"].iloc[0]), metrics

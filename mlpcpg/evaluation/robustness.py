@@ -1,65 +1,68 @@
 """Robustness tests of section IV-E (Fig. 10) on a policy trained on flat ground.
 
-Scenarios (the disturbances live in mlpcpg/envs/terrain.py and scenarios.py):
-* uneven_terrain: random flat-topped bumps 0-0.1 m high from 1 m ahead (terrain_seed = the
-  trial seed, so every trial walks a different field);
-* perturbation: a 5 kg cube thrown at the trunk every 4 s from a random side;
-* stairs: twelve 0.05 m steps from 1 m ahead;
-* load: a 20 kg payload fixed on the trunk.
+Scenes (mlpcpg/evaluation/robustness_scenes.py; the terrains in mlpcpg/envs/terrain_specs.py,
+the disturbances in mlpcpg/envs/scenarios.py):
+* the paper's four, the headline rows: uneven_terrain (the project's blocks, heights
+  U(0, 0.1) m, from 1 m ahead), perturbation (a 5 kg cube thrown at the trunk every 4 s from a
+  random side), stairs (twelve 0.05 m steps from 1 m ahead), load (a 20 kg payload on the
+  trunk);
+* the graded terrain scenes (not from the paper): flat ground, block fields U(0, 0.02) and
+  U(0, 0.05) m, smooth-bump fields U(0, 0.02), U(0, 0.05) and U(0, 0.1) m, beside the
+  paper's field and stairs (`EvalSettings.robustness_scenes` picks the set).
 Each trial commands `robustness_speed` forward for `robustness_seconds` from rest; trial k of
-evaluation seed s uses seed 1000 s + k (initial joint noise, CPG state, cube directions).
-Success = no fall for the whole episode. Distance is along the initial heading [m] and the
-velocity tracking error is the RMS of (commanded - measured) forward velocity [m/s] over the
-whole episode, start-up included.
+evaluation seed s uses seed 1000 s + k (initial joint noise, CPG state, cube directions, and
+the random terrain of a seeded scene: every trial walks another field; mlpcpg.seeds).
+`success`: no fall and at least `progress_fraction` (70 %) of the commanded distance covered
+(robustness_scenes.robustness_success); `no_fall`: the rule before issue 33, no fall for the
+whole episode. Distance is along the initial heading [m] and the velocity tracking error is
+the RMS of (commanded - measured) forward velocity [m/s] over the whole episode, start-up
+included.
 """
 
 from __future__ import annotations
-
-from collections.abc import Callable
 
 import numpy as np
 import pandas as pd
 from torch import nn
 
 from mlpcpg.evaluation import signals
+from mlpcpg.evaluation.robustness_scenes import (
+    SCENE_SETS,
+    SCENES,
+    commanded_distance,
+    robustness_success,
+)
 from mlpcpg.evaluation.rollout import distance_along_initial_heading, rollout
 from mlpcpg.evaluation.settings import EvalSettings, make_env
 from mlpcpg.seeds import robustness_trial_seed
 
-CUBE_INTERVAL_S = 4.0  # [s]
-PAYLOAD_KG = 20.0  # [kg]
-
-#: Scenario name -> EnvConfig overrides for a trial seed.
-SCENARIOS: dict[str, Callable[[int], dict]] = {
-    "uneven_terrain": lambda seed: {"terrain": "bumps", "terrain_seed": seed},
-    "perturbation": lambda seed: {"cube_interval_s": CUBE_INTERVAL_S},
-    "stairs": lambda seed: {"terrain": "stairs"},
-    "load": lambda seed: {"payload_kg": PAYLOAD_KG},
-}
-
 
 def robustness(actor: nn.Module, settings: EvalSettings,
                trained: dict | None = None) -> pd.DataFrame:
-    """robustness.csv: one row per scenario and trial, in the trained environment (`trained`:
-    EnvConfig overrides, settings.make_env) with the scenario's disturbance added."""
+    """robustness.csv: one row per scene (of settings.robustness_scenes) and trial, in the
+    trained environment (`trained`: EnvConfig overrides, settings.make_env) with the scene's
+    terrain or disturbance added."""
     rows = []
     command = np.array([settings.robustness_speed, 0.0, 0.0])
-    for scenario, overrides_for in SCENARIOS.items():
+    commanded = commanded_distance(settings.robustness_speed, settings.robustness_seconds)
+    for name in SCENE_SETS[settings.robustness_scenes]:
         env, env_overrides = None, None
         try:
             for trial in range(settings.trials):
                 seed = robustness_trial_seed(settings.seed, trial)
-                overrides = overrides_for(seed)
+                overrides = SCENES[name].env_overrides(seed)
                 if overrides != env_overrides:  # build a new world only when it differs
                     if env is not None:
                         env.close()
                     env = make_env(settings.robustness_seconds, trained, **overrides)
                     env_overrides = overrides
                 trace = rollout(actor, env, seed, command)
+                fell, distance = bool(trace["fell"].any()), distance_along_initial_heading(trace)
                 rows.append({
-                    "scenario": scenario, "trial": trial, "trial_seed": seed,
-                    "success": not bool(trace["fell"].any()),
-                    "distance": distance_along_initial_heading(trace),
+                    "scenario": name, "trial": trial, "trial_seed": seed,
+                    "success": robustness_success(fell, distance, commanded,
+                                                  settings.progress_fraction),
+                    "no_fall": not fell, "distance": distance, "commanded_distance": commanded,
                     "velocity_tracking_error": signals.rms(trace["cmd_vx"] - trace["vx"]),
                 })
         finally:

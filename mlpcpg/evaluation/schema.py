@@ -89,8 +89,13 @@ TABLES: dict[str, tuple[str, ...]] = {
     ),
     # One row per robustness trial (Fig. 10 shows the snapshots).
     "robustness.csv": (
-        "scenario",  # uneven_terrain | perturbation | stairs | load
-        "trial", "trial_seed", "success", "distance",  # success: no fall for the episode
+        "scenario",  # robustness_scenes.SCENES: uneven_terrain | perturbation | stairs | load
+        #              (the paper's) | flat | blocks_2cm | ... (the graded terrains)
+        "trial", "trial_seed",
+        "success",  # no fall and >= progress_fraction of commanded_distance covered
+        "no_fall",  # the rule before issue 33: no fall for the whole episode
+        "distance",  # [m] along the initial heading
+        "commanded_distance",  # [m] commanded speed x episode length
         "velocity_tracking_error",  # [m/s] RMS forward-velocity error
     ),
     # Learned coupling eps_ij and phase bias phi_ij (long format) and per-joint CPG readings.
@@ -99,6 +104,13 @@ TABLES: dict[str, tuple[str, ...]] = {
         "command_speed", "joint", "frequency", *FREQUENCY_SOURCES, "amplitude", "phase",
         *MOTION_SOURCES,
     ),
+}
+
+#: Columns a table written before they existed may lack (tables.read_table accepts it): a
+#: robustness.csv from before issue 33 has no `no_fall` or `commanded_distance`, and its
+#: `success` is the old rule, no fall (metrics.robustness_trials reads it under the new one).
+ADDED_COLUMNS: dict[str, tuple[str, ...]] = {
+    "robustness.csv": ("no_fall", "commanded_distance"),
 }
 
 #: Across-seed tables written by `mlpcpg aggregate` into the tables folder.

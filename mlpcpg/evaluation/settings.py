@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from mlpcpg.evaluation.robustness_scenes import PROGRESS_FRACTION, SCENE_SETS
 from mlpcpg.options import option, validate
 
 if TYPE_CHECKING:
@@ -49,6 +50,13 @@ class EvalSettings:
     robustness_speed: float = option(1.0, "[m/s] forward command in the robustness trials", gt=0)
     trials: int = option(20, "trials per robustness scenario (different seeds; each success "
                          "rate is reported with its Wilson interval)", ge=1)
+    robustness_scenes: str = option(
+        "all", "robustness scenes to run: paper (the paper's four tests), graded (flat, block "
+        "and smooth-bump fields of 0.02, 0.05 and 0.1 m, the 0.05 m stairs; not from the "
+        "paper) or all (mlpcpg/evaluation/robustness_scenes.py)", choices=tuple(SCENE_SETS))
+    progress_fraction: float = option(
+        PROGRESS_FRACTION, "fraction of the commanded distance (robustness speed x seconds) a "
+        "robustness trial must cover, besides not falling, to succeed", gt=0, le=1)
 
     def __post_init__(self) -> None:
         validate(self, "eval")

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from mlpcpg.evaluation.schema import ID_COLUMNS, PROVENANCE, TABLES
+from mlpcpg.evaluation.schema import ADDED_COLUMNS, ID_COLUMNS, PROVENANCE, TABLES
 from mlpcpg.io import atomic_write_text
 
 
@@ -34,12 +34,14 @@ def write_table(folder: Path, name: str, frame: pd.DataFrame, configuration: str
 
 def read_table(folder: Path, name: str) -> pd.DataFrame | None:
     """Table `name` of an evaluation folder, or None if it was not written; raises if its
-    columns do not follow the schema."""
+    columns do not follow the schema (a table written before schema.ADDED_COLUMNS may lack
+    those)."""
     path = Path(folder) / name
     if not path.is_file():
         return None
     frame = pd.read_csv(path)
-    missing = [c for c in expanded_columns(name) if c not in frame.columns]
+    optional = ADDED_COLUMNS.get(name, ())
+    missing = [c for c in expanded_columns(name) if c not in frame.columns and c not in optional]
     if missing:
         raise ValueError(f"{path} lacks the schema columns {missing}")
     return frame

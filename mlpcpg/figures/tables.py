@@ -20,7 +20,7 @@ from mlpcpg.evaluation.schema import ID_COLUMNS, TABLES, TRAINING_METRICS
 from mlpcpg.figures import style
 
 LEG_NAMES = ("FL", "FR", "RL", "RR")
-BOOL_COLUMNS = re.compile(r"^(fell|success|as_trained|contact_\w+)$")
+BOOL_COLUMNS = re.compile(r"^(fell|success|no_fall|as_trained|contact_\w+)$")
 TEXT_COLUMNS = ("step_frequency_note", "cpg_start")
 RETURN_COLUMN = "train/episode_return"  # sum of rewards of the episodes ending in a log interval
 

@@ -30,6 +30,8 @@ evaluate:  # section IV protocol (mlpcpg.evaluation.settings)
   robustness_seconds: 10.0
   robustness_speed: 1.0  # [m/s]
   trials: 20  # per robustness scenario: 20 of 20 successes read as a rate of 0.84-1 (Wilson 95 %)
+  robustness_scenes: all  # the paper's four tests and the graded terrains (paper | graded | all)
+  progress_fraction: 0.7  # success: no fall and 70 % of the commanded distance
 snapshots:  # Fig. 1 and 10
   configuration: adaptive-curve
   run_seed: 0

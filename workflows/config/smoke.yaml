@@ -22,6 +22,7 @@ evaluate:
   trajectory_seconds: 2.0
   robustness_seconds: 2.0
   trials: 2
+  robustness_scenes: paper  # the graded terrains are covered by tests/test_evaluation_cli.py
 snapshots:
   frames: 2
   width: 160

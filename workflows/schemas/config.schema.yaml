@@ -546,6 +546,23 @@ properties:
         default: 20
         description: trials per robustness scenario (different seeds; each success rate is reported
           with its Wilson interval) (`--trials`)
+      robustness_scenes:
+        type: string
+        enum:
+        - paper
+        - graded
+        - all
+        default: all
+        description: 'robustness scenes to run: paper (the paper''s four tests), graded (flat, block
+          and smooth-bump fields of 0.02, 0.05 and 0.1 m, the 0.05 m stairs; not from the paper) or
+          all (mlpcpg/evaluation/robustness_scenes.py) (`--robustness-scenes`)'
+      progress_fraction:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.7
+        description: fraction of the commanded distance (robustness speed x seconds) a robustness
+          trial must cover, besides not falling, to succeed (`--progress-fraction`)
   snapshots:
     description: The policy photographed for Fig. 1 and 10, and how (`mlpcpg snapshots`).
     type: object
