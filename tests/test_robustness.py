@@ -2,6 +2,7 @@
 robustness table built from them (issue 33, item 2)."""
 
 import dataclasses
+import json
 
 import numpy as np
 import pandas as pd
@@ -26,7 +27,9 @@ from mlpcpg.evaluation.robustness_scenes import (
     commanded_distance,
     robustness_success,
 )
+from mlpcpg.evaluation.robustness_table import write_robustness_table
 from mlpcpg.evaluation.settings import EvalSettings
+from mlpcpg.evaluation.tables import write_table
 from mlpcpg.seeds import robustness_trial_seed
 
 FIELDS = {name: spec for name, spec in TERRAIN_SPECS.items()
@@ -225,3 +228,37 @@ def test_the_robustness_table_reads_both_rules(monkeypatch):
     assert by_scene.loc["smooth_bumps_2cm"].tolist() == [False, True]
     assert by_scene.loc["stairs"].tolist() == [False, False]
     assert ("blocks_2cm", 1000, 1000) in seen and ("blocks_2cm", 1001, 1001) in seen
+
+
+def test_the_robustness_table_gives_both_rules_with_intervals_for_new_and_old_tables(tmp_path):
+    """A new robustness.csv and one from before the progress rule (its `success` meant no
+    fall; its settings in provenance.json) read into one table, the paper's scenes first."""
+    new = pd.DataFrame({"scenario": ["blocks_2cm"] * 2 + ["stairs"] * 2, "trial": [0, 1] * 2,
+                        "trial_seed": [1000, 1001] * 2, "success": [True, False, False, False],
+                        "no_fall": [True, True, True, False], "distance": [9.0, 3.0, 1.0, 1.0],
+                        "commanded_distance": 10.0, "velocity_tracking_error": 0.1})
+    old = new[["scenario", "trial", "trial_seed", "distance", "velocity_tracking_error"]]\
+        .assign(success=[True, True, True, False])  # no fall, the old rule
+    write_table(tmp_path / "new", "robustness.csv", new, "fixed-3hz", 0)
+    (tmp_path / "old").mkdir()  # as the code before wrote it: no no_fall column
+    old.assign(configuration="adaptive-curve", seed=1).to_csv(
+        tmp_path / "old" / "robustness.csv", index=False)
+    (tmp_path / "old" / "provenance.json").write_text(json.dumps({"config": {"settings": {
+        "robustness_speed": 1.0, "robustness_seconds": 10.0}}, "git_commit": "abc"}))
+    md, js = write_robustness_table([tmp_path / "new", tmp_path / "old"], tmp_path / "t.md",
+                                    "Graded", "python -m x")
+    text = md.read_text()
+    success, no_fall = text.split("## No fall")
+    stairs = next(line for line in success.splitlines() if "stairs" in line)
+    assert stairs.startswith("| **stairs") and stairs.endswith(
+        "| 0/2 [0.00, 0.66] | 0/2 [0.00, 0.66] |")  # the paper's scene, bold, first
+    assert success.index("**stairs") < success.index("blocks U(0, 0.02) m")
+    blocks = next(line for line in no_fall.splitlines() if "blocks U(0, 0.02)" in line)
+    assert blocks.endswith("| 2/2 [0.34, 1.00] | 2/2 [0.34, 1.00] |")
+    record = json.loads(js.read_text())
+    assert record["config"]["command"] == "python -m x" and "git_commit" in record
+    first, second = record["results"]  # sorted: adaptive-curve (old) first
+    assert (first["configuration"], first["made"]["git_commit"]) == ("adaptive-curve", "abc")
+    assert first["scenes"]["blocks_2cm"]["success"]["count"] == 1  # 9 m of 10 m
+    assert second["scenes"]["blocks_2cm"]["no_fall"] == {"count": 2, "ci": [
+        pytest.approx(0.342, abs=1e-3), 1.0]}
