@@ -11,7 +11,7 @@ from mlpcpg.actor_spec import build_actor
 from mlpcpg.checkpoint import save_checkpoint
 from mlpcpg.cli import main
 from mlpcpg.configurations import CONFIGURATIONS
-from mlpcpg.evaluation.robustness_scenes import SCENE_SETS
+from mlpcpg.evaluation.robustness_scenes import SCENE_SETS, SCENES
 from mlpcpg.evaluation.schema import AGGREGATE_TABLES, ID_COLUMNS, TABLES
 from mlpcpg.train import TrainConfig
 
@@ -166,8 +166,10 @@ def test_every_suite_runs_in_the_env_the_policy_trained_in(tmp_path, monkeypatch
     assert main(["evaluate", "--checkpoint", str(checkpoint), "--out", str(out), "--suite",
                  "sweep", "ramp", "trajectory", "robustness", "--trajectory", "cosine_wave",
                  *TINY]) == 0
-    # sweep, paper-start sweep, ramp, curve, and the scenarios (a bump field per trial)
-    assert len(built) == 1 + 1 + 1 + 1 + (2 + 1 + 1 + 1)
+    # sweep, paper-start sweep, ramp, curve, and the scenes (a bump or block field per trial)
+    worlds = sum(2 if SCENES[name].seeded_terrain else 1 for name in SCENE_SETS["all"])
+    assert worlds == 2 + 1 + 1 + 1 + (1 + 2 * 5)
+    assert len(built) == 1 + 1 + 1 + 1 + worlds
     assert all(c.observation_filter_hz is None and c.action_filter_hz is None for c in built)
     environment = json.loads((out / "provenance.json").read_text())["config"]["environment"]
     assert environment == {"env_overrides": config.env_overrides(), "cpg_start": "locked",
