@@ -122,7 +122,8 @@ def _other_tables(rng: np.random.Generator) -> dict[str, dict]:
     scenarios = ("uneven_terrain", "perturbation", "stairs", "load")
     return {
         "robustness.csv": {"scenario": list(scenarios), "trial": [0] * 4, "trial_seed": [7] * 4,
-                           "success": [True] * 4, "distance": [9.0] * 4,
+                           "success": [True] * 4, "no_fall": [True] * 4, "distance": [9.0] * 4,
+                           "commanded_distance": [10.0] * 4,
                            "velocity_tracking_error": [0.1] * 4},
         "cpg_matrices.csv": {"matrix": ["coupling", "phase_bias"], "i": [0, 0], "j": [1, 1],
                              "value": [0.5, math.pi]},
