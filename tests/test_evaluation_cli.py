@@ -11,6 +11,7 @@ from mlpcpg.actor_spec import build_actor
 from mlpcpg.checkpoint import save_checkpoint
 from mlpcpg.cli import main
 from mlpcpg.configurations import CONFIGURATIONS
+from mlpcpg.evaluation.robustness_scenes import SCENE_SETS, SCENES
 from mlpcpg.evaluation.schema import AGGREGATE_TABLES, ID_COLUMNS, TABLES
 from mlpcpg.train_config import TrainConfig
 
@@ -57,7 +58,8 @@ def test_evaluate_writes_every_table_with_the_schema_columns(evaluated):
     assert summary["trajectory"].tolist() == ["square_wave", "cosine_wave", "figure_eight",
                                               "four_leaved_clover"]
     robust = pd.read_csv(evaluated / "robustness.csv")
-    assert len(robust) == 4 * 2 and robust["trial_seed"].nunique() == 2
+    assert len(robust) == len(SCENE_SETS["all"]) * 2 and robust["trial_seed"].nunique() == 2
+    assert tuple(robust["scenario"].unique()) == SCENE_SETS["all"]
     matrices = pd.read_csv(evaluated / "cpg_matrices.csv")
     assert len(matrices) == 2 * 144
     record = json.loads((evaluated / "provenance.json").read_text())
@@ -164,8 +166,10 @@ def test_every_suite_runs_in_the_env_the_policy_trained_in(tmp_path, monkeypatch
     assert main(["evaluate", "--checkpoint", str(checkpoint), "--out", str(out), "--suite",
                  "sweep", "ramp", "trajectory", "robustness", "--trajectory", "cosine_wave",
                  *TINY]) == 0
-    # sweep, paper-start sweep, ramp, curve, and the scenarios (a bump field per trial)
-    assert len(built) == 1 + 1 + 1 + 1 + (2 + 1 + 1 + 1)
+    # sweep, paper-start sweep, ramp, curve, and the scenes (a bump or block field per trial)
+    worlds = sum(2 if SCENES[name].seeded_terrain else 1 for name in SCENE_SETS["all"])
+    assert worlds == 2 + 1 + 1 + 1 + (1 + 2 * 5)
+    assert len(built) == 1 + 1 + 1 + 1 + worlds
     assert all(c.observation_filter_hz is None and c.action_filter_hz is None for c in built)
     environment = json.loads((out / "provenance.json").read_text())["config"]["environment"]
     assert environment == {"env_overrides": config.env_overrides(), "cpg_start": "locked",
