@@ -88,16 +88,21 @@ def test_time_limit_kill_is_resubmitted_and_resumes_from_the_checkpoint(slurm_cl
     by the profile's retries and continues from its checkpoint.pt (`--resume`) until it
     completes; its metrics.csv equals an uninterrupted local run's."""
     smoke = yaml.safe_load(SMOKE.read_text())
-    # ~4000 steps: 100 s at the idle machine's ~40 steps/s, so at least one kill at the 1-min
-    # limit (SLURM enforces it within 30 s after); ~5 attempts at ~15 steps/s on busy cores
+    # ~4000 steps: 100 s at an idle machine's ~40 steps/s, so at least one kill at the 1-min
+    # limit (SLURM enforces it within 30 s after). Each attempt keeps what it trained through
+    # a checkpoint every 10 s of wall time whatever the machine's speed (the smoke config's
+    # 300-step interval is 50 s at the 6 steps/s of a loaded 2-core machine: attempts of 1 min
+    # less ~15 s of start-up then never reached a checkpoint and the run never advanced).
+    # Up to 20 retries: ~15 attempts at 6 steps/s.
     config = write_config(tmp_path / "long.yaml", {
         "seeds": [0], "configurations": ["adaptive-curve"],
-        "train": {**smoke["train"], "steps": 4000, "eval_interval": 2000},
+        "train": {**smoke["train"], "steps": 4000, "eval_interval": 2000,
+                  "checkpoint_seconds": 10.0},
     })
     target = "results/runs/adaptive-curve/seed0/metrics.csv"
     on_slurm, local = tmp_path / "slurm", tmp_path / "local"
     result = snakemake(on_slurm, target, *LOCAL_CLUSTER, "--configfile", str(config),
-                       "--set-resources", "train:runtime=1", "--retries", "8", timeout=2400)
+                       "--set-resources", "train:runtime=1", "--retries", "20", timeout=3000)
     assert result.returncode == 0, result.stderr[-5000:]
     reference = snakemake(local, target, "--cores", "1", "--configfile", str(config),
                           timeout=1200)
