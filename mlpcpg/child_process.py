@@ -10,11 +10,15 @@ from multiprocessing.process import BaseProcess
 
 def stop_child(process: BaseProcess, connection: Connection, timeout_s: float = 10.0) -> None:
     """Ask the child to close (the ("close", None) message), wait up to `timeout_s` [s] for it,
-    terminate it if it is still alive, and close our end of the pipe."""
+    then terminate it (SIGTERM) and, if that is not enough within another `timeout_s`, kill it
+    (SIGKILL); it has exited when this returns. Closes our end of the pipe."""
     if process.is_alive():
         with contextlib.suppress(BrokenPipeError, OSError):
             connection.send(("close", None))
         process.join(timeout=timeout_s)
-        if process.is_alive():
-            process.terminate()
+        for stop in (process.terminate, process.kill):
+            if not process.is_alive():
+                break
+            stop()
+            process.join(timeout=timeout_s)
     connection.close()
