@@ -12,6 +12,7 @@ import yaml
 from snakemake.utils import min_version, update_config, validate
 
 from mlpcpg.pipeline_schema import SCHEMA, typed
+from mlpcpg.settings.train import misplaced_keys
 
 min_version("9.0")
 
@@ -23,6 +24,10 @@ configfile: os.path.join(workflow.basedir, "workflows/config/default.yaml")
 # `--config train='{steps: 100}'` and `--config 'seeds=[0, 1]'` work as a --configfile does
 update_config(config, typed(workflow.config_settings.overwrite_config,
                             yaml.safe_load(SCHEMA.read_text())))
+# a flat train block of older configs (SAC settings beside the run's) is refused with where
+# each key belongs, before the schema would only call it unexpected
+if misplaced := misplaced_keys(config.get("train") or {}):
+    raise ValueError(f"config: {misplaced}")
 validate(config, "workflows/schemas/config.schema.yaml")
 
 

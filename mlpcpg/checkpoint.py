@@ -66,7 +66,7 @@ def stored_actor_spec(payload: dict[str, Any], path: Path | str = "checkpoint") 
         except (TypeError, ValueError) as e:
             raise CheckpointError(f"checkpoint {path} holds an invalid actor spec: {e}") from e
     from mlpcpg.configurations import CONFIGURATIONS
-    from mlpcpg.train_config import ACTOR_OPTIONS
+    from mlpcpg.settings.train import ACTOR_OPTIONS
 
     train_config = payload.get("train_config", {})
     name = train_config.get("configuration")

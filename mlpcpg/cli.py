@@ -8,24 +8,24 @@ from pathlib import Path
 
 from mlpcpg.evaluation import cli as evaluation_cli
 from mlpcpg.figures.cli import add_subcommands as add_figure_subcommands
-from mlpcpg.options import add_arguments, from_arguments
-from mlpcpg.rl.ppo_settings import PPOConfig
-from mlpcpg.rl.sac_settings import SACConfig
 from mlpcpg.seeds import ACCEPTANCE_SEED
+from mlpcpg.settings.options import add_arguments, from_arguments
+from mlpcpg.settings.ppo import PPOConfig
+from mlpcpg.settings.sac import SACConfig
 
 
 def _add_train(sub: argparse._SubParsersAction) -> None:
-    from mlpcpg.train_config import TrainConfig
+    from mlpcpg.settings.train import TrainConfig
 
     p = sub.add_parser("train", help="train one configuration and seed with SAC (or PPO)",
                        description="Every TrainConfig, SACConfig and PPOConfig field is an "
-                                   "option (mlpcpg/train_config.py, mlpcpg/rl/sac_settings.py, "
-                                   "mlpcpg/rl/ppo_settings.py).")
+                                   "option (mlpcpg/settings/train.py, mlpcpg/settings/sac.py, "
+                                   "mlpcpg/settings/ppo.py).")
     p.add_argument("--out", type=Path, required=True, help="run directory")
     add_arguments(p, TrainConfig, required=("configuration", "steps"))
     add_arguments(p.add_argument_group("SAC (Table III and the paper's open points)"),
                   SACConfig)
-    add_arguments(p.add_argument_group("PPO (with --algo ppo; mlpcpg/rl/ppo_settings.py)"),
+    add_arguments(p.add_argument_group("PPO (with --algo ppo; mlpcpg/settings/ppo.py)"),
                   PPOConfig, prefix="ppo_")
     p.add_argument("--seeds", type=int, nargs="+", metavar="SEED",
                    help="train the configuration once per seed, as one group in one learner "
@@ -41,7 +41,7 @@ def _add_train(sub: argparse._SubParsersAction) -> None:
 
 
 def _run_train(args: argparse.Namespace) -> None:
-    from mlpcpg.train_config import TrainConfig
+    from mlpcpg.settings.train import TrainConfig
 
     # the settings are checked before torch and the physics load: a bad flag fails at once
     if args.seeds is not None and args.seed != TrainConfig.seed:
@@ -89,13 +89,14 @@ def _add_walk_check(sub: argparse._SubParsersAction) -> None:
 
 def _run_walk_check(args: argparse.Namespace) -> None:
     from mlpcpg.checkpoint import load_policy
+    from mlpcpg.envs.jueying import make_env
     from mlpcpg.evaluation.schema import MOTION_SOURCES, READING_PREFIX, WALK_FREQUENCIES
     from mlpcpg.evaluation.statistics import format_rate
     from mlpcpg.evaluation.walk_checks import EPISODES_NOTE, GAIT_COLUMNS
     from mlpcpg.evaluation.walking import walking_episodes
     from mlpcpg.io import atomic_write_json
     from mlpcpg.provenance import provenance
-    from mlpcpg.train_config import TrainConfig, make_env
+    from mlpcpg.settings.train import TrainConfig
 
     if args.episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {args.episodes}")

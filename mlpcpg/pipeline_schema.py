@@ -3,7 +3,7 @@
 `workflows/schemas/config.schema.in.yaml` holds what no dataclass says (the experiment facts
 around the settings, their descriptions); where it says `x-properties-from: NAME`, the object's
 properties are generated here from the `option` fields of the dataclasses behind NAME
-(`mlpcpg.options.schema_properties`: type, bounds, allowed values, default, help text), and
+(`mlpcpg.settings.options.schema_properties`: type, bounds, allowed values, default, help text), and
 `x-enum-from: configurations` is the list of known configurations. Regenerate the committed
 schema after changing a setting:
 
@@ -21,12 +21,12 @@ from typing import Any
 import yaml
 
 from mlpcpg.configurations import CONFIGURATIONS
-from mlpcpg.evaluation.settings import EvalSettings
-from mlpcpg.figures.video_settings import VideoSettings
-from mlpcpg.options import schema_properties
-from mlpcpg.rl.ppo_settings import PPOConfig
-from mlpcpg.rl.sac_settings import SACConfig
-from mlpcpg.train_config import TrainConfig
+from mlpcpg.settings.evaluation import EvalSettings
+from mlpcpg.settings.options import schema_properties
+from mlpcpg.settings.ppo import PPOConfig
+from mlpcpg.settings.sac import SACConfig
+from mlpcpg.settings.train import TrainConfig
+from mlpcpg.settings.video import VideoSettings
 
 SCHEMAS = Path(__file__).resolve().parent.parent / "workflows" / "schemas"
 TEMPLATE, SCHEMA = SCHEMAS / "config.schema.in.yaml", SCHEMAS / "config.schema.yaml"
@@ -40,16 +40,17 @@ NOT_TRAIN_KEYS = ("configuration", "seed", "task", "threads", "env_workers")
 def generated_properties(name: str) -> dict[str, dict]:
     """The schema properties of the settings behind `name` (a template's x-properties-from)."""
     if name == "train":
-        return {**schema_properties(TrainConfig, skip=NOT_TRAIN_KEYS),
-                **schema_properties(SACConfig)}
+        return schema_properties(TrainConfig, skip=NOT_TRAIN_KEYS)
+    if name == "train.sac":
+        return schema_properties(SACConfig)
     if name == "train.ppo":
         return schema_properties(PPOConfig, prefix="ppo_")
     if name == "evaluate":
         return schema_properties(EvalSettings)
     if name == "videos":
         return schema_properties(VideoSettings)
-    raise ValueError(f"x-properties-from: unknown settings {name!r}; known: train, train.ppo, "
-                     "evaluate, videos")
+    raise ValueError(f"x-properties-from: unknown settings {name!r}; known: train, train.sac, "
+                     "train.ppo, evaluate, videos")
 
 
 def _expand(node: Any) -> Any:

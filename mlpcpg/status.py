@@ -166,17 +166,15 @@ def run_settings(folder: Path) -> dict | None:
         return checkpoint_settings(folder / "checkpoint.pt")
 
 
-def flat_settings(config: dict) -> dict:
-    """A TrainConfig dict as the pipeline's train block spells it: the SAC settings at the top
-    level, PPO's under `ppo`; without NOT_SETTINGS."""
-    flat = {k: v for k, v in config.items() if k != "sac" and k not in NOT_SETTINGS}
-    flat.update(config.get("sac", {}))
-    return flat
+def settings(config: dict) -> dict:
+    """A run's TrainConfig dict without NOT_SETTINGS: nested as the pipeline's train block is
+    (the SAC settings under `sac`, PPO's under `ppo`)."""
+    return {k: v for k, v in config.items() if k not in NOT_SETTINGS}
 
 
 def settings_digest(config: dict) -> str:
     """8 hex digits of the run's settings (NOT_SETTINGS left out)."""
-    text = json.dumps(flat_settings(config), sort_keys=True, default=str)
+    text = json.dumps(settings(config), sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:8]
 
 
@@ -188,6 +186,13 @@ def _merge(base: dict, over: dict) -> dict:
     return out
 
 
+def _defaults(node: dict) -> dict:
+    """The defaults a schema object gives its properties, nested objects' (sac, ppo) nested."""
+    return {key: _defaults(prop) if "properties" in prop else prop["default"]
+            for key, prop in node["properties"].items()
+            if "properties" in prop or "default" in prop}
+
+
 def pipeline_settings(configs: Path = PIPELINE_CONFIGS,
                       schema: Path = PIPELINE_SCHEMA) -> dict[str, dict]:
     """What each pipeline config file trains: {file name: the train block (defaults from the
@@ -196,11 +201,7 @@ def pipeline_settings(configs: Path = PIPELINE_CONFIGS,
 
     try:
         properties = yaml.safe_load(schema.read_text())["properties"]
-        defaults = {key: prop.get("default")
-                    for key, prop in properties["train"]["properties"].items()
-                    if "default" in prop}
-        defaults["ppo"] = {key: prop.get("default") for key, prop in
-                           properties["train"]["properties"]["ppo"]["properties"].items()}
+        defaults = _defaults(properties["train"])
         base = yaml.safe_load((configs / "default.yaml").read_text())
     except (OSError, KeyError, TypeError, yaml.YAMLError):
         return {}
@@ -212,13 +213,14 @@ def pipeline_settings(configs: Path = PIPELINE_CONFIGS,
 
 
 def differences(run: dict, expected: dict) -> list[str]:
-    """The train-block keys where a run's flat settings differ from a config file's (PPO's
-    only for a PPO run: the pipeline passes them to PPO runs only)."""
+    """The train-block keys (`sac.<name>` for a nested one) where a run's settings differ from
+    a config file's; PPO's only for a PPO run (the pipeline passes them to PPO runs only). A
+    setting the run predates is taken as the config's."""
     out = []
     for key, value in expected.items():
-        if key == "ppo":
-            if expected.get("algo") == "ppo" or run.get("algo") == "ppo":
-                out += [f"ppo.{k}" for k in differences(run.get("ppo", {}), value)]
+        if isinstance(value, dict):
+            if key != "ppo" or "ppo" in (expected.get("algo"), run.get("algo")):
+                out += [f"{key}.{k}" for k in differences(run.get(key, {}), value)]
         elif key not in NOT_SETTINGS and run.get(key, value) != value:
             out.append(key)
     return out
@@ -231,7 +233,7 @@ def config_name(config: dict | None, pipeline: dict[str, dict]) -> str:
         return "? (no checkpoint yet)"
     if not pipeline:
         return "-"
-    run = flat_settings(config)
+    run = settings(config)
     diffs = {name: differences(run, expected) for name, expected in pipeline.items()}
     name = min(diffs, key=lambda n: (len(diffs[n]), n != "default.yaml", n))
     changed = diffs[name]
@@ -244,7 +246,7 @@ def config_name(config: dict | None, pipeline: dict[str, dict]) -> str:
 
 def _value(run: dict, key: str) -> Any:
     group, _, name = key.partition(".")
-    return run.get("ppo", {}).get(name) if name else run.get(group)
+    return run.get(group, {}).get(name) if name else run.get(group)
 
 
 # ---------------------------------------------------------------- the table

@@ -29,7 +29,7 @@ def work(config: dict) -> tuple:
     algo = config.get("algo", "sac")
     if algo != "sac":
         return (algo,)
-    sac = config.get("sac", config)  # a TrainConfig dict, or a flat pipeline train block
+    sac = config.get("sac", {})  # a TrainConfig dict, or the pipeline's train block
     return (algo, sac.get("learner", "sac"), sac.get("updates_per_step", 4))
 
 

@@ -11,8 +11,8 @@ import torch
 
 from mlpcpg.actor_spec import build_actor
 from mlpcpg.configurations import get_configuration
+from mlpcpg.envs.jueying import make_env
 from mlpcpg.rl.collector import ProcessCollector, for_run
-from mlpcpg.train_config import make_env
 
 SEED = 3
 make_actor = partial(build_actor, get_configuration("adaptive-curve").spec())

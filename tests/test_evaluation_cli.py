@@ -13,7 +13,7 @@ from mlpcpg.cli import main
 from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.evaluation.robustness_scenes import SCENE_SETS, SCENES
 from mlpcpg.evaluation.schema import AGGREGATE_TABLES, ID_COLUMNS, TABLES
-from mlpcpg.train_config import TrainConfig
+from mlpcpg.settings.train import TrainConfig
 
 TINY = ["--sweep-seconds", "2", "--warmup-seconds", "0.5", "--speed-step", "2",
         "--frequency-window-seconds", "1", "--ramp-seconds", "1", "--ramp-hold-seconds", "1",

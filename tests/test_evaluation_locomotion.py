@@ -12,7 +12,7 @@ from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.evaluation import interpret, locomotion
 from mlpcpg.evaluation.rollout import LEGS
 from mlpcpg.evaluation.schema import FREQUENCY_SOURCES
-from mlpcpg.evaluation.settings import GAIT_SPEEDS, EvalSettings
+from mlpcpg.settings.evaluation import GAIT_SPEEDS, EvalSettings
 
 DT = 0.04  # [s]
 MASS = 42.0  # [kg]
@@ -169,8 +169,8 @@ def test_settings_reject_bad_values():
 
 def test_rollout_records_foot_positions_on_the_ground(cpg_actor):
     from mlpcpg.evaluation.rollout import rollout
-    from mlpcpg.evaluation.settings import make_env
     from mlpcpg.robot import FOOT
+    from mlpcpg.settings.evaluation import make_env
 
     env = make_env(1.0)
     try:

@@ -10,7 +10,7 @@ from mlpcpg.actor_spec import build_actor
 from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.evaluation import locomotion, signals
 from mlpcpg.evaluation.rollout import LEGS
-from mlpcpg.evaluation.settings import EvalSettings
+from mlpcpg.settings.evaluation import EvalSettings
 
 DATA = Path(__file__).parent / "data"
 FS = 25.0  # [Hz]

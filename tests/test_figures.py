@@ -24,7 +24,7 @@ from mlpcpg.figures.make import FIGURES, FigureInputs, make_all_figures
 from mlpcpg.figures.snapshots import record_snapshots
 from mlpcpg.figures.tables import seed_statistics, table_columns
 from mlpcpg.figures.trainers import learning_curve, run_label, step_axis_scale, trainer_comparison
-from mlpcpg.train_config import TrainConfig
+from mlpcpg.settings.train import TrainConfig
 
 SEEDS = (0, 1)
 SPEEDS = (0.5, 1.0, 2.0, 3.0, 4.0)

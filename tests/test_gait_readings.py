@@ -10,8 +10,8 @@ from mlpcpg.actor_spec import build_actor
 from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.contract import LEGS
 from mlpcpg.evaluation import gait_readings as gait
-from mlpcpg.evaluation.settings import make_env
 from mlpcpg.evaluation.signals import duty_factors
+from mlpcpg.settings.evaluation import make_env
 
 DT = 0.04  # [s] 25 Hz policy
 PERIOD, HALF = 20, 10  # samples: a 0.8 s stride, half of it

@@ -17,7 +17,7 @@ import torch
 
 from mlpcpg.checkpoint import load_checkpoint, load_policy, save_checkpoint
 from mlpcpg.cli import main
-from mlpcpg.train_config import TrainConfig
+from mlpcpg.settings.train import TrainConfig
 from mlpcpg.training.dispatch import run_folders, train, train_group, trainer
 from mlpcpg.training.run_folder import NEXT_CHECKPOINT, settle_checkpoints
 

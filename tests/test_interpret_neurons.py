@@ -8,7 +8,7 @@ import torch
 from mlpcpg.envs.jueying import OBS_DIM
 from mlpcpg.evaluation.interpret import neuron_readings
 from mlpcpg.policies.mlp_cpg import MLPCPGActor
-from mlpcpg.policies.mlp_cpg_settings import INITIAL_AMPLITUDE
+from mlpcpg.settings.actor import INITIAL_AMPLITUDE
 
 
 def test_uncoupled_neurons_run_at_the_intrinsic_frequency():

@@ -115,8 +115,9 @@ def test_nested_and_list_config_overrides_work_as_a_configfile_does(tmp_path):
     """Snakemake reads --config values below the top level as strings; the Snakefile types
     them by the schema before validating."""
     result = snakemake(tmp_path, "results/runs/adaptive-curve/seed0/policy.pt", "-n", "-p",
-                       "--config", "train={steps: 100, filters: false, target_entropy: null, "
-                       "temporal_weight: 1e-2}", "seeds=[0]", "configurations=[adaptive-curve]",
+                       "--config", "train={steps: 100, filters: false, sac: {target_entropy: "
+                       "null, temporal_weight: 1e-2}}", "seeds=[0]",
+                       "configurations=[adaptive-curve]",
                        "figures={seed: 0}")
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     assert job_counts(result.stdout) == {"train": 1}
@@ -132,10 +133,10 @@ def test_values_are_typed_by_the_schema():
 
     schema = yaml.safe_load(SCHEMA.read_text())
     assert typed({"train": {"steps": "100", "xi_bound": "1.5", "filters": "False",
-                            "target_entropy": "null", "cpg_init": "trot"},
+                            "sac": {"target_entropy": "null"}, "cpg_init": "trot"},
                   "seeds": ["0", "1"], "task": "steer", "unknown": {"x": "1"}}, schema) == \
-        {"train": {"steps": 100, "xi_bound": 1.5, "filters": False, "target_entropy": None,
-                   "cpg_init": "trot"},
+        {"train": {"steps": 100, "xi_bound": 1.5, "filters": False,
+                   "sac": {"target_entropy": None}, "cpg_init": "trot"},
          "seeds": [0, 1], "task": "steer", "unknown": {"x": "1"}}
 
 
@@ -162,13 +163,13 @@ def test_default_config_meets_the_experiment_design():
     baseline, at least 3 seeds, SAC with Table III's settings, the Fig. 4 filters and the
     paper's CPG start, and section IV's evaluation protocol (speed sweep 0-4 m/s in 0.5 m/s
     steps, 10 s per speed; robustness at 1 m/s, 10 s, at least 10 trials)."""
-    from mlpcpg.train_config import TrainConfig
+    from mlpcpg.settings.train import TrainConfig
 
     config = yaml.safe_load(DEFAULT.read_text())
     assert config["configurations"] == ["fixed-1.5hz", "fixed-3hz", "adaptive-curve",
                                         "adaptive-free", "baseline-phase-mlp"]
     assert len(set(config["seeds"])) == len(config["seeds"]) >= 3
-    train = TrainConfig.from_flat({"configuration": "adaptive-curve", **config["train"]})
+    train = TrainConfig.from_dict({"configuration": "adaptive-curve", **config["train"]})
     table_iii = {"discount": 0.95, "target_smoothing": 0.999, "learning_rate": 3e-4,
                  "weight_decay": 1e-6, "batch_size": 128, "updates_per_step": 4,
                  "temporal_weight": 1e-3, "spatial_weight": 1e-3, "frequency_weight": 1e-2,
@@ -193,19 +194,24 @@ def test_the_committed_schema_is_generated_from_the_dataclasses():
     """workflows/schemas/config.schema.yaml is what mlpcpg.pipeline_schema makes from the
     template and the settings dataclasses (regenerate with `python -m mlpcpg.pipeline_schema
     --write`); its train block holds every TrainConfig field but the wildcards, the task and
-    the machine facts, and every SACConfig field, as `mlpcpg train` options."""
+    the machine facts, nested as TrainConfig nests them: every SACConfig field under `sac`
+    (as the flat `mlpcpg train` option), every PPOConfig field under `ppo`."""
     from mlpcpg.pipeline_schema import NOT_TRAIN_KEYS, schema_text
-    from mlpcpg.rl.sac_settings import SACConfig
-    from mlpcpg.train_config import TrainConfig
+    from mlpcpg.settings.ppo import PPOConfig
+    from mlpcpg.settings.sac import SACConfig
+    from mlpcpg.settings.train import TrainConfig
 
     assert SCHEMA.read_text() == schema_text(), \
         "stale schema: run python -m mlpcpg.pipeline_schema --write"
     schema = yaml.safe_load(SCHEMA.read_text())["properties"]
     train = schema["train"]["properties"]
-    fields = {*TrainConfig.__dataclass_fields__, *SACConfig.__dataclass_fields__}
-    assert set(train) == (fields - {*NOT_TRAIN_KEYS, "sac"})
-    assert train["learner"]["enum"] == ["sac", "crossq", "droq"]
-    assert "(`--learner`)" in train["learner"]["description"]
+    assert set(train) == set(TrainConfig.__dataclass_fields__) - set(NOT_TRAIN_KEYS)
+    sac, ppo = train["sac"]["properties"], train["ppo"]["properties"]
+    assert set(sac) == set(SACConfig.__dataclass_fields__)
+    assert set(ppo) == set(PPOConfig.__dataclass_fields__)
+    assert sac["learner"]["enum"] == ["sac", "crossq", "droq"]
+    assert "(`--learner`)" in sac["learner"]["description"]
+    assert "(`--ppo-num-envs`)" in ppo["num_envs"]["description"]
     task = schema["task"]
     assert set(task["enum"]) == set(TrainConfig.__dataclass_fields__["task"].metadata["choices"])
     assert task["default"] == TrainConfig().task
@@ -243,8 +249,10 @@ def test_dag_draws_every_figure_and_snapshot_scene(tmp_path):
         ({"train": {"collector": "thread"}}, "['train']['collector']", "is not one of"),
         ({"train": {"phase_features": "angle"}}, "['train']['phase_features']", "is not one of"),
         ({"train": {"xi_bound": 0}}, "['train']['xi_bound']", "less than or equal to the minimum"),
-        ({"train": {"discount": 1.0}}, "['train']['discount']", "greater than or equal to the"),
-        ({"train": {"next_cpg_state": "fresh"}}, "['train']['next_cpg_state']", "is not one of"),
+        ({"train": {"sac": {"discount": 1.0}}}, "['train']['sac']['discount']",
+         "greater than or equal to the"),
+        ({"train": {"sac": {"next_cpg_state": "fresh"}}}, "['train']['sac']['next_cpg_state']",
+         "is not one of"),
     ],
     ids=["unknown-key", "wrong-type", "unknown-configuration", "zero-budget", "unknown-cpg-init",
          "unknown-collector", "unknown-phase-features", "zero-xi-bound", "discount-one",
@@ -260,13 +268,33 @@ def test_invalid_config_is_rejected_naming_the_field(tmp_path, bad, field, messa
     assert field in output
 
 
+def test_a_flat_train_block_is_refused_with_how_to_nest_it(tmp_path):
+    """Older configs wrote the SAC settings beside the run's; the Snakefile refuses such a
+    block when it is parsed (before the schema, which would only call the keys unexpected),
+    naming each misplaced key and where it goes, so that even a dry run schedules no job."""
+    flat = {"train": {"steps": 250000, "updates_per_step": 1, "temporal_weight": 0.1,
+                      "cpg_start": "locked"}}
+    result = snakemake(tmp_path, "-n", "--configfile", str(write_config(tmp_path / "f.yaml", flat)))
+    output = result.stdout + result.stderr
+    assert result.returncode != 0 and "Job stats" not in output
+    assert ("train.temporal_weight, train.updates_per_step are SACConfig fields: write them "
+            "under train.sac (train: {sac: {temporal_weight: ..., updates_per_step: ...}})"
+            ) in output
+    again = snakemake(tmp_path, "-n", "--config", "train={learning_rate: 1e-3}")
+    assert again.returncode != 0
+    assert ("train.learning_rate is a SACConfig field: write it under train.sac (train: {sac: "
+            "{learning_rate: ...}})") in again.stdout + again.stderr
+
+
 @pytest.mark.parametrize(("bad", "message"), [
     ({"train": {"xi_bound": float("nan")}}, "train.xi_bound must be a finite number > 0"),
+    ({"train": {"sac": {"temporal_weight": float("nan")}}},
+     "sac.temporal_weight must be a finite number >= 0"),
     ({"evaluate": {"sweep_seconds": float("inf")}},
      "eval.sweep_seconds must be a finite number > 0, got inf"),
     ({"evaluate": {"warmup_seconds": 20.0}}, "eval.warmup_seconds (20.0) must be shorter"),
     ({"videos": {"fps": 10.0}}, "video.fps must be the policy rate of 25 Hz divided by a whole"),
-], ids=["nan-xi-bound", "inf-sweep", "warmup-over-sweep", "fps-not-a-divisor"])
+], ids=["nan-xi-bound", "nan-sac-setting", "inf-sweep", "warmup-over-sweep", "fps-not-a-divisor"])
 def test_values_the_dataclasses_refuse_fail_at_parse_time(tmp_path, bad, message):
     """Non-finite numbers pass JSON-schema validation; the dataclass checks run when the
     workflow is parsed, so even a dry run fails before any job."""

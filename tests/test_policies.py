@@ -12,9 +12,9 @@ from mlpcpg.cpg import hopf_step
 from mlpcpg.envs.jueying import OBS_DIM
 from mlpcpg.policies.base import LOG_STD_MAX, LOG_STD_MIN, sample_squashed
 from mlpcpg.policies.mlp_cpg import MAX_FREQUENCY, MLPCPGActor
-from mlpcpg.policies.mlp_cpg_settings import KAPPA_RANGE
 from mlpcpg.rl.sac import SAC, SACConfig
-from mlpcpg.train_config import TrainConfig
+from mlpcpg.settings.actor import KAPPA_RANGE
+from mlpcpg.settings.train import TrainConfig
 
 
 def _batch(actor, n=8):

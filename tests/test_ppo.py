@@ -14,16 +14,16 @@ from tensordict import TensorDict
 
 from mlpcpg.checkpoint import load_checkpoint, load_policy
 from mlpcpg.configurations import get_configuration
-from mlpcpg.envs.jueying import OBS_DIM
+from mlpcpg.envs.jueying import OBS_DIM, make_env
 from mlpcpg.envs.vec_env import OBS_GROUP, JueyingVecEnv
 from mlpcpg.rl.ppo.algorithm import successor_positions
 from mlpcpg.rl.ppo.config import make_runner, runner_config
 from mlpcpg.rl.ppo.cpg_env import STATE_GROUP, CPGStateEnv
 from mlpcpg.rl.ppo.mirror import mirror_batch
 from mlpcpg.rl.ppo.models import CPGActorModel
-from mlpcpg.rl.ppo_settings import PPOConfig
+from mlpcpg.settings.ppo import PPOConfig
+from mlpcpg.settings.train import TrainConfig
 from mlpcpg.symmetry import action_mirror, observation_mirror
-from mlpcpg.train_config import TrainConfig, make_env
 from mlpcpg.training.dispatch import train
 
 TINY_PPO = PPOConfig(num_envs=4, workers=0, num_steps_per_env=8, num_mini_batches=2,

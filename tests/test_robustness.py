@@ -28,9 +28,9 @@ from mlpcpg.evaluation.robustness_scenes import (
     robustness_success,
 )
 from mlpcpg.evaluation.robustness_table import write_robustness_table
-from mlpcpg.evaluation.settings import EvalSettings
 from mlpcpg.evaluation.tables import write_table
 from mlpcpg.seeds import robustness_trial_seed
+from mlpcpg.settings.evaluation import EvalSettings
 
 FIELDS = {name: spec for name, spec in TERRAIN_SPECS.items()
           if isinstance(spec, BlockField | SmoothBumpField)}

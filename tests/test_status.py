@@ -15,6 +15,7 @@ import yaml
 
 from mlpcpg.cli import main
 from mlpcpg.provenance import now_iso
+from mlpcpg.settings.train import TrainConfig
 from mlpcpg.status import (
     PIPELINE_CONFIGS,
     checkpoint_settings,
@@ -23,16 +24,17 @@ from mlpcpg.status import (
     settings_digest,
     status_rows,
 )
-from mlpcpg.train_config import TrainConfig
 
 
 def pipeline_config(name: str, configuration: str = "adaptive-curve", seed: int = 0,
-                    **changes) -> dict:
-    """The TrainConfig (as a dict) the pipeline trains with config file `name`."""
+                    **sac) -> dict:
+    """The TrainConfig (as a dict) the pipeline trains with config file `name`, with the SAC
+    settings `sac` changed."""
     base = yaml.safe_load((PIPELINE_CONFIGS / "default.yaml").read_text())
     over = yaml.safe_load((PIPELINE_CONFIGS / name).read_text())
-    train = {**base["train"], **over.get("train", {}), **changes}
-    return TrainConfig.from_flat({**train, "configuration": configuration, "seed": seed,
+    train = {**base["train"], **over.get("train", {})}
+    train["sac"] = {**base["train"].get("sac", {}), **over.get("train", {}).get("sac", {}), **sac}
+    return TrainConfig.from_dict({**train, "configuration": configuration, "seed": seed,
                                   "task": over.get("task", base["task"])}).to_dict()
 
 
@@ -98,7 +100,7 @@ def test_each_run_names_the_config_file_and_settings_it_came_from(tmp_path):
     for name in ("default.yaml", "walking.yaml", "smoke.yaml"):
         assert config_name(pipeline_config(name), pipeline) == name
     changed = pipeline_config("walking.yaml", temporal_weight=0.001)
-    assert config_name(changed, pipeline) == "walking.yaml but temporal_weight=0.001"
+    assert config_name(changed, pipeline) == "walking.yaml but sac.temporal_weight=0.001"
     # the digest names the settings, not the configuration and seed that use them
     assert settings_digest(pipeline_config("walking.yaml", "fixed-3hz", 1)) == \
         settings_digest(pipeline_config("walking.yaml"))
@@ -110,6 +112,24 @@ def test_each_run_names_the_config_file_and_settings_it_came_from(tmp_path):
     assert rows["walking"]["config"] == "walking.yaml"
     assert rows["walking"]["settings"] == settings_digest(pipeline_config("walking.yaml"))
     assert rows["new"]["config"].startswith("?") and rows["new"]["settings"] == ""
+
+
+def test_committed_runs_are_named_by_the_nested_config_files():
+    """A run's recorded config (run.json) has always nested the SAC settings; so do the config
+    files now. A run that predates settings (no algo, no learner, the retired
+    use_frequency_loss) takes the config's value for those."""
+    pipeline = pipeline_settings()
+    reference = PIPELINE_CONFIGS.parents[1] / "results" / "reference"
+
+    def recorded(run: str) -> dict:
+        return json.loads((reference / run / "run.json").read_text())["config"]
+
+    older = recorded("adaptive-curve")
+    assert "algo" not in older and "use_frequency_loss" in older["sac"]
+    assert config_name(older, pipeline) == "default.yaml but steps=400000"
+    assert config_name(recorded("set/runs/adaptive-curve/seed0"), pipeline) == "walking.yaml"
+    assert config_name(recorded("walking/adaptive-free-steer-c14-lt0001-seed0"), pipeline) == \
+        "walking.yaml but sac.temporal_weight=0.001"
 
 
 def test_a_checkpoints_settings_are_read_without_torch(tmp_path):

@@ -18,8 +18,8 @@ from mlpcpg.policies.phase_mlp import PhaseMLPActor
 from mlpcpg.rl.ensemble import StackedSAC
 from mlpcpg.rl.sac import SAC, SACConfig
 from mlpcpg.robot import CPG_OFFSET_PER_LEG
+from mlpcpg.settings.train import TrainConfig
 from mlpcpg.symmetry import action_mirror, joint_mirror, leg_swap, observation_mirror
-from mlpcpg.train_config import TrainConfig
 
 
 def test_joint_mirror_exchanges_left_and_right_and_negates_the_hip_roll():

@@ -5,6 +5,7 @@ import itertools
 import json
 import math
 import os
+import pickletools
 import random
 import re
 import signal
@@ -12,7 +13,9 @@ import socket
 import subprocess
 import sys
 import time
+import zipfile
 from dataclasses import replace
+from pathlib import Path
 
 import pandas as pd
 import pytest
@@ -27,7 +30,7 @@ from mlpcpg.evaluation.statistics import format_rate, wilson_interval
 from mlpcpg.evaluation.walk_checks import GAIT_TITLE, WALK_CHECK_MODES, walk_check_markdown
 from mlpcpg.figures.tables import run_identity
 from mlpcpg.rl.sac import SACConfig
-from mlpcpg.train_config import TrainConfig
+from mlpcpg.settings.train import TrainConfig
 from mlpcpg.training.dispatch import train, trainer
 from mlpcpg.training.progress import (
     LEARNING,
@@ -293,7 +296,29 @@ def test_unknown_config_key_is_named():
         TrainConfig.from_dict({"stepz": 10})
     with pytest.raises(ValueError, match=r"unknown sac config key\(s\) \['gamma'\]"):
         TrainConfig.from_dict({"sac": {"gamma": 0.9}})
+    with pytest.raises(ValueError, match=re.escape(
+            "train.batch_size is a SACConfig field: write it under train.sac (train: {sac: "
+            "{batch_size: ...}}); train.num_envs is a PPOConfig field: write it under train.ppo")):
+        TrainConfig.from_dict({"steps": 10, "batch_size": 16, "num_envs": 2})
     assert TrainConfig.from_dict(TINY.to_dict()) == TINY
+
+
+REFERENCE = Path(__file__).resolve().parents[1] / "results" / "reference"
+
+
+def test_every_committed_checkpoint_holds_its_settings_as_plain_data():
+    """A checkpoint records its settings as plain data (TrainConfig.to_dict), never as a
+    pickled class of the package, so the committed checkpoints of every format load, settings
+    included, wherever the settings classes live (they moved to mlpcpg/settings/)."""
+    paths = sorted(REFERENCE.rglob("*.pt"))
+    assert len(paths) > 50
+    for path in paths:
+        with zipfile.ZipFile(path) as archive:
+            pickled = archive.read(next(n for n in archive.namelist() if n.endswith("data.pkl")))
+        assert not [arg for _, arg, _ in pickletools.genops(pickled)
+                    if isinstance(arg, str) and arg.startswith("mlpcpg")], path
+        _, payload = load_policy(path)
+        assert TrainConfig.from_checkpoint(payload["train_config"]).seed >= 0
 
 
 def test_non_finite_parameters_never_overwrite_the_checkpoint(tmp_path):
@@ -326,7 +351,7 @@ def test_every_config_field_is_a_train_option(tmp_path):
     from dataclasses import fields
 
     from mlpcpg.cli import _add_train
-    from mlpcpg.options import from_arguments
+    from mlpcpg.settings.options import from_arguments
     parser = argparse.ArgumentParser()
     _add_train(parser.add_subparsers(dest="command"))
     args = parser.parse_args([

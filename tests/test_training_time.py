@@ -38,9 +38,11 @@ def test_the_rate_is_the_median_of_runs_of_the_same_work_here_before_the_referen
 
 
 def test_a_pipeline_train_block_and_a_run_config_name_the_same_work():
-    flat = {"algo": "sac", "learner": "sac", "updates_per_step": 4, "steps": 100}
-    nested = {"algo": "sac", "sac": {"learner": "sac", "updates_per_step": 4}}
-    assert work(flat) == work(nested) == ("sac", "sac", 4)
+    block = {"algo": "sac", "steps": 100, "sac": {"learner": "sac", "updates_per_step": 4,
+                                                  "learning_rate": 3e-4}}
+    recorded = {"algo": "sac", "seed": 1, "sac": {"learner": "sac", "updates_per_step": 4}}
+    older = {"seed": 0, "sac": {"updates_per_step": 4}}  # before algo and learner existed
+    assert work(block) == work(recorded) == work(older) == ("sac", "sac", 4)
     assert work({"algo": "ppo", "sac": {}}) == ("ppo",)
 
 

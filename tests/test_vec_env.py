@@ -7,8 +7,8 @@ import pytest
 import torch
 from rsl_rl.env import VecEnv
 
+from mlpcpg.envs.jueying import make_env
 from mlpcpg.envs.vec_env import OBS_GROUP, REWARD_KEYS, JueyingVecEnv
-from mlpcpg.train_config import make_env
 
 EPISODE_STEPS = 5
 SHORT = partial(make_env, "forward", episode_seconds=EPISODE_STEPS * 0.04)

@@ -24,8 +24,8 @@ from mlpcpg.figures.scene import (
     scene_env,
 )
 from mlpcpg.figures.video import END_HOLD_S, record_video
-from mlpcpg.figures.video_settings import VideoSettings, frame_stride
-from mlpcpg.train_config import TrainConfig
+from mlpcpg.settings.train import TrainConfig
+from mlpcpg.settings.video import VideoSettings, frame_stride
 
 TINY = {"width": 64, "height": 48}  # [px]
 

@@ -15,12 +15,12 @@ from mlpcpg.checkpoint import load_policy
 from mlpcpg.cli import main
 from mlpcpg.cpg import wrap_phase
 from mlpcpg.envs.config import InitDistribution
-from mlpcpg.envs.jueying import OBS_DIM
+from mlpcpg.envs.jueying import OBS_DIM, make_env
 from mlpcpg.envs.rewards import YAW_RATE_KERNEL, yaw_velocity
 from mlpcpg.evaluation.walking import heading_hold
 from mlpcpg.policies.mlp_cpg import MLPCPGActor, trot_phases
 from mlpcpg.rl.sac import SAC, SACConfig
-from mlpcpg.train_config import TrainConfig, make_env
+from mlpcpg.settings.train import TrainConfig
 from mlpcpg.training.dispatch import trainer
 
 
@@ -148,8 +148,8 @@ def test_the_untrained_actor_of_the_walking_recipe_stands():
     8 episodes of 10 s): with the trot prior and the locked start of workflows/config/
     walking.yaml, the untrained adaptive-curve actor lasts about 7.8 s on average (5 of 8 the
     full 10 s); from the paper's random phases it lasts about 3.7 s."""
+    from mlpcpg.envs.jueying import make_env
     from mlpcpg.evaluation.walking import walking_episodes
-    from mlpcpg.train_config import make_env
 
     survival = {}
     for start in ("locked", "paper"):

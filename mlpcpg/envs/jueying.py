@@ -28,7 +28,7 @@ import numpy as np
 
 from mlpcpg import robot
 from mlpcpg.contract import N_JOINTS, OBS_DIM, OBS_ROBOT_DIM
-from mlpcpg.envs.config import EnvConfig
+from mlpcpg.envs.config import EnvConfig, InitDistribution
 from mlpcpg.envs.filters import ButterworthFilter
 from mlpcpg.envs.rewards import RewardInputs, compute_reward
 from mlpcpg.envs.scenarios import CubeThrower, Payload
@@ -341,6 +341,11 @@ class JueyingEnv(gym.Env):
             return None
         pos, _ = p.getBasePositionAndOrientation(self.robot, physicsClientId=self.client)
         return render_rgb(self.client, pos)
+
+
+def make_env(task: str, **overrides) -> JueyingEnv:
+    """The environment of `task`, with EnvConfig fields overridden (TrainConfig.env_overrides)."""
+    return JueyingEnv(EnvConfig(init=InitDistribution.preset(task), **overrides))
 
 
 def camera_matrices(client: int, target, width: int, height: int, distance: float, yaw: float,

@@ -221,7 +221,7 @@ class JueyingVecEnv(VecEnv):
 
     Args:
         make_env: picklable callable building one environment (e.g. a functools.partial of
-            mlpcpg.train_config.make_env); called once per environment, in its worker.
+            mlpcpg.envs.jueying.make_env); called once per environment, in its worker.
         num_envs: N.
         workers: processes stepping the environments (0: the calling process).
         seed: environment i is seeded with seed + i at its first reset.

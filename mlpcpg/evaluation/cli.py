@@ -16,8 +16,8 @@ from pathlib import Path
 
 from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.evaluation.curves import CURVES
-from mlpcpg.evaluation.settings import SUITES, EvalSettings
-from mlpcpg.options import add_arguments, from_arguments
+from mlpcpg.settings.evaluation import SUITES, EvalSettings
+from mlpcpg.settings.options import add_arguments, from_arguments
 
 COMMANDS = ("evaluate", "aggregate")
 

@@ -26,10 +26,10 @@ from mlpcpg.checkpoint import load_policy
 from mlpcpg.evaluation import interpret, locomotion, robustness, trajectory
 from mlpcpg.evaluation.curves import CURVES, Curve
 from mlpcpg.evaluation.schema import PROVENANCE
-from mlpcpg.evaluation.settings import SUITES, EvalSettings, initial_cpg, trained_env
 from mlpcpg.evaluation.tables import write_table
 from mlpcpg.io import atomic_write_json
 from mlpcpg.provenance import now_iso, provenance
+from mlpcpg.settings.evaluation import SUITES, EvalSettings, initial_cpg, trained_env
 
 
 def resolve_suites(names: Sequence[str]) -> tuple[str, ...]:

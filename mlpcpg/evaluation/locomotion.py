@@ -22,14 +22,14 @@ from mlpcpg.contract import POLICY_DT
 from mlpcpg.evaluation import signals
 from mlpcpg.evaluation.interpret import HIP_PITCH, KNEE, joint_readings, mean_amplitude, phases
 from mlpcpg.evaluation.rollout import LEGS, rollout
-from mlpcpg.evaluation.settings import (
+from mlpcpg.policies.mlp_cpg import N_OSC
+from mlpcpg.settings.evaluation import (
     GAIT_SPEEDS,
     EvalSettings,
     cpg_start,
     initial_cpg,
     make_env,
 )
-from mlpcpg.policies.mlp_cpg import N_OSC
 
 N_STATE = 2 * N_OSC  # CPG state columns of a rollout: r (12), theta (12)
 

@@ -33,8 +33,8 @@ from mlpcpg.evaluation.robustness_scenes import (
     robustness_success,
 )
 from mlpcpg.evaluation.rollout import distance_along_initial_heading, rollout
-from mlpcpg.evaluation.settings import EvalSettings, make_env
 from mlpcpg.seeds import robustness_trial_seed
+from mlpcpg.settings.evaluation import EvalSettings, make_env
 
 
 def robustness(actor: nn.Module, settings: EvalSettings,

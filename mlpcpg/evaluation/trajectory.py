@@ -29,7 +29,7 @@ from mlpcpg.contract import POLICY_DT
 from mlpcpg.evaluation import signals
 from mlpcpg.evaluation.curves import CURVES, Curve
 from mlpcpg.evaluation.rollout import rollout
-from mlpcpg.evaluation.settings import EvalSettings, make_env
+from mlpcpg.settings.evaluation import EvalSettings, make_env
 
 VX_BOUNDS = (-1.0, 4.0)  # [m/s]
 VY_BOUNDS = (-0.75, 0.75)  # [m/s]

@@ -7,8 +7,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from mlpcpg.figures.video_settings import VideoSettings
-from mlpcpg.options import add_arguments, from_arguments
+from mlpcpg.settings.options import add_arguments, from_arguments
+from mlpcpg.settings.video import VideoSettings
 
 
 def add_subcommands(sub: argparse._SubParsersAction) -> None:
@@ -54,7 +54,7 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("video", help="render one episode of a policy per scene as an animated "
                        "GIF, with a JSON sidecar (provenance, whether and when it fell)",
                        description="Every VideoSettings field is an option "
-                                   "(mlpcpg/figures/video_settings.py).")
+                                   "(mlpcpg/settings/video.py).")
     p.add_argument("--checkpoint", type=Path, required=True, help="policy.pt or checkpoint.pt")
     p.add_argument("--out", type=Path, required=True,
                    help="folder for <scenario>.gif and <scenario>.json")

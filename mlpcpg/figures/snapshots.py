@@ -23,7 +23,6 @@ from mlpcpg.checkpoint import load_policy
 from mlpcpg.envs.jueying import JueyingEnv
 from mlpcpg.envs.simulator import pybullet as p
 from mlpcpg.evaluation.rollout import rollout
-from mlpcpg.evaluation.settings import initial_cpg, trained_env
 from mlpcpg.figures.catalog import SCENARIOS
 from mlpcpg.figures.scene import (
     Camera,
@@ -34,6 +33,7 @@ from mlpcpg.figures.scene import (
     scene_env,
 )
 from mlpcpg.io import atomic_write
+from mlpcpg.settings.evaluation import initial_cpg, trained_env
 
 
 def empty_scene(env: JueyingEnv, camera: Camera, width: int, height: int) -> np.ndarray:

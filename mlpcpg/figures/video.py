@@ -26,7 +26,6 @@ from PIL import Image
 from mlpcpg.checkpoint import load_policy
 from mlpcpg.envs.config import EnvConfig
 from mlpcpg.evaluation.rollout import rollout
-from mlpcpg.evaluation.settings import initial_cpg, trained_env
 from mlpcpg.figures.scene import (
     FrameRecorder,
     check_scenario,
@@ -34,9 +33,10 @@ from mlpcpg.figures.scene import (
     measure_path,
     scene_env,
 )
-from mlpcpg.figures.video_settings import VideoSettings, frame_stride
 from mlpcpg.io import atomic_write, atomic_write_json
 from mlpcpg.provenance import git_commit, now_iso, provenance
+from mlpcpg.settings.evaluation import initial_cpg, trained_env
+from mlpcpg.settings.video import VideoSettings, frame_stride
 
 END_HOLD_S = 1.0  # [s] the last frame stays this long before the GIF starts again
 

@@ -60,7 +60,8 @@ from mlpcpg.policies.base import (
     ActorOutput,
     mlp,
 )
-from mlpcpg.policies.mlp_cpg_settings import (
+from mlpcpg.robot import CPG_OFFSET_PER_LEG
+from mlpcpg.settings.actor import (
     AMPLITUDE_PER_LEG,
     CPG_INITS,
     CPG_STARTS,
@@ -70,7 +71,6 @@ from mlpcpg.policies.mlp_cpg_settings import (
     XI_BOUND,
     check_initial_amplitude,
 )
-from mlpcpg.robot import CPG_OFFSET_PER_LEG
 from mlpcpg.symmetry import leg_swap
 
 N_OSC = N_JOINTS  # one oscillator per joint

@@ -9,7 +9,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from mlpcpg.provenance import git_commit, now_iso
-from mlpcpg.train_config import TrainConfig
+from mlpcpg.settings.train import TrainConfig
 from mlpcpg.training.group import GroupSAC
 from mlpcpg.training.loop import Algorithm, TrainingLoop
 from mlpcpg.training.run_folder import RunFolder

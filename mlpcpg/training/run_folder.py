@@ -36,7 +36,7 @@ from mlpcpg.provenance import (
     arithmetic_changes,
     provenance,
 )
-from mlpcpg.train_config import RETIRED_KEYS, TrainConfig
+from mlpcpg.settings.train import RETIRED_KEYS, TrainConfig
 from mlpcpg.training.progress import format_progress, progress_record
 from mlpcpg.training.run_state import RunState
 

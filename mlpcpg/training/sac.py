@@ -23,11 +23,12 @@ import torch
 from mlpcpg.actor_spec import build_actor
 from mlpcpg.contract import N_JOINTS, OBS_DIM
 from mlpcpg.divergence import check_finite, check_finite_parameters
+from mlpcpg.envs.jueying import make_env
 from mlpcpg.rl.collector import Collector, ProcessCollector, Transition, for_run
 from mlpcpg.rl.replay import ReplayBuffer
 from mlpcpg.rl.sac import SAC
 from mlpcpg.seeds import SEED_PLAN, seed_networks, stream_generator
-from mlpcpg.train_config import TrainConfig, make_env
+from mlpcpg.settings.train import TrainConfig
 from mlpcpg.training.run_state import RunState
 
 OPTIMISERS = ("actor_opt", "critic_opt", "alpha_opt")

@@ -25,7 +25,7 @@ from mlpcpg.envs.jueying import OBS_DIM
 from mlpcpg.policies.mlp_cpg import MLPCPGActor
 from mlpcpg.rl.ensemble import StackedSAC
 from mlpcpg.rl.sac import SAC, SACConfig
-from mlpcpg.train_config import TrainConfig
+from mlpcpg.settings.train import TrainConfig
 from mlpcpg.training.dispatch import run_folders, train_group
 
 from .test_bench_sac import ACTION_DIM, BATCH, _batch, matmul_flops_per_second, update_flops

@@ -65,8 +65,8 @@ import pytest
 import torch
 
 from mlpcpg import robot
+from mlpcpg.envs.jueying import make_env
 from mlpcpg.envs.vec_env import JueyingVecEnv, WorkerBlock
-from mlpcpg.train_config import make_env
 
 pytestmark = pytest.mark.benchmark
 

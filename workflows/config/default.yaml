@@ -15,7 +15,7 @@ train:
   phase_features: wrapped  # MLP-CPG phase inputs: wrapped (theta mod 2 pi, the paper) or sincos
   xi_bound: 6.283185307179586  # [rad/s] MLP-CPG phase feedback bound (2 pi)
   collector: inline  # inline, or process: collect beside the learner on a second core
-evaluate:  # section IV protocol (mlpcpg.evaluation.settings)
+evaluate:  # section IV protocol (mlpcpg.settings.evaluation)
   seed: 0
   speed_step: 0.5  # [m/s] sweep 0, 0.5, ..., max_speed
   max_speed: 4.0  # [m/s]

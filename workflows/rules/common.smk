@@ -44,13 +44,13 @@ def check_config():
     """What the JSON schema cannot express: the checks of the dataclasses the jobs build
     (non-finite numbers, cross-field rules), run at parse time so that a bad value fails
     before any job; and cross-field checks of the pipeline config itself."""
-    from mlpcpg.evaluation.settings import EvalSettings
-    from mlpcpg.figures.video_settings import VideoSettings
-    from mlpcpg.train_config import TrainConfig
+    from mlpcpg.settings.evaluation import EvalSettings
+    from mlpcpg.settings.video import VideoSettings
+    from mlpcpg.settings.train import TrainConfig
 
     try:
         for name in config["configurations"]:
-            TrainConfig.from_flat({**config["train"], "configuration": name,
+            TrainConfig.from_dict({**config["train"], "configuration": name,
                                    "task": config["task"]})
         EvalSettings(**config["evaluate"])
         VideoSettings(**config["videos"])
@@ -91,11 +91,13 @@ def cli_options(settings, prefix=""):
 
 
 def train_options():
-    """Every key of the config's train block, as the `mlpcpg train` option of its name (the
-    PPO settings only for a PPO run)."""
+    """Every key of the config's train block, as the `mlpcpg train` option of its name: the
+    SAC settings (train.sac) as flat as the command line has them (`--learning-rate`), the PPO
+    settings (train.ppo) as `--ppo-<name>` and only for a PPO run."""
     train = config["train"]
-    return cli_options({key: value for key, value in train.items()
-                        if key != "ppo" or train["algo"] == "ppo"})
+    run = {key: value for key, value in train.items() if key not in ("sac", "ppo")}
+    return cli_options({**run, **train["sac"],
+                        **({"ppo": train["ppo"]} if train["algo"] == "ppo" else {})})
 
 
 def grouped_training():
@@ -103,7 +105,7 @@ def grouped_training():
     learner sac only: PPO, CrossQ and DroQ runs train one per job whatever it says)."""
     train = config["train"]
     return config["train_jobs"] == "per-configuration" and train["algo"] == "sac" and \
-        train.get("learner", "sac") == "sac"
+        train["sac"]["learner"] == "sac"
 
 
 def helper_processes():

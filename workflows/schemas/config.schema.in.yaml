@@ -48,19 +48,30 @@ properties:
     default: forward
   train:
     description: >
-      One training run's settings: every TrainConfig and SACConfig field (mlpcpg/train_config.py,
-      mlpcpg/rl/sac_settings.py) but the configuration and seed (the wildcards), the task (above) and
-      torch threads (a machine fact, from the job's threads). Each key is the `mlpcpg train`
-      option of the same name; the properties are generated from the dataclasses
-      (mlpcpg/pipeline_schema.py). Budgets are environment steps of 0.04 s.
+      One training run's settings, nested as TrainConfig nests them (mlpcpg/settings/train.py):
+      every TrainConfig field but the configuration and seed (the wildcards), the task (above)
+      and the machine facts (torch threads and env workers, from the job's threads), with the
+      SAC settings under `sac` and the PPO settings under `ppo`. Each key is the `mlpcpg train`
+      option of the same name (flat: `train.sac.learning_rate` is `--learning-rate`); the
+      properties are generated from the dataclasses (mlpcpg/pipeline_schema.py). Budgets are
+      environment steps of 0.04 s. A flat block of older configs (SAC settings beside the
+      run's) is refused when the workflow is parsed, naming the keys to move under `sac`.
     type: object
     additionalProperties: false
     default: {}
     x-properties-from: train
     properties:
+      sac:
+        description: >
+          SAC settings (Table III and the choices the paper leaves open): every SACConfig
+          field (mlpcpg/settings/sac.py), as the `mlpcpg train --<field-name>` option.
+        type: object
+        additionalProperties: false
+        default: {}
+        x-properties-from: train.sac
       ppo:
         description: >
-          PPO settings (with algo ppo): every PPOConfig field (mlpcpg/rl/ppo_settings.py),
+          PPO settings (with algo ppo): every PPOConfig field (mlpcpg/settings/ppo.py),
           as the `mlpcpg train --ppo-<field-name>` option.
         type: object
         additionalProperties: false
@@ -69,7 +80,7 @@ properties:
   evaluate:
     description: >
       Section IV evaluation protocol, one `mlpcpg evaluate --<key-with-dashes>` option per key
-      (mlpcpg.evaluation.settings.EvalSettings; defaults are the documented protocol).
+      (mlpcpg.settings.evaluation.EvalSettings; defaults are the documented protocol).
     type: object
     additionalProperties: false
     default: {}
@@ -95,7 +106,7 @@ properties:
   videos:
     description: >
       Rollout videos of every trained policy, one per scene, one `mlpcpg video
-      --<key-with-dashes>` option per key (mlpcpg.figures.video_settings.VideoSettings).
+      --<key-with-dashes>` option per key (mlpcpg.settings.video.VideoSettings).
     type: object
     additionalProperties: false
     default: {}

@@ -71,11 +71,14 @@ properties:
     - paper
     default: forward
   train:
-    description: 'One training run''s settings: every TrainConfig and SACConfig field (mlpcpg/train_config.py,
-      mlpcpg/rl/sac_settings.py) but the configuration and seed (the wildcards), the task (above)
-      and torch threads (a machine fact, from the job''s threads). Each key is the `mlpcpg train`
-      option of the same name; the properties are generated from the dataclasses (mlpcpg/pipeline_schema.py).
-      Budgets are environment steps of 0.04 s.
+    description: 'One training run''s settings, nested as TrainConfig nests them (mlpcpg/settings/train.py):
+      every TrainConfig field but the configuration and seed (the wildcards), the task (above) and
+      the machine facts (torch threads and env workers, from the job''s threads), with the SAC settings
+      under `sac` and the PPO settings under `ppo`. Each key is the `mlpcpg train` option of the same
+      name (flat: `train.sac.learning_rate` is `--learning-rate`); the properties are generated from
+      the dataclasses (mlpcpg/pipeline_schema.py). Budgets are environment steps of 0.04 s. A flat
+      block of older configs (SAC settings beside the run''s) is refused when the workflow is parsed,
+      naming the keys to move under `sac`.
 
       '
     type: object
@@ -214,140 +217,149 @@ properties:
         default: sac
         description: 'trainer: sac (the paper''s SAC, Table III) or ppo (rsl-rl-lib''s PPO over vectorised
           envs; not from the paper) (`--algo`)'
-      discount:
-        type: number
-        exclusiveMinimum: 0
-        exclusiveMaximum: 1
-        default: 0.95
-        description: discount gamma (`--discount`)
-      target_smoothing:
-        type: number
-        exclusiveMinimum: 0
-        exclusiveMaximum: 1
-        default: 0.999
-        description: 'Polyak coefficient of the target critics: target <- 0.999 target + 0.001 online
-          (`--target-smoothing`)'
-      learning_rate:
-        type: number
-        exclusiveMinimum: 0
-        default: 0.0003
-        description: Adam(W) learning rate of actor, critics and temperature (`--learning-rate`)
-      cpg_learning_rate:
-        type: number
-        exclusiveMinimum: 0
-        default: 0.0003
-        description: learning rate of the coupling and phase bias (open) (`--cpg-learning-rate`)
-      weight_decay:
-        type: number
-        minimum: 0
-        default: 1.0e-06
-        description: decoupled (AdamW) weight decay; the paper says only 'weight decay' (mlpcpg/rl/optim.py)
-          (`--weight-decay`)
-      batch_size:
-        type: integer
-        minimum: 1
-        default: 128
-        description: minibatch size (`--batch-size`)
-      updates_per_step:
-        type: integer
-        minimum: 1
-        default: 4
-        description: gradient updates per environment step (the paper's 'gradient update steps 4')
-          (`--updates-per-step`)
-      temporal_weight:
-        type: number
-        minimum: 0
-        default: 0.001
-        description: lambda_T of eq. 4 (`--temporal-weight`)
-      spatial_weight:
-        type: number
-        minimum: 0
-        default: 0.001
-        description: lambda_S of eq. 4 (`--spatial-weight`)
-      spatial_noise_std:
-        type: number
-        minimum: 0
-        default: 0.05
-        description: delta of eq. 4, std of the perturbation of the robot observation (open) (`--spatial-noise-std`)
-      frequency_weight:
-        type: number
-        minimum: 0
-        default: 0.01
-        description: lambda_f of eq. 5 (configurations with the frequency loss only) (`--frequency-weight`)
-      initial_temperature:
-        type: number
-        exclusiveMinimum: 0
-        default: 0.1
-        description: initial entropy temperature alpha (open) (`--initial-temperature`)
-      target_entropy:
-        type:
-        - number
-        - 'null'
-        default: null
-        description: 'target entropy (open; none: -action_dim) (`--target-entropy`)'
-      critic_hidden:
-        type: integer
-        minimum: 1
-        default: 256
-        description: width of the critics' two hidden layers (`--critic-hidden`)
-      next_cpg_state:
-        type: string
-        enum:
-        - stored
-        - recomputed
-        - action
-        default: stored
-        description: 'next CPG state for the critics: stored (made by the acting policy, the paper),
-          recomputed (by the current actor) or action (scored with the action) (`--next-cpg-state`)'
-      mirror_probability:
-        type: number
-        minimum: 0
-        maximum: 1
-        default: 0.0
-        description: probability that a sampled transition is replaced by its left-right mirror image
-          (not from the paper) (`--mirror-probability`)
-      mirror_loss_weight:
-        type: number
-        minimum: 0
-        default: 0.0
-        description: weight of the actor's mirror symmetry loss |mu(mirror s, mirror c) - mirror mu(s,
-          c)|^2 (not from the paper) (`--mirror-loss-weight`)
-      learner:
-        type: string
-        enum:
-        - sac
-        - crossq
-        - droq
-        default: sac
-        description: 'the learner: sac (the paper), crossq (batch-renormalised critics without target
-          critics) or droq (critics with dropout and layer normalisation); not from the paper but
-          sac (`--learner`)'
-      adam_beta1:
-        type: number
-        exclusiveMinimum: 0
-        exclusiveMaximum: 1
-        default: 0.9
-        description: 'beta1 of Adam(W) for actor, critics and temperature (CrossQ: 0.5) (`--adam-beta1`)'
-      policy_delay:
-        type: integer
-        minimum: 1
-        default: 1
-        description: 'actor and temperature updated at every k-th critic update (CrossQ: 3; DroQ:
-          updates_per_step, one actor step per env step) (`--policy-delay`)'
-      renorm_warmup:
-        type: integer
-        minimum: 0
-        default: 1000
-        description: 'crossq: critic batches normalised as plain batch normalization before batch
-          renormalization starts (`--renorm-warmup`)'
-      critic_dropout:
-        type: number
-        minimum: 0
-        exclusiveMaximum: 1
-        default: 0.01
-        description: 'droq: dropout probability of the critics'' hidden layers in training (`--critic-dropout`)'
+      sac:
+        description: 'SAC settings (Table III and the choices the paper leaves open): every SACConfig
+          field (mlpcpg/settings/sac.py), as the `mlpcpg train --<field-name>` option.
+
+          '
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          discount:
+            type: number
+            exclusiveMinimum: 0
+            exclusiveMaximum: 1
+            default: 0.95
+            description: discount gamma (`--discount`)
+          target_smoothing:
+            type: number
+            exclusiveMinimum: 0
+            exclusiveMaximum: 1
+            default: 0.999
+            description: 'Polyak coefficient of the target critics: target <- 0.999 target + 0.001
+              online (`--target-smoothing`)'
+          learning_rate:
+            type: number
+            exclusiveMinimum: 0
+            default: 0.0003
+            description: Adam(W) learning rate of actor, critics and temperature (`--learning-rate`)
+          cpg_learning_rate:
+            type: number
+            exclusiveMinimum: 0
+            default: 0.0003
+            description: learning rate of the coupling and phase bias (open) (`--cpg-learning-rate`)
+          weight_decay:
+            type: number
+            minimum: 0
+            default: 1.0e-06
+            description: decoupled (AdamW) weight decay; the paper says only 'weight decay' (mlpcpg/rl/optim.py)
+              (`--weight-decay`)
+          batch_size:
+            type: integer
+            minimum: 1
+            default: 128
+            description: minibatch size (`--batch-size`)
+          updates_per_step:
+            type: integer
+            minimum: 1
+            default: 4
+            description: gradient updates per environment step (the paper's 'gradient update steps
+              4') (`--updates-per-step`)
+          temporal_weight:
+            type: number
+            minimum: 0
+            default: 0.001
+            description: lambda_T of eq. 4 (`--temporal-weight`)
+          spatial_weight:
+            type: number
+            minimum: 0
+            default: 0.001
+            description: lambda_S of eq. 4 (`--spatial-weight`)
+          spatial_noise_std:
+            type: number
+            minimum: 0
+            default: 0.05
+            description: delta of eq. 4, std of the perturbation of the robot observation (open) (`--spatial-noise-std`)
+          frequency_weight:
+            type: number
+            minimum: 0
+            default: 0.01
+            description: lambda_f of eq. 5 (configurations with the frequency loss only) (`--frequency-weight`)
+          initial_temperature:
+            type: number
+            exclusiveMinimum: 0
+            default: 0.1
+            description: initial entropy temperature alpha (open) (`--initial-temperature`)
+          target_entropy:
+            type:
+            - number
+            - 'null'
+            default: null
+            description: 'target entropy (open; none: -action_dim) (`--target-entropy`)'
+          critic_hidden:
+            type: integer
+            minimum: 1
+            default: 256
+            description: width of the critics' two hidden layers (`--critic-hidden`)
+          next_cpg_state:
+            type: string
+            enum:
+            - stored
+            - recomputed
+            - action
+            default: stored
+            description: 'next CPG state for the critics: stored (made by the acting policy, the paper),
+              recomputed (by the current actor) or action (scored with the action) (`--next-cpg-state`)'
+          mirror_probability:
+            type: number
+            minimum: 0
+            maximum: 1
+            default: 0.0
+            description: probability that a sampled transition is replaced by its left-right mirror
+              image (not from the paper) (`--mirror-probability`)
+          mirror_loss_weight:
+            type: number
+            minimum: 0
+            default: 0.0
+            description: weight of the actor's mirror symmetry loss |mu(mirror s, mirror c) - mirror
+              mu(s, c)|^2 (not from the paper) (`--mirror-loss-weight`)
+          learner:
+            type: string
+            enum:
+            - sac
+            - crossq
+            - droq
+            default: sac
+            description: 'the learner: sac (the paper), crossq (batch-renormalised critics without
+              target critics) or droq (critics with dropout and layer normalisation); not from the
+              paper but sac (`--learner`)'
+          adam_beta1:
+            type: number
+            exclusiveMinimum: 0
+            exclusiveMaximum: 1
+            default: 0.9
+            description: 'beta1 of Adam(W) for actor, critics and temperature (CrossQ: 0.5) (`--adam-beta1`)'
+          policy_delay:
+            type: integer
+            minimum: 1
+            default: 1
+            description: 'actor and temperature updated at every k-th critic update (CrossQ: 3; DroQ:
+              updates_per_step, one actor step per env step) (`--policy-delay`)'
+          renorm_warmup:
+            type: integer
+            minimum: 0
+            default: 1000
+            description: 'crossq: critic batches normalised as plain batch normalization before batch
+              renormalization starts (`--renorm-warmup`)'
+          critic_dropout:
+            type: number
+            minimum: 0
+            exclusiveMaximum: 1
+            default: 0.01
+            description: 'droq: dropout probability of the critics'' hidden layers in training (`--critic-dropout`)'
       ppo:
-        description: 'PPO settings (with algo ppo): every PPOConfig field (mlpcpg/rl/ppo_settings.py),
+        description: 'PPO settings (with algo ppo): every PPOConfig field (mlpcpg/settings/ppo.py),
           as the `mlpcpg train --ppo-<field-name>` option.
 
           '
@@ -469,7 +481,7 @@ properties:
               (not from the paper) (`--ppo-mirror-loss-weight`)
   evaluate:
     description: 'Section IV evaluation protocol, one `mlpcpg evaluate --<key-with-dashes>` option
-      per key (mlpcpg.evaluation.settings.EvalSettings; defaults are the documented protocol).
+      per key (mlpcpg.settings.evaluation.EvalSettings; defaults are the documented protocol).
 
       '
     type: object
@@ -614,7 +626,7 @@ properties:
         description: initial-state seed
   videos:
     description: 'Rollout videos of every trained policy, one per scene, one `mlpcpg video --<key-with-dashes>`
-      option per key (mlpcpg.figures.video_settings.VideoSettings).
+      option per key (mlpcpg.settings.video.VideoSettings).
 
       '
     type: object

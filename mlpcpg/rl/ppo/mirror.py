@@ -22,7 +22,7 @@ from tensordict import TensorDict
 
 from mlpcpg.contract import N_JOINTS
 from mlpcpg.rl.ppo.cpg_env import CPGStateEnv
-from mlpcpg.rl.ppo_settings import PPOConfig
+from mlpcpg.settings.ppo import PPOConfig
 from mlpcpg.symmetry import action_mirror
 
 _ACTION_MIRROR = action_mirror()

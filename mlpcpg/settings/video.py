@@ -7,7 +7,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from mlpcpg.contract import POLICY_DT
-from mlpcpg.options import option, validate
+from mlpcpg.settings.options import option, validate
 
 POLICY_RATE_HZ = 1.0 / POLICY_DT  # [Hz] 25: a video frame is taken every k-th policy step
 

@@ -1,22 +1,22 @@
-"""What one training run is: `TrainConfig` (with its `SACConfig`), and the env it trains in.
+"""What one training run is: `TrainConfig`, with its `SACConfig` and `PPOConfig` nested.
 
-Every field is declared once with `mlpcpg.options.option` (default, help, bounds), and from that
-declaration come its validation, its `mlpcpg train --<field-name>` flag and (checked by
-tests/test_pipeline.py) its key in the pipeline config's `train` block. Options marked "not
-from the paper" are choices of the walking campaign (results/reference/CAMPAIGN.md).
+Every field is declared once with `mlpcpg.settings.options.option` (default, help, bounds), and
+from that declaration come its validation, its `mlpcpg train --<field-name>` flag (flat: the
+SAC settings as `--<field-name>`, the PPO settings as `--ppo-<field-name>`) and its key in the
+pipeline config's `train` block, nested as here (`train: {steps: ..., sac: {...}, ppo: {...}}`;
+workflows/schemas/config.schema.yaml is generated from these fields). Options marked "not from
+the paper" are choices of the walking campaign (results/reference/CAMPAIGN.md).
 """
 
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field, fields
-from typing import TYPE_CHECKING
 
 from mlpcpg.actor_spec import ActorSpec
 from mlpcpg.configurations import CONFIGURATIONS
-from mlpcpg.envs.config import TASKS, EnvConfig, InitDistribution
+from mlpcpg.envs.config import TASKS
 from mlpcpg.envs.rewards import YAW_RATE_KERNEL
-from mlpcpg.options import option, validate
-from mlpcpg.policies.mlp_cpg_settings import (
+from mlpcpg.settings.actor import (
     CPG_INITS,
     CPG_STARTS,
     INITIAL_AMPLITUDE,
@@ -24,11 +24,9 @@ from mlpcpg.policies.mlp_cpg_settings import (
     PHASE_FEATURES,
     XI_BOUND,
 )
-from mlpcpg.rl.ppo_settings import PPOConfig
-from mlpcpg.rl.sac_settings import SACConfig
-
-if TYPE_CHECKING:
-    from mlpcpg.envs.jueying import JueyingEnv
+from mlpcpg.settings.options import option, validate
+from mlpcpg.settings.ppo import PPOConfig
+from mlpcpg.settings.sac import SACConfig
 
 ALGOS = ("sac", "ppo")
 #: How SAC collects experience (mlpcpg.rl.collector): in the learner's process or beside it.
@@ -40,6 +38,8 @@ ACTOR_OPTIONS = ("cpg_init", "phase_features", "xi_bound", "cpg_start", "initial
 #: Settings of older checkpoints that no longer exist, dropped when such a checkpoint is read:
 #: sac.use_frequency_loss now follows from the configuration alone.
 RETIRED_KEYS = {"sac": ("use_frequency_loss",)}
+#: The settings nested in a TrainConfig (and in the pipeline config's train block): key -> class.
+NESTED = {"sac": SACConfig, "ppo": PPOConfig}
 
 
 @dataclass(frozen=True)
@@ -140,25 +140,21 @@ class TrainConfig:
 
     @classmethod
     def from_dict(cls, data: dict) -> TrainConfig:
-        """Build from plain data (a YAML/JSON config); unknown keys fail with their name."""
+        """Build from plain data nested as a TrainConfig is (a YAML/JSON config, `to_dict`);
+        unknown keys fail with their name, a nested setting at the top level with where it
+        belongs (`misplaced_keys`)."""
         data = dict(data)
-        sac, ppo = dict(data.pop("sac", {})), dict(data.pop("ppo", {}))
-        for keys, where, allowed in ((data, "train", cls), (sac, "sac", SACConfig),
-                                     (ppo, "ppo", PPOConfig)):
+        nested = {key: dict(data.pop(key, {})) for key in NESTED}
+        if message := misplaced_keys(data):
+            raise ValueError(message)
+        for keys, where, allowed in ((data, "train", cls), *((nested[key], key, NESTED[key])
+                                                            for key in NESTED)):
             names = {f.name for f in fields(allowed)}
             unknown = sorted(set(keys) - names)
             if unknown:
                 raise ValueError(f"unknown {where} config key(s) {unknown}; allowed: "
                                  f"{', '.join(sorted(names))}")
-        return cls(**data, sac=SACConfig(**sac), ppo=PPOConfig(**ppo))
-
-    @classmethod
-    def from_flat(cls, data: dict) -> TrainConfig:
-        """Build from one flat mapping of TrainConfig and SACConfig fields (and the PPO settings
-        as a `ppo` mapping), as the pipeline config's `train` block has them."""
-        sac_names = {f.name for f in fields(SACConfig)}
-        return cls.from_dict({**{k: v for k, v in data.items() if k not in sac_names},
-                              "sac": {k: v for k, v in data.items() if k in sac_names}})
+        return cls(**data, **{key: NESTED[key](**nested[key]) for key in NESTED})
 
     @classmethod
     def from_checkpoint(cls, data: dict) -> TrainConfig:
@@ -167,8 +163,25 @@ class TrainConfig:
         return cls.from_dict({**data, "sac": sac})
 
 
-def make_env(task: str, **overrides) -> JueyingEnv:
-    """The environment of `task`, with EnvConfig fields overridden (TrainConfig.env_overrides)."""
-    from mlpcpg.envs.jueying import JueyingEnv  # the physics loads here, not with the settings
 
-    return JueyingEnv(EnvConfig(init=InitDistribution.preset(task), **overrides))
+def misplaced_keys(data: dict, where: str = "train") -> str:
+    """What is wrong with a train mapping that has SACConfig or PPOConfig fields at its top
+    level (the flat train block of older pipeline configs: SAC's settings beside the run's),
+    and how to nest them; "" when nothing is. A name both learners have (learning_rate) was
+    SAC's in a flat block, so it is named as SAC's."""
+    top = {f.name for f in fields(TrainConfig)}
+    found: dict[str, list[str]] = {}
+    for key in sorted(set(data) - top):
+        group = next((g for g, settings in NESTED.items()
+                      if key in {f.name for f in fields(settings)}), None)
+        if group:
+            found.setdefault(group, []).append(key)
+    sentences = []
+    for group, keys in found.items():
+        named = ", ".join(f"{where}.{key}" for key in keys)
+        what = (f"is a {NESTED[group].__name__} field: write it" if len(keys) == 1 else
+                f"are {NESTED[group].__name__} fields: write them")
+        example = ", ".join(f"{key}: ..." for key in keys)
+        sentences.append(f"{named} {what} under {where}.{group} "
+                         f"({where}: {{{group}: {{{example}}}}})")
+    return "; ".join(sentences)

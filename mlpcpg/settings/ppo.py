@@ -3,15 +3,15 @@
 Kept apart from mlpcpg.rl.ppo, which imports rsl-rl, so that `TrainConfig` (and with it the
 command line and the pipeline's parse-time checks) can hold a `PPOConfig` without importing it.
 Each field is an `mlpcpg train --ppo-<field-name>` option and a key of the pipeline config's
-`train.ppo` block (mlpcpg.options).
+`train.ppo` block (mlpcpg.settings.options).
 """
 
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, fields
 
-from mlpcpg.options import option, validate
-from mlpcpg.rl.sac_settings import SACConfig
+from mlpcpg.settings.options import option, validate
+from mlpcpg.settings.sac import SACConfig
 
 _SAC = SACConfig()
 CRITIC_ACTIVATIONS = ("elu", "relu", "tanh")

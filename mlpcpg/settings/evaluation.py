@@ -1,7 +1,7 @@
 """Settings of the section IV evaluations: every duration, speed and trial count, validated.
 
 Defaults are the documented evaluation protocol; small values (2 s episodes, 2 trials) make a
-CI smoke run. Each field is an `mlpcpg evaluate --<field-name>` option (mlpcpg.options). Like
+CI smoke run. Each field is an `mlpcpg evaluate --<field-name>` option (settings.options). Like
 every settings module, this one loads neither torch nor the physics at import, so the command
 line parses (and `--help` answers) at once.
 """
@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from mlpcpg.evaluation.robustness_scenes import PROGRESS_FRACTION, SCENE_SETS
-from mlpcpg.options import option, validate
+from mlpcpg.settings.options import option, validate
 
 if TYPE_CHECKING:
     from torch import nn
@@ -76,7 +76,7 @@ class EvalSettings:
 def trained_env(train_config: dict) -> dict:
     """EnvConfig overrides of the environment a checkpoint's policy trained in (its recorded
     `train_config`; e.g. no Butterworth filters): every evaluation runs the policy there."""
-    from mlpcpg.train_config import TrainConfig
+    from mlpcpg.settings.train import TrainConfig
 
     return TrainConfig.from_checkpoint(train_config).env_overrides()
 
@@ -104,6 +104,6 @@ def make_env(seconds: float, trained: dict | None = None, **overrides) -> Jueyin
     in the environment the policy trained in (`trained`: EnvConfig overrides, `trained_env`);
     `overrides` are the scenario's EnvConfig fields (terrain, terrain_seed, cube_interval_s,
     payload_kg)."""
-    from mlpcpg.train_config import make_env as make_task_env  # the one env factory
+    from mlpcpg.envs.jueying import make_env as make_task_env  # the one env factory
 
     return make_task_env("forward", episode_seconds=seconds, **{**(trained or {}), **overrides})

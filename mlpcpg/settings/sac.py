@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from mlpcpg.options import option, validate
+from mlpcpg.settings.options import option, validate
 
 NEXT_CPG_STATES = ("stored", "recomputed", "action")
 #: The learners, each a variant of the one SAC update (mlpcpg/rl/sac.py): "sac" (the paper),
