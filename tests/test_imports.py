@@ -22,10 +22,12 @@ ROOT = Path(__file__).resolve().parents[1] / PACKAGE
 #: Modules in the longest chain of imports, its ends counted. Issue 30 aims at 9 (it was 13,
 #: with two cycles); the longest is the figures' (cli -> figures.cli -> figures.make ->
 #: figures.<figure> -> figures.panels -> figures.tables -> figures.style -> configurations ->
-#: actor_spec -> policies.mlp_cpg -> symmetry -> contract), training's is 11 (cli ->
-#: training.dispatch -> training.loop -> training.run_folder -> checkpoint -> train_config ->
-#: configurations -> ...). A ratchet: lower it as the layers below flatten (`build_actor` out
-#: of actor_spec takes 2 levels off every chain through it).
+#: actor_spec -> policies.mlp_cpg -> symmetry -> contract), the evaluation's is 11 (cli ->
+#: evaluation.cli -> evaluate -> locomotion -> settings.evaluation -> settings.train ->
+#: configurations -> ...), training's 11 (cli -> training.dispatch -> training.loop ->
+#: training.run_folder -> checkpoint -> settings.train -> configurations -> ...). A ratchet:
+#: lower it as the layers below flatten (`build_actor` out of actor_spec takes 2 levels off
+#: every chain through it).
 MAX_DEPTH = 12
 
 

@@ -7,8 +7,9 @@ one declaration come:
   bounds and allowed values, with a message that names the field and what it may be;
 * command-line flags (`add_arguments`, `from_arguments`): `--field-name` for every field,
   `--field-name / --no-field-name` for a boolean;
-* the JSON schema of the pipeline config is checked against the same fields by
-  tests/test_pipeline.py (names, types, defaults, allowed values).
+* the pipeline config's JSON schema (`schema_properties`: names, types, defaults, bounds,
+  allowed values, help), which mlpcpg.pipeline_schema writes into
+  workflows/schemas/config.schema.yaml.
 """
 
 from __future__ import annotations

@@ -1,5 +1,6 @@
 """The SAC settings (Table III and the choices the paper leaves open), without torch, so that
-the command line and the pipeline can declare, parse and validate them at once."""
+the command line and the pipeline can declare, parse and validate them at once. Each field is
+an `mlpcpg train --<field-name>` option and a key of the pipeline config's `train.sac` block."""
 
 from __future__ import annotations
 
