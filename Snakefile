@@ -1,7 +1,8 @@
 """MLP-CPG replication pipeline: train -> evaluate, walk checks -> snapshots, videos -> tables
 -> figures.
 
-    snakemake --cores 2 figures                                      # full experiment
+    snakemake --cores 2 figures                                      # walking recipe
+    snakemake --cores 2 figures --configfile workflows/config/paper.yaml   # paper's settings
     snakemake --cores 2 figures --configfile workflows/config/smoke.yaml   # minutes
 
 Experiment facts are in workflows/config/ (validated by workflows/schemas/), machine facts

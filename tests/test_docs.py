@@ -99,11 +99,11 @@ def test_the_anchor_rule_matches_githubs():
 
 def test_the_readme_is_a_first_screen():
     """At most about 150 lines, and its three commands in order: setup and tests, the smoke
-    pipeline, the full run."""
+    pipeline, the full run (the default config)."""
     text = (ROOT / "README.md").read_text()
     assert len(text.splitlines()) <= 150
     commands = [text.index(c) for c in ("./setup.sh && .venv/bin/pytest",
                                         "--configfile workflows/config/smoke.yaml",
-                                        "--configfile workflows/config/walking.yaml")]
+                                        ".venv/bin/snakemake --cores 2 figures\n")]
     assert commands == sorted(commands)
     assert "workflows/profiles/slurm" in text

@@ -21,7 +21,7 @@ SNAKEFILE = ROOT / "Snakefile"
 SCHEMA = ROOT / "workflows" / "schemas" / "config.schema.yaml"
 DEFAULT = ROOT / "workflows" / "config" / "default.yaml"
 SMOKE = ROOT / "workflows" / "config" / "smoke.yaml"
-WALKING = ROOT / "workflows" / "config" / "walking.yaml"
+PAPER = ROOT / "workflows" / "config" / "paper.yaml"
 
 pytest.importorskip("snakemake")
 
@@ -62,7 +62,7 @@ def expected_jobs(config: dict, grouped: bool = False) -> dict[str, int]:
             "aggregate": 1, "walk_check_table": 1, "figure": 8, "all": 1}
 
 
-@pytest.mark.parametrize("configfile", [None, SMOKE, WALKING], ids=["default", "smoke", "walking"])
+@pytest.mark.parametrize("configfile", [None, SMOKE, PAPER], ids=["default", "smoke", "paper"])
 def test_dry_run_lists_every_rule(tmp_path, configfile):
     args = ["-n"] + ([] if configfile is None else ["--configfile", str(configfile)])
     result = snakemake(tmp_path, *args)
@@ -79,11 +79,12 @@ def test_dry_run_with_the_default_profile(tmp_path):
     result = snakemake(tmp_path, "-n", "-p", "--workflow-profile", str(profile))
     assert result.returncode == 0, result.stderr
     assert job_counts(result.stdout) == expected_jobs(yaml.safe_load(DEFAULT.read_text()))
-    assert ("mlpcpg train --configuration adaptive-curve --seed 0 --task forward --out "
+    assert ("mlpcpg train --configuration adaptive-curve --seed 0 --task steer --out "
             "results/runs/adaptive-curve/seed0 ") in result.stdout
-    for option in ("--cpg-init zero", "--phase-features wrapped", "--filters",
+    for option in ("--cpg-init mirror-trot", "--phase-features wrapped", "--no-filters",
                    "--xi-bound 6.283185307179586", "--collector inline", "--discount 0.95",
-                   "--updates-per-step 4", "--next-cpg-state stored", "--learn-coupling"):
+                   "--updates-per-step 1", "--next-cpg-state recomputed", "--no-learn-coupling",
+                   "--mirror-probability 0.5", "--temporal-weight 0.1"):
         assert f" {option} " in result.stdout, option
     assert "--target-entropy" not in result.stdout  # null: the code's default
 
@@ -148,7 +149,7 @@ def test_a_run_starts_with_its_training_jobs_and_expected_wall_time(tmp_path):
         (run_dir / name).write_text("stand-in for a finished run\n")
     (run_dir / "progress.json").write_text('{"step": 50000}')  # resumed half way
     result = snakemake(tmp_path, "results/runs/adaptive-curve/seed0/policy.pt", "--cores", "2",
-                       "--touch", "--forcerun", "train", "--configfile", str(WALKING),
+                       "--touch", "--forcerun", "train",
                        "--config", "seeds=[0]", "configurations=[adaptive-curve]",
                        "train={steps: 100000}")
     assert result.returncode == 0, result.stderr[-3000:]
@@ -158,29 +159,60 @@ def test_a_run_starts_with_its_training_jobs_and_expected_wall_time(tmp_path):
     assert "committed reference runs (results/reference)" in line
 
 
-def test_default_config_meets_the_experiment_design():
-    """The paper's experiment: the four configurations of section IV and the external-phase
-    baseline, at least 3 seeds, SAC with Table III's settings, the Fig. 4 filters and the
-    paper's CPG start, and section IV's evaluation protocol (speed sweep 0-4 m/s in 0.5 m/s
-    steps, 10 s per speed; robustness at 1 m/s, 10 s, at least 10 trials)."""
+def merged(base: dict, override: dict) -> dict:
+    """`override` merged over `base` key by key, nested blocks too (as Snakemake merges a
+    --configfile over the Snakefile's configfile)."""
+    out = dict(base)
+    for key, value in override.items():
+        out[key] = merged(base[key], value) if isinstance(value, dict) and \
+            isinstance(base.get(key), dict) else value
+    return out
+
+
+def test_the_paper_config_meets_the_experiment_design():
+    """paper.yaml over default.yaml is the paper's experiment: the four configurations of
+    section IV and the external-phase baseline, at least 3 seeds, SAC with Table III's
+    settings, the Fig. 4 filters, the paper's CPG start and learned coupling, and section IV's
+    evaluation protocol (speed sweep 0-4 m/s in 0.5 m/s steps, 10 s per speed; robustness at
+    1 m/s, 10 s, at least 10 trials)."""
     from mlpcpg.settings.train import TrainConfig
 
-    config = yaml.safe_load(DEFAULT.read_text())
+    config = merged(yaml.safe_load(DEFAULT.read_text()), yaml.safe_load(PAPER.read_text()))
     assert config["configurations"] == ["fixed-1.5hz", "fixed-3hz", "adaptive-curve",
                                         "adaptive-free", "baseline-phase-mlp"]
     assert len(set(config["seeds"])) == len(config["seeds"]) >= 3
+    assert config["task"] == "forward"
     train = TrainConfig.from_dict({"configuration": "adaptive-curve", **config["train"]})
     table_iii = {"discount": 0.95, "target_smoothing": 0.999, "learning_rate": 3e-4,
                  "weight_decay": 1e-6, "batch_size": 128, "updates_per_step": 4,
                  "temporal_weight": 1e-3, "spatial_weight": 1e-3, "frequency_weight": 1e-2,
-                 "critic_hidden": 256, "learner": "sac"}
+                 "critic_hidden": 256, "learner": "sac", "mirror_probability": 0.0,
+                 "mirror_loss_weight": 0.0, "next_cpg_state": "stored"}
     assert {key: getattr(train.sac, key) for key in table_iii} == table_iii
-    assert (train.filters, train.cpg_start, train.learn_coupling) == (True, "paper", True)
+    assert (train.filters, train.cpg_start, train.learn_coupling, train.cpg_init) == \
+        (True, "paper", True, "zero")
     evaluate = config["evaluate"]
     assert (evaluate["speed_step"], evaluate["max_speed"], evaluate["sweep_seconds"]) == \
         (0.5, 4.0, 10.0)
     assert (evaluate["robustness_speed"], evaluate["robustness_seconds"]) == (1.0, 10.0)
     assert evaluate["trials"] >= 10
+
+
+def test_the_default_config_marks_each_departure_that_paper_yaml_restores():
+    """default.yaml is the walking recipe: every training setting that paper.yaml sets back
+    (but the budget and bookkeeping) differs from the paper there and is marked "not from the
+    paper" on its line, and the task too."""
+    paper = yaml.safe_load(PAPER.read_text())
+    lines = DEFAULT.read_text().splitlines()
+    bookkeeping = {"steps", "eval_yaw_rate", "checkpoint_seconds"}
+    departures = [key for key in paper["train"] if key not in bookkeeping | {"sac"}] + \
+        list(paper["train"]["sac"]) + ["task"]
+    for key in departures:
+        line = next(line for line in lines if line.lstrip().startswith(f"{key}:"))
+        assert "not from the paper" in line, line
+    default = yaml.safe_load(DEFAULT.read_text())
+    assert all(default["train"]["sac"][key] != value
+               for key, value in paper["train"]["sac"].items())
 
 
 def test_schema_names_exactly_the_known_configurations():

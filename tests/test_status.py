@@ -96,21 +96,21 @@ def test_numbers_are_rounded(tmp_path):
 
 def test_each_run_names_the_config_file_and_settings_it_came_from(tmp_path):
     pipeline = pipeline_settings()
-    assert {"default.yaml", "walking.yaml", "smoke.yaml"} <= set(pipeline)
-    for name in ("default.yaml", "walking.yaml", "smoke.yaml"):
+    assert {"default.yaml", "paper.yaml", "smoke.yaml"} <= set(pipeline)
+    for name in ("default.yaml", "paper.yaml", "smoke.yaml"):
         assert config_name(pipeline_config(name), pipeline) == name
-    changed = pipeline_config("walking.yaml", temporal_weight=0.001)
-    assert config_name(changed, pipeline) == "walking.yaml but sac.temporal_weight=0.001"
+    changed = pipeline_config("default.yaml", temporal_weight=0.001)
+    assert config_name(changed, pipeline) == "default.yaml but sac.temporal_weight=0.001"
     # the digest names the settings, not the configuration and seed that use them
-    assert settings_digest(pipeline_config("walking.yaml", "fixed-3hz", 1)) == \
-        settings_digest(pipeline_config("walking.yaml"))
-    assert settings_digest(changed) != settings_digest(pipeline_config("walking.yaml"))
+    assert settings_digest(pipeline_config("default.yaml", "fixed-3hz", 1)) == \
+        settings_digest(pipeline_config("default.yaml"))
+    assert settings_digest(changed) != settings_digest(pipeline_config("default.yaml"))
 
-    write_run(tmp_path / "walking", config=pipeline_config("walking.yaml"))
+    write_run(tmp_path / "walking", config=pipeline_config("default.yaml"))
     write_run(tmp_path / "new")  # neither run.json nor checkpoint yet
     rows = rows_by_run(tmp_path)
-    assert rows["walking"]["config"] == "walking.yaml"
-    assert rows["walking"]["settings"] == settings_digest(pipeline_config("walking.yaml"))
+    assert rows["walking"]["config"] == "default.yaml"
+    assert rows["walking"]["settings"] == settings_digest(pipeline_config("default.yaml"))
     assert rows["new"]["config"].startswith("?") and rows["new"]["settings"] == ""
 
 
@@ -126,14 +126,14 @@ def test_committed_runs_are_named_by_the_nested_config_files():
 
     older = recorded("adaptive-curve")
     assert "algo" not in older and "use_frequency_loss" in older["sac"]
-    assert config_name(older, pipeline) == "default.yaml but steps=400000"
-    assert config_name(recorded("set/runs/adaptive-curve/seed0"), pipeline) == "walking.yaml"
+    assert config_name(older, pipeline) == "paper.yaml but steps=400000"
+    assert config_name(recorded("set/runs/adaptive-curve/seed0"), pipeline) == "default.yaml"
     assert config_name(recorded("walking/adaptive-free-steer-c14-lt0001-seed0"), pipeline) == \
-        "walking.yaml but sac.temporal_weight=0.001"
+        "default.yaml but sac.temporal_weight=0.001"
 
 
 def test_a_checkpoints_settings_are_read_without_torch(tmp_path):
-    config = pipeline_config("walking.yaml")
+    config = pipeline_config("default.yaml")
     path = tmp_path / "checkpoint.pt"
     torch.save({"format_version": 1, "train_config": config,
                 "agent": {"actor.w": torch.ones(3)}, "replay": {"obs": torch.zeros(5, 2)},

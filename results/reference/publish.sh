@@ -2,8 +2,8 @@
 # Copy a finished pipeline run (the reference set) into results/reference/set/ and its
 # across-seed tables and figures into results/reference/tables/ and figures/:
 #   results/reference/publish.sh WORKDIR [DEST]
-# WORKDIR is the checkout the pipeline ran in (`snakemake --cores 2 figures --configfile
-# workflows/config/walking.yaml`); DEST defaults to this checkout's results/reference.
+# WORKDIR is the checkout the pipeline ran in (`snakemake --cores 2 figures`, the walking
+# recipe of workflows/config/default.yaml); DEST defaults to this checkout's results/reference.
 # Copied: every run's policies, metrics, timing and run.json (not the rolling checkpoint.pt,
 # 24-140 MB each), the evaluations, walk checks, snapshots, videos, and each job's log and
 # Snakemake benchmark (wall time); the tables (claims.md among them) go to DEST/tables. What

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The learner campaign (issue 32): adaptive-curve on the walking recipe (the train block of
-# workflows/config/walking.yaml, steer task), one learner or setting per run, in-training
+# workflows/config/default.yaml, steer task), one learner or setting per run, in-training
 # evaluation every 5k steps (5 episodes, also turning at +-0.5 rad/s), 120k steps.
 #   results/reference/learners/campaign.sh NAME SEED [extra mlpcpg train flags...]
 # writes results/reference/learners/NAME-seedSEED/ (checkpoints are not committed) and resumes
