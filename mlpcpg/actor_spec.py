@@ -14,6 +14,7 @@ from dataclasses import asdict, dataclass, field
 from typing import TYPE_CHECKING, Any
 
 from mlpcpg.contract import OBS_DIM, POLICY_DT
+from mlpcpg.settings.actor import PRUNED_AT
 
 if TYPE_CHECKING:
     from torch import nn
@@ -29,7 +30,7 @@ class ActorSpec:
     fixed_frequency: [Hz] the CPG frequency of a fixed-frequency MLP-CPG (None: f is learned),
         or the clock frequency of the phase-mlp baseline.
     frequency_loss: whether the frequency loss of eq. 5 toward f_ref (eq. 6) trains the actor.
-    cpg_options: MLPCPGActor keyword options (cpg_init, phase_features, xi_bound, cpg_start,
+    cpg_options: MLPCPGActor keyword options (cpg_init, xi_bound, cpg_start,
         initial_amplitude, learn_coupling); empty for the baseline.
     dt: [s] the oscillator (or clock) step, one policy step of the env.
     """
@@ -67,7 +68,15 @@ class ActorSpec:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> ActorSpec:
-        return cls(**data)
+        """The spec `to_dict` wrote. Specs written before the phase inputs were fixed to the
+        paper's hold `phase_features: wrapped` (what every committed policy used), dropped
+        here; any other value names the commit that still builds it."""
+        options = dict(data.get("cpg_options", {}))
+        features = options.pop("phase_features", "wrapped")
+        if features != "wrapped":
+            raise ValueError(f"phase_features {features!r} was removed; such an actor is built "
+                             f"at commit {PRUNED_AT}")
+        return cls(**{**data, "cpg_options": options})
 
 
 def build_actor(spec: ActorSpec) -> nn.Module:

@@ -65,14 +65,15 @@ def stored_actor_spec(payload: dict[str, Any], path: Path | str = "checkpoint") 
             return ActorSpec.from_dict(payload["actor_spec"])
         except (TypeError, ValueError) as e:
             raise CheckpointError(f"checkpoint {path} holds an invalid actor spec: {e}") from e
-    from mlpcpg.configurations import CONFIGURATIONS
+    from mlpcpg.configurations import CONFIGURATIONS, RETIRED_CONFIGURATIONS
     from mlpcpg.settings.train import ACTOR_OPTIONS
 
     train_config = payload.get("train_config", {})
     name = train_config.get("configuration")
-    if name not in CONFIGURATIONS:
+    known = {**CONFIGURATIONS, **RETIRED_CONFIGURATIONS}
+    if name not in known:
         raise CheckpointError(f"checkpoint {path} names an unknown configuration {name!r}")
-    policy = CONFIGURATIONS[name]
+    policy = known[name]
     if payload.get("actor_type") != policy.actor_type:
         raise CheckpointError(
             f"checkpoint {path} holds a {payload.get('actor_type')!r} actor, but configuration "

@@ -34,9 +34,6 @@ CONFIGURATIONS: dict[str, PolicyConfiguration] = {
                             "mlp-cpg", fixed_frequency=1.5),
         PolicyConfiguration("fixed-3hz", "Fixed 3.0Hz: CPG frequency fixed to 3 Hz",
                             "mlp-cpg", fixed_frequency=3.0),
-        PolicyConfiguration("fixed-2hz", "Fixed 2.0Hz (not from the paper): the baseline's "
-                            "clock frequency, a step of the walking campaign", "mlp-cpg",
-                            fixed_frequency=2.0),
         PolicyConfiguration("adaptive-curve", "Adaptive Curve: f learned, tracks f_ref (eq. 6)",
                             "mlp-cpg", frequency_loss=True),
         PolicyConfiguration("adaptive-free", "Adaptive Free: f learned, no prior", "mlp-cpg"),
@@ -44,11 +41,11 @@ CONFIGURATIONS: dict[str, PolicyConfiguration] = {
                             "phase-mlp", fixed_frequency=2.0),
     )
 }
-
-
-def get_configuration(name: str) -> PolicyConfiguration:
-    if name not in CONFIGURATIONS:
-        raise ValueError(
-            f"unknown configuration {name!r}; allowed: {', '.join(CONFIGURATIONS)}"
-        )
-    return CONFIGURATIONS[name]
+#: Configurations no new run uses (mlpcpg.settings.train.RETIRED_VALUES) whose committed
+#: policies predate the stored actor spec: `stored_actor_spec` rebuilds their actor from here
+#: (fixed-2hz: results/reference/walking/fixed-2hz-*, docs/campaign.md).
+RETIRED_CONFIGURATIONS: dict[str, PolicyConfiguration] = {
+    "fixed-2hz": PolicyConfiguration("fixed-2hz", "Fixed 2.0Hz (not from the paper): the "
+                                     "baseline's clock frequency, a step of the walking "
+                                     "campaign", "mlp-cpg", fixed_frequency=2.0),
+}

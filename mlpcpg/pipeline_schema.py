@@ -25,7 +25,7 @@ from mlpcpg.settings.evaluation import EvalSettings
 from mlpcpg.settings.options import schema_properties
 from mlpcpg.settings.ppo import PPOConfig
 from mlpcpg.settings.sac import SACConfig
-from mlpcpg.settings.train import TrainConfig
+from mlpcpg.settings.train import NEUTRAL, RETIRED_KEYS, TrainConfig
 from mlpcpg.settings.video import VideoSettings
 
 SCHEMAS = Path(__file__).resolve().parent.parent / "workflows" / "schemas"
@@ -40,7 +40,7 @@ NOT_TRAIN_KEYS = ("configuration", "seed", "task", "threads", "env_workers")
 def generated_properties(name: str) -> dict[str, dict]:
     """The schema properties of the settings behind `name` (a template's x-properties-from)."""
     if name == "train":
-        return schema_properties(TrainConfig, skip=NOT_TRAIN_KEYS)
+        return {**schema_properties(TrainConfig, skip=NOT_TRAIN_KEYS), **retired_properties()}
     if name == "train.sac":
         return schema_properties(SACConfig)
     if name == "train.ppo":
@@ -51,6 +51,15 @@ def generated_properties(name: str) -> dict[str, dict]:
         return schema_properties(VideoSettings)
     raise ValueError(f"x-properties-from: unknown settings {name!r}; known: train, train.sac, "
                      "train.ppo, evaluate, videos")
+
+
+def retired_properties() -> dict[str, dict]:
+    """Train-block keys that no longer exist but that a config may still set to the value
+    that does what the code does now (settings.train.NEUTRAL): no default, one allowed value;
+    the train rule passes no option for them."""
+    return {key: {"enum": [value], "description": f"retired (a run with another value is made "
+                  f"at commit {RETIRED_KEYS['train'][key]}): only {value!r}, which changes "
+                  "nothing"} for key, value in NEUTRAL.items()}
 
 
 def _expand(node: Any) -> Any:

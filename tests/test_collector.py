@@ -10,12 +10,12 @@ import numpy as np
 import torch
 
 from mlpcpg.actor_spec import build_actor
-from mlpcpg.configurations import get_configuration
+from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.envs.jueying import make_env
 from mlpcpg.rl.collector import ProcessCollector, for_run
 
 SEED = 3
-make_actor = partial(build_actor, get_configuration("adaptive-curve").spec())
+make_actor = partial(build_actor, CONFIGURATIONS["adaptive-curve"].spec())
 
 
 def _inline_twin(actor):

@@ -195,28 +195,6 @@ def test_command_can_be_set_from_outside(forward_env):
     assert np.allclose(obs[-3:], [3.0, 0.0, 0.0])
 
 
-def test_commands_are_redrawn_every_resample_interval_unless_set_from_outside():
-    """command_resample_s = 0.2 s: a new command every 5 policy steps, inside the steer ranges;
-    the step that redraws rewards (and reports in info) the old command, its observation shows
-    the new one. A command given at reset or by set_command is held."""
-    env = JueyingEnv(EnvConfig(init=InitDistribution.preset("steer"), command_resample_s=0.2))
-    obs, info = env.reset(seed=0)
-    seen, shown = [info["command"]], [obs[-3:]]
-    for _ in range(10):
-        obs, _, _, _, info = env.step(NOMINAL_ACTION)
-        seen.append(info["command"])
-        shown.append(obs[-3:])
-    held = env.reset(seed=0, options={"command": [1.0, 0.0, 0.5]})[0][-3:]
-    held_after = [env.step(NOMINAL_ACTION)[0][-3:] for _ in range(10)]
-    env.close()
-    seen = np.array(seen)
-    assert np.allclose(np.array(shown[:5]), seen[0], atol=1e-6)  # steps 0-4: the first command
-    assert np.allclose(seen[5], seen[0]) and not np.allclose(shown[5], seen[0])
-    assert np.allclose(seen[6:11], shown[5], atol=1e-6) and not np.allclose(shown[10], shown[5])
-    assert np.all((seen[:, 0] >= 0) & (seen[:, 0] <= 2) & (np.abs(seen[:, 2]) <= 1))
-    assert all(np.allclose(o, held) for o in held_after) and np.allclose(held, [1.0, 0.0, 0.5])
-
-
 @pytest.mark.parametrize("action, message", [
     (np.zeros(11), "shape"), (np.full(12, np.nan), "NaN"), (np.full(12, np.inf), "NaN"),
 ])

@@ -156,7 +156,7 @@ def test_every_suite_runs_in_the_env_the_policy_trained_in(tmp_path, monkeypatch
             super().__init__(config)
 
     monkeypatch.setattr(jueying, "JueyingEnv", Recording)
-    config = TrainConfig(configuration="fixed-2hz", filters=False, cpg_start="locked")
+    config = TrainConfig(configuration="fixed-3hz", filters=False, cpg_start="locked")
     spec = config.actor_spec()
     checkpoint = save_checkpoint(tmp_path / "p.pt", {
         "kind": "policy", "train_config": config.to_dict(), "actor_spec": spec.to_dict(),

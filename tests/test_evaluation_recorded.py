@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 from mlpcpg.actor_spec import build_actor
-from mlpcpg.configurations import CONFIGURATIONS
+from mlpcpg.configurations import CONFIGURATIONS, RETIRED_CONFIGURATIONS
 from mlpcpg.evaluation import locomotion, signals
 from mlpcpg.evaluation.rollout import LEGS
 from mlpcpg.settings.evaluation import EvalSettings
@@ -23,7 +23,7 @@ def recorded(name: str) -> pd.DataFrame:
 
 
 def actor(configuration: str):
-    return build_actor(CONFIGURATIONS[configuration].spec())
+    return build_actor({**CONFIGURATIONS, **RETIRED_CONFIGURATIONS}[configuration].spec())
 
 
 @pytest.mark.parametrize("speed", ["0.5", "1.5"])

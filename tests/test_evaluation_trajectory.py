@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
+from helpers import distance_to_path
 
 from mlpcpg.evaluation import curves, trajectory
 
@@ -61,7 +62,7 @@ def test_command_moves_toward_the_target_and_is_bounded():
 def test_distance_to_a_polyline():
     path = np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 2.0]])
     points = np.array([[1.0, 0.5], [5.0, 1.0], [4.0, 3.0], [2.0, 0.0]])
-    np.testing.assert_allclose(trajectory.distance_to_path(points, path, chunk=2),
+    np.testing.assert_allclose(distance_to_path(points, path, chunk=2),
                                [0.5, 1.0, 1.0, 0.0])
 
 

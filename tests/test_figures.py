@@ -14,7 +14,7 @@ from matplotlib import image
 from mlpcpg.actor_spec import build_actor
 from mlpcpg.checkpoint import save_checkpoint
 from mlpcpg.cli import main
-from mlpcpg.configurations import CONFIGURATIONS, get_configuration
+from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.evaluation.schema import TABLES
 from mlpcpg.evaluation.statistics import estimate, iqm
 from mlpcpg.figures import cpg_demo, overlays
@@ -274,9 +274,9 @@ def test_overlay_blends_only_changed_pixels():
 
 
 def test_snapshots_render_and_overlay(tmp_path):
-    actor = build_actor(get_configuration("adaptive-curve").spec())
+    actor = build_actor(CONFIGURATIONS["adaptive-curve"].spec())
     checkpoint = save_checkpoint(tmp_path / "policy.pt", {
-        "kind": "policy", "actor_spec": get_configuration("adaptive-curve").spec().to_dict(),
+        "kind": "policy", "actor_spec": CONFIGURATIONS["adaptive-curve"].spec().to_dict(),
         "actor": actor.state_dict(),
         "train_config": TrainConfig(configuration="adaptive-curve").to_dict(),
     })

@@ -4,9 +4,9 @@ import math
 
 import numpy as np
 import torch
+from helpers import neuron_readings
 
 from mlpcpg.envs.jueying import OBS_DIM
-from mlpcpg.evaluation.interpret import neuron_readings
 from mlpcpg.policies.mlp_cpg import MLPCPGActor
 from mlpcpg.settings.actor import INITIAL_AMPLITUDE
 

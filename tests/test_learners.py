@@ -173,8 +173,6 @@ def test_policy_delay_steps_the_critics_alone():
 def test_learner_settings_are_checked():
     with pytest.raises(ValueError, match=r"sac\.learner must be one of"):
         SACConfig(learner="redq")
-    with pytest.raises(ValueError, match="next_cpg_state action is not supported"):
-        SACConfig(learner="crossq", next_cpg_state="action")
     with pytest.raises(ValueError, match=r"stacks sac\.learner sac only"):
         StackedSAC([_agent("crossq"), _agent("crossq")])
 

@@ -81,7 +81,8 @@ def test_dry_run_with_the_default_profile(tmp_path):
     assert job_counts(result.stdout) == expected_jobs(yaml.safe_load(DEFAULT.read_text()))
     assert ("mlpcpg train --configuration adaptive-curve --seed 0 --task forward --out "
             "results/runs/adaptive-curve/seed0 ") in result.stdout
-    for option in ("--cpg-init zero", "--phase-features wrapped", "--filters",
+    assert "--phase-features" not in result.stdout  # retired; the config may say wrapped
+    for option in ("--cpg-init zero", "--filters",
                    "--xi-bound 6.283185307179586", "--collector inline", "--discount 0.95",
                    "--updates-per-step 4", "--next-cpg-state stored", "--learn-coupling"):
         assert f" {option} " in result.stdout, option
@@ -133,10 +134,10 @@ def test_values_are_typed_by_the_schema():
 
     schema = yaml.safe_load(SCHEMA.read_text())
     assert typed({"train": {"steps": "100", "xi_bound": "1.5", "filters": "False",
-                            "sac": {"target_entropy": "null"}, "cpg_init": "trot"},
+                            "sac": {"target_entropy": "null"}, "cpg_init": "mirror-trot"},
                   "seeds": ["0", "1"], "task": "steer", "unknown": {"x": "1"}}, schema) == \
         {"train": {"steps": 100, "xi_bound": 1.5, "filters": False,
-                   "sac": {"target_entropy": None}, "cpg_init": "trot"},
+                   "sac": {"target_entropy": None}, "cpg_init": "mirror-trot"},
          "seeds": [0, 1], "task": "steer", "unknown": {"x": "1"}}
 
 
@@ -199,13 +200,13 @@ def test_the_committed_schema_is_generated_from_the_dataclasses():
     from mlpcpg.pipeline_schema import NOT_TRAIN_KEYS, schema_text
     from mlpcpg.settings.ppo import PPOConfig
     from mlpcpg.settings.sac import SACConfig
-    from mlpcpg.settings.train import TrainConfig
+    from mlpcpg.settings.train import NEUTRAL, TrainConfig
 
     assert SCHEMA.read_text() == schema_text(), \
         "stale schema: run python -m mlpcpg.pipeline_schema --write"
     schema = yaml.safe_load(SCHEMA.read_text())["properties"]
     train = schema["train"]["properties"]
-    assert set(train) == set(TrainConfig.__dataclass_fields__) - set(NOT_TRAIN_KEYS)
+    assert set(train) == set(TrainConfig.__dataclass_fields__) - set(NOT_TRAIN_KEYS) | set(NEUTRAL)
     sac, ppo = train["sac"]["properties"], train["ppo"]["properties"]
     assert set(sac) == set(SACConfig.__dataclass_fields__)
     assert set(ppo) == set(PPOConfig.__dataclass_fields__)

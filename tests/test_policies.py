@@ -6,14 +6,14 @@ import pytest
 import torch
 
 from mlpcpg.actor_spec import ActorSpec, build_actor
-from mlpcpg.configurations import CONFIGURATIONS, get_configuration
+from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.contract import POLICY_DT
 from mlpcpg.cpg import hopf_step
 from mlpcpg.envs.jueying import OBS_DIM
 from mlpcpg.policies.base import LOG_STD_MAX, LOG_STD_MIN, sample_squashed
 from mlpcpg.policies.mlp_cpg import MAX_FREQUENCY, MLPCPGActor
 from mlpcpg.rl.sac import SAC, SACConfig
-from mlpcpg.settings.actor import KAPPA_RANGE
+from mlpcpg.settings.actor import KAPPA_RANGE, PRUNED_AT
 from mlpcpg.settings.train import TrainConfig
 
 
@@ -24,7 +24,7 @@ def _batch(actor, n=8):
 
 @pytest.mark.parametrize("name", list(CONFIGURATIONS))
 def test_output_shapes_and_bounds(name):
-    actor = build_actor(get_configuration(name).spec())
+    actor = build_actor(CONFIGURATIONS[name].spec())
     obs, state = _batch(actor)
     out = actor(obs, state)
     assert out.mean.shape == (8, 12) and out.log_std.shape == (8, 12)
@@ -36,7 +36,7 @@ def test_output_shapes_and_bounds(name):
 def test_actor_spec_round_trips_and_rebuilds_the_same_actor():
     """One value fixes an actor: its dict (what checkpoints store) rebuilds it exactly, the
     CPG steps at the env's policy step, and the frequency loss is a property of the spec."""
-    config = TrainConfig(configuration="adaptive-curve", cpg_init="trot", cpg_start="locked",
+    config = TrainConfig(configuration="adaptive-curve", cpg_init="mirror-trot", cpg_start="locked",
                          xi_bound=3.0, learn_coupling=False)
     spec = config.actor_spec()
     assert ActorSpec.from_dict(spec.to_dict()) == spec
@@ -50,7 +50,7 @@ def test_actor_spec_round_trips_and_rebuilds_the_same_actor():
                                                  again.state_dict().values(), strict=True))
     assert first.constants.dt == POLICY_DT and first.xi_bound == 3.0
     assert first.cpg_start == "locked" and not first.coupling.requires_grad
-    baseline = TrainConfig(configuration="baseline-phase-mlp", cpg_init="trot").actor_spec()
+    baseline = TrainConfig(configuration="baseline-phase-mlp", cpg_init="mirror-trot").actor_spec()
     assert baseline.cpg_options == {} and baseline.fixed_frequency == 2.0  # its clock [Hz]
     assert build_actor(baseline).clock_frequency == 2.0
 
@@ -71,7 +71,7 @@ def test_impossible_actor_specs_fail_naming_the_field(fields, message):
 
 
 def test_fixed_frequency_is_constant():
-    actor = build_actor(get_configuration("fixed-3hz").spec())
+    actor = build_actor(CONFIGURATIONS["fixed-3hz"].spec())
     assert torch.all(actor(*_batch(actor)).frequency == 3.0)
 
 
@@ -92,25 +92,6 @@ def test_phase_enters_the_network_wrapped():
     assert torch.all(actor(obs, state).next_state[:, 12:] < 2 * math.pi)
 
 
-def test_sincos_phase_features_are_r_sine_and_cosine_and_continuous_across_the_wrap():
-    actor = MLPCPGActor(OBS_DIM, phase_features="sincos")
-    r = torch.full((1, 12), 0.5)
-    theta = torch.tensor([[0.0, math.pi / 2, math.pi, 3 * math.pi / 2] * 3])
-    features = actor.state_features(torch.cat([r, theta], dim=-1))
-    expected = torch.cat([r, torch.tensor([[0.0, 1.0, 0.0, -1.0] * 3]),
-                          torch.tensor([[1.0, 0.0, -1.0, 0.0] * 3])], dim=-1)
-    assert torch.allclose(features, expected, atol=1e-6)
-    assert actor.feedback[0].in_features == OBS_DIM + 36
-    obs, state = _batch(actor)
-    below, above = state.clone(), state.clone()  # phases just below 2 pi and just above 0
-    below[:, 12:], above[:, 12:] = 2 * math.pi - 1e-4, 1e-4
-    gap = (actor(obs, below).mean - actor(obs, above).mean).abs().max()
-    wrapped = MLPCPGActor(OBS_DIM)
-    wrapped_gap = (wrapped.feedback_terms(obs, below)["chi"]
-                   - wrapped.feedback_terms(obs, above)["chi"]).abs().max()
-    assert gap < 1e-3 < wrapped_gap  # the paper's wrapped input jumps there
-
-
 def test_xi_is_bounded_by_xi_bound():
     actor = MLPCPGActor(OBS_DIM, xi_bound=math.pi / 2)
     obs, state = _batch(actor)
@@ -123,9 +104,16 @@ def test_xi_is_bounded_by_xi_bound():
         MLPCPGActor(OBS_DIM, xi_bound=0.0)
 
 
-def test_unknown_phase_features_are_refused_with_the_allowed_values():
-    with pytest.raises(ValueError, match="wrapped, sincos"):
-        MLPCPGActor(OBS_DIM, phase_features="angle")
+def test_a_spec_of_the_wrapped_phase_inputs_loads_and_another_names_its_commit():
+    """Specs stored before phase_features was removed hold the paper's `wrapped` (every
+    committed policy); a spec with any other value is refused, naming the commit that builds
+    it."""
+    spec = CONFIGURATIONS["adaptive-curve"].spec(cpg_init="mirror-trot")
+    stored = {**spec.to_dict(), "cpg_options": {**spec.cpg_options, "phase_features": "wrapped"}}
+    assert ActorSpec.from_dict(stored) == spec
+    stored["cpg_options"]["phase_features"] = "sincos"
+    with pytest.raises(ValueError, match=f"phase_features 'sincos' was removed.*{PRUNED_AT}"):
+        ActorSpec.from_dict(stored)
 
 
 def test_kappa_respects_its_bounds_and_starts_at_amplitude_0_2():
@@ -204,5 +192,5 @@ def test_trot_prior_leaves_the_trot_pattern_unchanged_and_pulls_random_phases_to
 
 
 def test_unknown_cpg_init_is_refused_with_the_allowed_values():
-    with pytest.raises(ValueError, match="zero, trot"):
+    with pytest.raises(ValueError, match="zero, mirror-trot, trot"):
         MLPCPGActor(OBS_DIM, cpg_init="pace")

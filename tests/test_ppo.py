@@ -13,7 +13,7 @@ from outputs import comparable
 from tensordict import TensorDict
 
 from mlpcpg.checkpoint import load_checkpoint, load_policy
-from mlpcpg.configurations import get_configuration
+from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.envs.jueying import OBS_DIM, make_env
 from mlpcpg.envs.vec_env import OBS_GROUP, JueyingVecEnv
 from mlpcpg.rl.ppo.algorithm import successor_positions
@@ -42,7 +42,7 @@ def one_thread():
 
 
 def _spec(configuration="adaptive-curve", **options):
-    return get_configuration(configuration).spec(**options)
+    return CONFIGURATIONS[configuration].spec(**options)
 
 
 def _env(configuration="adaptive-curve", n=3, **options):
@@ -91,7 +91,7 @@ def test_actions_reach_the_physics_through_tanh():
 def test_ppo_loss_gradient_reaches_the_actor(configuration):
     """The clipped surrogate of rsl-rl's PPO, differentiated at (s, c) in one step: for the
     MLP-CPG it reaches the coupling and the phase bias (through eq. 1-2 and psi)."""
-    options = {"cpg_init": "trot"} if configuration != "baseline-phase-mlp" else {}
+    options = {"cpg_init": "mirror-trot"} if configuration != "baseline-phase-mlp" else {}
     env, runner = _runner(configuration, **options)
     model = runner.alg.get_policy()
     batch = 64
@@ -122,7 +122,7 @@ def test_successor_positions_stay_in_one_episode():
 
 
 def test_runner_learns_and_the_cpg_parameters_move():
-    env, runner = _runner(cpg_init="trot")
+    env, runner = _runner(cpg_init="mirror-trot")
     actor = runner.alg.get_policy().actor
     before = {name: p.detach().clone() for name, p in actor.named_parameters()}
     runner.learn(num_learning_iterations=3)

@@ -6,10 +6,10 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import torch
+from helpers import GaussianMLPActor
 
 from mlpcpg.envs.jueying import OBS_DIM
 from mlpcpg.policies.base import sample_squashed
-from mlpcpg.policies.mlp import GaussianMLPActor
 from mlpcpg.policies.mlp_cpg import MLPCPGActor
 from mlpcpg.rl.frequency import reference_frequency
 from mlpcpg.rl.optim import FusedAdamW
@@ -242,20 +242,3 @@ def test_recomputed_next_cpg_state_ignores_the_stored_one():
     for a, b in zip(recomputed, stored_current, strict=True):
         assert torch.allclose(a, b, atol=1e-7)
     assert not all(torch.allclose(a, b) for a, b in zip(recomputed, stored_stale, strict=True))
-
-
-def test_critics_score_the_next_cpg_state_as_part_of_the_action():
-    torch.manual_seed(0)
-    actor = MLPCPGActor(OBS_DIM)
-    plain = SAC(actor, OBS_DIM, 12, SACConfig())
-    scoring = SAC(actor, OBS_DIM, 12, SACConfig(next_cpg_state="action"))
-    assert scoring.critic.weights[0].shape[1] == \
-        plain.critic.weights[0].shape[1] + 2 * 12  # + r and wrapped theta of c'
-    # The stored c' enters the critics' regression (it is where the action took the CPG).
-    current = _critic_after_one_update("action", _current_next_state)
-    stale = _critic_after_one_update("action", _stale_next_state)
-    assert not all(torch.allclose(a, b) for a, b in zip(current, stale, strict=True))
-    # Only the stored transition's c' is scored in the regression: under "recomputed" the
-    # stored c' changes nothing above, while here it does.
-    metrics = scoring.update(_locomotion_batch(actor))
-    assert all(torch.isfinite(v) for v in metrics.values())

@@ -7,12 +7,12 @@ import re
 import numpy as np
 import pytest
 import torch
+from helpers import GaussianMLPActor
 
 from mlpcpg.contract import OBS_DIM
 from mlpcpg.cpg import hopf_step, wrap_phase
 from mlpcpg.envs.config import InitDistribution
 from mlpcpg.envs.jueying import JueyingEnv
-from mlpcpg.policies.mlp import GaussianMLPActor
 from mlpcpg.policies.mlp_cpg import MLPCPGActor, trot_phases
 from mlpcpg.policies.phase_mlp import PhaseMLPActor
 from mlpcpg.rl.ensemble import StackedSAC

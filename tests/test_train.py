@@ -29,8 +29,10 @@ from mlpcpg.evaluation.schema import MOTION_SOURCES, WALK_FREQUENCIES
 from mlpcpg.evaluation.statistics import format_rate, wilson_interval
 from mlpcpg.evaluation.walk_checks import GAIT_TITLE, WALK_CHECK_MODES, walk_check_markdown
 from mlpcpg.figures.tables import run_identity
+from mlpcpg.policies.mlp_cpg import trot_phases
 from mlpcpg.rl.sac import SACConfig
-from mlpcpg.settings.train import TrainConfig
+from mlpcpg.settings.actor import PRUNED_AT
+from mlpcpg.settings.train import NEUTRAL, TrainConfig
 from mlpcpg.training.dispatch import train, trainer
 from mlpcpg.training.progress import (
     LEARNING,
@@ -39,7 +41,7 @@ from mlpcpg.training.progress import (
     format_progress,
     progress_record,
 )
-from mlpcpg.training.run_folder import selection_score
+from mlpcpg.training.run_folder import changed_settings, selection_score
 from mlpcpg.training.run_state import RunState
 
 TINY = TrainConfig(steps=240, learning_starts=80, log_interval=40, eval_interval=120,
@@ -272,12 +274,10 @@ def test_divergence_stops_with_the_step_and_keeps_the_checkpoint(tmp_path, monke
     ({"steps": 1.5}, "train.steps must be an integer >= 1, got 1.5"),
     ({"steps": True}, "train.steps must be an integer >= 1, got True"),
     ({"configuration": "fixed-4hz"},
-     "train.configuration must be one of fixed-1.5hz, fixed-3hz, fixed-2hz, adaptive-curve"),
-    ({"task": "moon"}, "train.task must be one of paper, forward, steer, turn, got 'moon'"),
+     "train.configuration must be one of fixed-1.5hz, fixed-3hz, adaptive-curve"),
+    ({"task": "moon"}, "train.task must be one of paper, forward, steer, got 'moon'"),
     ({"seed": -1}, "train.seed must be an integer >= 0"),
-    ({"cpg_init": "pace"}, "train.cpg_init must be one of zero, trot, mirror-trot, got 'pace'"),
-    ({"phase_features": "angle"},
-     "train.phase_features must be one of wrapped, sincos, got 'angle'"),
+    ({"cpg_init": "pace"}, "train.cpg_init must be one of zero, mirror-trot, got 'pace'"),
     ({"xi_bound": -1.0}, "train.xi_bound must be a finite number > 0 [rad/s], got -1.0"),
     ({"collector": "thread"}, "train.collector must be one of inline, process, got 'thread'"),
     ({"learning_starts": -1}, "train.learning_starts must be an integer >= 0"),
@@ -301,6 +301,40 @@ def test_unknown_config_key_is_named():
             "{batch_size: ...}}); train.num_envs is a PPOConfig field: write it under train.ppo")):
         TrainConfig.from_dict({"steps": 10, "batch_size": 16, "num_envs": 2})
     assert TrainConfig.from_dict(TINY.to_dict()) == TINY
+
+
+@pytest.mark.parametrize(("data", "message"), [
+    ({"command_resample_s": 4.0}, "train.command_resample_s was removed"),
+    ({"yaw_rate_kernel": -4.6}, "train.yaw_rate_kernel was removed"),
+    ({"phase_features": "sincos"}, "train.phase_features was removed"),
+    ({"task": "turn"}, "train.task turn was removed"),
+    ({"cpg_init": "trot"}, "train.cpg_init trot was removed"),
+    ({"configuration": "fixed-2hz"}, "train.configuration fixed-2hz was removed"),
+    ({"sac": {"next_cpg_state": "action"}}, "sac.next_cpg_state action was removed"),
+])
+def test_a_config_of_an_abandoned_experiment_is_refused_naming_the_commit_that_makes_it(
+        data, message):
+    """Options of abandoned experiments are gone (docs/campaign.md); a config asking for one
+    names the commit where such a run is still made. The value that does what the code does
+    now (NEUTRAL) is still accepted, and changes nothing."""
+    with pytest.raises(ValueError, match=re.escape(f"{message} (make such a run at commit "
+                                                   f"{PRUNED_AT})")):
+        TrainConfig.from_dict(data)
+    assert TrainConfig.from_dict(dict(NEUTRAL)) == TrainConfig()
+
+
+def test_a_committed_run_of_an_abandoned_experiment_still_reads():
+    """A run.json/checkpoint record with retired settings reads (seed, env) with them dropped
+    and a retired value read as today's default; its resume is refused as a changed setting."""
+    recorded = {**TrainConfig(seed=3).to_dict(), "task": "turn", "cpg_init": "trot",
+                "command_resample_s": 4.0, "phase_features": "wrapped",
+                "sac": {**TrainConfig().to_dict()["sac"], "next_cpg_state": "action",
+                        "use_frequency_loss": True}}
+    config = TrainConfig.from_checkpoint(recorded)
+    assert (config.seed, config.task, config.cpg_init, config.sac.next_cpg_state) == \
+        (3, "forward", "zero", "stored")
+    assert changed_settings(recorded, TrainConfig(seed=3).to_dict()) == \
+        ["command_resample_s", "cpg_init", "sac.next_cpg_state", "task"]
 
 
 REFERENCE = Path(__file__).resolve().parents[1] / "results" / "reference"
@@ -355,16 +389,17 @@ def test_every_config_field_is_a_train_option(tmp_path):
     parser = argparse.ArgumentParser()
     _add_train(parser.add_subparsers(dest="command"))
     args = parser.parse_args([
-        "train", "--config", "fixed-2hz", "--steps", "7", "--out", str(tmp_path),
+        "train", "--config", "fixed-3hz", "--steps", "7", "--out", str(tmp_path),
         "--no-filters", "--no-learn-coupling", "--discount", "0.9", "--cpg-lr", "1e-4",
-        "--updates-per-step", "2", "--next-cpg-state", "action", "--target-entropy", "-6"])
+        "--updates-per-step", "2", "--next-cpg-state", "recomputed", "--target-entropy", "-6"])
     config = TrainConfig(**from_arguments(args, TrainConfig),
                          sac=SACConfig(**from_arguments(args, SACConfig)))
     assert (config.configuration, config.steps, config.filters, config.learn_coupling) == \
-        ("fixed-2hz", 7, False, False)
+        ("fixed-3hz", 7, False, False)
     assert (config.sac.discount, config.sac.cpg_learning_rate, config.sac.updates_per_step,
-            config.sac.next_cpg_state, config.sac.target_entropy) == (0.9, 1e-4, 2, "action", -6)
-    defaults = TrainConfig(configuration="fixed-2hz", steps=7)
+            config.sac.next_cpg_state, config.sac.target_entropy) == \
+        (0.9, 1e-4, 2, "recomputed", -6)
+    defaults = TrainConfig(configuration="fixed-3hz", steps=7)
     untouched = {f.name for f in fields(TrainConfig)} - {
         "configuration", "steps", "filters", "learn_coupling", "sac"}
     assert all(getattr(config, name) == getattr(defaults, name) for name in untouched)
@@ -516,13 +551,13 @@ def test_walk_checks_of_every_mode_make_one_table(tiny_run, tmp_path, capsys):
 
 def test_a_policy_is_rebuilt_with_its_architecture_options(tmp_path):
     config = replace(TINY, steps=60, learning_starts=20, log_interval=20, eval_interval=60,
-                     checkpoint_interval=60, phase_features="sincos", xi_bound=1.0)
+                     checkpoint_interval=60, cpg_init="mirror-trot", xi_bound=1.0)
     loop = trainer(config, [tmp_path], progress=False)
     loop.run()
     actor, _ = load_policy(tmp_path / "policy.pt", "adaptive-curve")
-    assert actor.phase_features == "sincos" and actor.xi_bound == 1.0
+    assert torch.equal(actor.start_pattern, trot_phases(True)) and actor.xi_bound == 1.0
     trained = loop.algorithm.actor
-    obs = torch.zeros(1, trained.feedback[0].in_features - 36)
+    obs = torch.zeros(1, trained.feedback[0].in_features - 24)  # all but the CPG state
     state = trained.initial_state(1, torch.Generator().manual_seed(0))
     assert torch.equal(actor(obs, state).mean, trained.eval()(obs, state).mean)
 

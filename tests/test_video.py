@@ -14,7 +14,7 @@ from PIL import Image
 from mlpcpg.actor_spec import build_actor
 from mlpcpg.checkpoint import CheckpointError, save_checkpoint
 from mlpcpg.cli import main
-from mlpcpg.configurations import get_configuration
+from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.evaluation.rollout import rollout
 from mlpcpg.figures.catalog import SCENARIOS
 from mlpcpg.figures.scene import (
@@ -33,7 +33,7 @@ TINY = {"width": 64, "height": 48}  # [px]
 def policy_file(path, weight_scale: float = 1.0, **train):
     """An untrained adaptive-curve policy.pt (weights drawn with seed 0); `weight_scale` > 1
     makes its actions wild."""
-    spec = get_configuration("adaptive-curve").spec()
+    spec = CONFIGURATIONS["adaptive-curve"].spec()
     with torch.random.fork_rng():
         torch.manual_seed(0)
         actor = build_actor(spec)
@@ -210,7 +210,7 @@ def test_the_video_camera_follows_the_base_from_2_m_with_the_feet_in_the_frame()
 def test_rollout_observes_the_state_after_reset_first(tmp_path):
     """Frame 0 is the robot standing where reset put it (not where the world was built, 1 m
     up), then one observation per step."""
-    spec = get_configuration("adaptive-curve").spec()
+    spec = CONFIGURATIONS["adaptive-curve"].spec()
     seen = []
     env = scene_env("flat", {}, 1.0)
     try:

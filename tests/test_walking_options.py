@@ -4,7 +4,6 @@ filters, the steer task, heading hold and yaw-rate tracking in the walk check.""
 import json
 import math
 import re
-from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -13,10 +12,10 @@ import torch
 from mlpcpg.actor_spec import build_actor
 from mlpcpg.checkpoint import load_policy
 from mlpcpg.cli import main
+from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.cpg import wrap_phase
 from mlpcpg.envs.config import InitDistribution
 from mlpcpg.envs.jueying import OBS_DIM, make_env
-from mlpcpg.envs.rewards import YAW_RATE_KERNEL, yaw_velocity
 from mlpcpg.evaluation.walking import heading_hold
 from mlpcpg.policies.mlp_cpg import MLPCPGActor, trot_phases
 from mlpcpg.rl.sac import SAC, SACConfig
@@ -70,7 +69,7 @@ def test_initial_amplitude_sets_the_untrained_target_amplitude():
     ({"cpg_start": "random"}, "train.cpg_start must be one of paper, locked"),
     ({"filters": "no"}, "train.filters must be true or false"),
     ({"learn_coupling": 1}, "train.learn_coupling must be true or false"),
-    ({"task": "trot"}, "train.task must be one of paper, forward, steer, turn, got 'trot'"),
+    ({"task": "trot"}, "train.task must be one of paper, forward, steer, got 'trot'"),
 ])
 def test_bad_campaign_options_are_refused(kwargs, message):
     with pytest.raises(ValueError, match=re.escape(message)):
@@ -84,27 +83,6 @@ def test_steer_task_draws_commands_in_its_ranges():
     assert (init.command_vx, init.command_vy, init.command_yaw_rate) == \
         ((0.0, 2.0), (-0.5, 0.5), (-1.0, 1.0))
     assert init.base_vx == (0.0, 0.0) and init.joint_std == 0.1
-    assert InitDistribution.preset("turn") == replace(init, command_vy=(0.0, 0.0))
-
-
-def test_yaw_rate_kernel_sets_the_yaw_reward_width_of_training_episodes_only():
-    """A 0.3 rad/s yaw-rate error pays exp(-1.87 * 0.09) = 0.845 of the term under Table V and
-    exp(-4.6 * 0.09) = 0.661 at width -4.6; evaluations keep Table V's width."""
-    config = TrainConfig(task="steer", yaw_rate_kernel=-4.6, filters=False)
-    assert config.training_env_overrides()["yaw_rate_kernel"] == -4.6
-    assert "yaw_rate_kernel" not in config.env_overrides()
-    assert "yaw_rate_kernel" not in TrainConfig().training_env_overrides()
-    inputs = dict(command=np.array([1.0, 0.0, 0.5]), angular_velocity=np.array([0.0, 0.0, 0.2]))
-    with make_env("steer", **config.training_env_overrides()) as env:
-        env.reset(seed=0, options={"command": inputs["command"]})
-        state, _, _ = env._reward_inputs(env._read_base_and_joints(), np.zeros(12))
-    assert state.yaw_rate_kernel == -4.6
-    sharp = replace(state, angular_velocity=inputs["angular_velocity"])
-    assert yaw_velocity(sharp) == pytest.approx(math.exp(-4.6 * 0.09))
-    assert yaw_velocity(replace(sharp, yaw_rate_kernel=YAW_RATE_KERNEL)) == \
-        pytest.approx(math.exp(-1.87 * 0.09))
-    with pytest.raises(ValueError, match=re.escape("train.yaw_rate_kernel must be")):
-        TrainConfig(yaw_rate_kernel=0.0)
 
 
 def test_heading_hold_is_a_bounded_p_law_on_the_wrapped_heading_error():
@@ -118,7 +96,7 @@ def test_heading_hold_is_a_bounded_p_law_on_the_wrapped_heading_error():
 def test_policy_without_filters_is_checked_in_the_env_it_trained_in(tmp_path, capsys):
     config = TrainConfig(steps=40, learning_starts=20, log_interval=20, eval_interval=40,
                          eval_episodes=1, checkpoint_interval=40, replay_capacity=100,
-                         configuration="fixed-2hz", cpg_init="trot", learn_coupling=False,
+                         configuration="fixed-3hz", cpg_init="mirror-trot", learn_coupling=False,
                          cpg_start="locked", filters=False, initial_amplitude=0.1,
                          sac=SACConfig(next_cpg_state="recomputed", updates_per_step=1))
     loop = trainer(config, [tmp_path], progress=False)
@@ -127,7 +105,7 @@ def test_policy_without_filters_is_checked_in_the_env_it_trained_in(tmp_path, ca
     assert sac.eval_env.action_filter is None
     loop.run()
     assert sac.env.client is None and sac.eval_env.client is None  # closed at the end
-    actor, _ = load_policy(tmp_path / "policy.pt", "fixed-2hz")
+    actor, _ = load_policy(tmp_path / "policy.pt", "fixed-3hz")
     assert actor.cpg_start == "locked" and actor.cpg_parameters() == []
     for mode in (["--heading-hold"], ["--yaw-rate", "0.5"]):
         out = tmp_path / "check.json"
@@ -145,17 +123,19 @@ def test_policy_without_filters_is_checked_in_the_env_it_trained_in(tmp_path, ca
 
 def test_the_untrained_actor_of_the_walking_recipe_stands():
     """The start SAC learns from (issue 12's protocol: deterministic, 1 m/s forward command,
-    8 episodes of 10 s): with the trot prior and the locked start of workflows/config/
-    walking.yaml, the untrained adaptive-curve actor lasts about 7.8 s on average (5 of 8 the
-    full 10 s); from the paper's random phases it lasts about 3.7 s."""
-    from mlpcpg.envs.jueying import make_env
+    8 episodes of 10 s): with the trot prior (the walking recipe's before mirror-trot; committed
+    policies still use it) and the locked start of workflows/config/walking.yaml, the untrained
+    adaptive-curve actor lasts about 7.8 s on average (5 of 8 the full 10 s); from the paper's
+    random phases it lasts about 3.7 s."""
     from mlpcpg.evaluation.walking import walking_episodes
 
     survival = {}
     for start in ("locked", "paper"):
-        config = TrainConfig(cpg_init="trot", cpg_start=start, filters=False)
+        config = TrainConfig(cpg_start=start, filters=False)
         torch.manual_seed(0)
-        actor = build_actor(config.actor_spec()).eval()
+        spec = CONFIGURATIONS[config.configuration].spec(**{**config.actor_options(),
+                                                            "cpg_init": "trot"})
+        actor = build_actor(spec).eval()
         with make_env("forward", **config.env_overrides()) as env:
             survival[start] = walking_episodes(actor, env, 8, seed=0)["length_s"].mean()
     assert survival["locked"] > 6.5

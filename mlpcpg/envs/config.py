@@ -6,11 +6,10 @@ import math
 from dataclasses import dataclass, field, fields
 
 from mlpcpg.contract import ACTION_REPEAT, PHYSICS_DT, POLICY_DT
-from mlpcpg.envs.rewards import YAW_RATE_KERNEL
 from mlpcpg.envs.terrain_specs import TERRAIN_SPECS
 
 TERRAINS = tuple(TERRAIN_SPECS)  # mlpcpg/envs/terrain_specs.py
-TASKS = ("paper", "forward", "steer", "turn")
+TASKS = ("paper", "forward", "steer")
 
 Range = tuple[float, float]
 
@@ -37,9 +36,7 @@ class InitDistribution:
         the short-budget reference runs on 2-core machines. `steer` (not from the paper): the
         same start, and a command drawn per episode from v_x in [0, 2] m/s, v_y in [-0.5, 0.5]
         m/s and yaw rate in [-1, 1] rad/s, so that a policy learns to steer (speed sweeps,
-        heading hold and trajectory following need it) on a budget a 2-core machine has.
-        `turn` (not from the paper): `steer` without lateral commands (v_y = 0), so that the
-        budget goes to speed and turning rate alone."""
+        heading hold and trajectory following need it) on a budget a 2-core machine has."""
         if task == "paper":
             return cls()
         if task == "forward":
@@ -48,11 +45,11 @@ class InitDistribution:
                 joint_std=0.1, command_vx=(1.0, 1.0), command_vy=(0.0, 0.0),
                 command_yaw_rate=(0.0, 0.0),
             )
-        if task in ("steer", "turn"):
+        if task == "steer":
             return cls(
                 base_vx=(0.0, 0.0), base_vy=(0.0, 0.0), base_yaw_rate=(0.0, 0.0),
                 joint_std=0.1, command_vx=(0.0, 2.0),
-                command_vy=(-0.5, 0.5) if task == "steer" else (0.0, 0.0),
+                command_vy=(-0.5, 0.5),
                 command_yaw_rate=(-1.0, 1.0),
             )
         raise ValueError(f"unknown task {task!r}; allowed: {', '.join(TASKS)}")
@@ -87,8 +84,6 @@ class EnvConfig:
     cube_interval_s: float | None = None  # throw a 5 kg cube at the body every N s
     payload_kg: float = 0.0  # extra mass fixed on top of the trunk
     foot_friction: float = 1.0
-    command_resample_s: float | None = None  # [s] draw a new command every N s (not from the paper)
-    yaw_rate_kernel: float = YAW_RATE_KERNEL  # [s^2/rad^2] yaw velocity reward width (Table V)
     init: InitDistribution = field(default_factory=InitDistribution)
 
     @property
@@ -118,13 +113,9 @@ class EnvConfig:
                 f"mlpcpg.contract.POLICY_DT = {POLICY_DT} s, which the CPG integrates once per "
                 f"env step; got {self.physics_dt} s x {self.action_repeat} = "
                 f"{self.physics_dt * self.action_repeat:g} s (change POLICY_DT to change both)")
-        for name in ("observation_filter_hz", "action_filter_hz", "cube_interval_s",
-                     "command_resample_s"):
+        for name in ("observation_filter_hz", "action_filter_hz", "cube_interval_s"):
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value > 0):
                 raise ValueError(f"env.{name} must be > 0 or None, got {value!r}")
-        if not (math.isfinite(self.yaw_rate_kernel) and self.yaw_rate_kernel < 0):
-            raise ValueError(f"env.yaw_rate_kernel must be a finite number < 0, got "
-                             f"{self.yaw_rate_kernel!r}")
         if not (math.isfinite(self.payload_kg) and self.payload_kg >= 0):
             raise ValueError(f"env.payload_kg must be >= 0, got {self.payload_kg!r}")

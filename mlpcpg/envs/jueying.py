@@ -73,9 +73,6 @@ class JueyingEnv(gym.Env):
         self.action_space = gym.spaces.Box(-1.0, 1.0, (N_JOINTS,), np.float32)
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, (OBS_DIM,), np.float32)
         self.command = np.zeros(3)
-        self.command_drawn = False  # this episode's commands come from config.init
-        resample = config.command_resample_s
-        self._resample_steps = 0 if resample is None else max(1, round(resample / config.policy_dt))
         self._build_world()
 
     # ------------------------------------------------------------------ world
@@ -177,19 +174,17 @@ class JueyingEnv(gym.Env):
         return obs, self._base_info(body)
 
     def set_command(self, command) -> None:
-        """Set the goal (v_x [m/s], v_y [m/s], yaw rate [rad/s]) seen from the next step on;
-        a command set from outside is never replaced by `command_resample_s`."""
+        """Set the goal (v_x [m/s], v_y [m/s], yaw rate [rad/s]) seen from the next step on."""
         command = np.asarray(command, dtype=float)
         if command.shape != (3,) or not np.all(np.isfinite(command)):
             raise ValueError(f"command must be 3 finite numbers (vx, vy, yaw rate), got {command}")
-        self.command, self.command_drawn = command, False
+        self.command = command
 
     def _draw_command(self) -> None:
         """A goal from the init distribution, in the heading frame (m/s, m/s, rad/s)."""
         init, rng = self.config.init, self.np_random
         self.command = np.array([rng.uniform(*init.command_vx), rng.uniform(*init.command_vy),
                                  rng.uniform(*init.command_yaw_rate)])
-        self.command_drawn = True
 
     # ------------------------------------------------------------------ step
     def step(self, action):
@@ -219,9 +214,6 @@ class JueyingEnv(gym.Env):
             "joint_torque": torque, "joint_torque_samples": torques, "energy": energy,
             "target_joint_angles": target, "tilt": tilt,
         }
-        if (self.command_drawn and self._resample_steps
-                and self.steps % self._resample_steps == 0):
-            self._draw_command()  # reward and info scored the old one; obs shows the new one
         return self._observation(obs_robot), reward, terminated, truncated, info
 
     def _run_pd(self, targets: np.ndarray) -> tuple[float, np.ndarray]:
@@ -327,7 +319,6 @@ class JueyingEnv(gym.Env):
             base_xy=pos[:2],
             body_ground_contact=body_contact,
             self_collision=self_contact,
-            yaw_rate_kernel=self.config.yaw_rate_kernel,
         )
         return state, contacts, lower_leg_contacts
 

@@ -11,8 +11,6 @@ Choices the paper leaves open (docs/spec.md lists every such choice), made here:
   it, v_f the horizontal speed of the foot [m/s], and the desired swing height h_hat_f is
   `SWING_HEIGHT` = 0.10 m (not given by the paper).
 * Base height target h_hat_b: the trunk height of the nominal standing posture (robot.py).
-* The yaw velocity width is Table V's -1.87 unless `EnvConfig.yaw_rate_kernel` changes it (a
-  training option, not from the paper: -1.87 pays 0.85 of the term at a 0.3 rad/s error).
 """
 
 from __future__ import annotations
@@ -24,7 +22,6 @@ from dataclasses import dataclass
 import numpy as np
 
 SWING_HEIGHT = 0.10  # [m] desired swing-foot height of the swing & stance term
-YAW_RATE_KERNEL = -1.87  # [s^2/rad^2] Table V's width c of the yaw velocity kernel
 
 
 def rbf(x: np.ndarray | float, target: np.ndarray | float, width: float) -> float:
@@ -64,7 +61,6 @@ class RewardInputs:
     base_xy: np.ndarray  # (2,) base position, world frame [m]
     body_ground_contact: bool  # trunk or an upper leg touches the ground
     self_collision: bool
-    yaw_rate_kernel: float = YAW_RATE_KERNEL  # [s^2/rad^2] width c of the yaw velocity term
 
 
 def forward_velocity(s: RewardInputs) -> float:
@@ -88,7 +84,7 @@ def pitch_velocity(s: RewardInputs) -> float:
 
 
 def yaw_velocity(s: RewardInputs) -> float:
-    return rbf_scalar(s.angular_velocity[2], s.command[2], s.yaw_rate_kernel)
+    return rbf_scalar(s.angular_velocity[2], s.command[2], -1.87)
 
 
 def base_orientation(s: RewardInputs) -> float:

@@ -31,7 +31,7 @@ import torch
 from torch import nn
 
 from mlpcpg.contract import LEGS
-from mlpcpg.cpg import TWO_PI, coupling_term
+from mlpcpg.cpg import coupling_term
 from mlpcpg.evaluation.schema import FREQUENCY_SOURCES, MOTION_SOURCES
 from mlpcpg.policies.mlp_cpg import N_OSC, MLPCPGActor
 from mlpcpg.robot import JOINT_KINDS
@@ -125,30 +125,3 @@ def cpg_matrices(actor: nn.Module) -> pd.DataFrame:
         pd.DataFrame({"matrix": name, "i": i.ravel(), "j": j.ravel(), "value": m.ravel()})
         for name, m in values.items()
     ], ignore_index=True)
-
-
-def neuron_readings(actor: MLPCPGActor, obs: np.ndarray, state: np.ndarray) -> pd.DataFrame:
-    """What each CPG neuron of a trained policy does at one state, read off the network.
-
-    `obs`: environment observation (36,); `state`: CPG state [r (12), theta (12)]. One row per
-    joint: `frequency` [Hz] = theta_dot_i / 2 pi of eq. 1 (f plus the coupling and xi terms),
-    `intrinsic_frequency` f [Hz], `target_amplitude` eta_i + kappa_i, `amplitude` r_i and
-    `phase` theta_i [rad, wrapped] after this step, and the setpoint feedback chi_i.
-    """
-    with torch.no_grad():
-        obs_t = torch.as_tensor(obs, dtype=torch.float32).unsqueeze(0)
-        state_t = torch.as_tensor(state, dtype=torch.float32).unsqueeze(0)
-        feedback = actor.feedback_terms(obs_t, state_t)
-        out = actor(obs_t, state_t)
-    theta = state_t[0, N_OSC:]
-    theta_new = out.next_state[0, N_OSC:]
-    step = torch.remainder(theta_new - theta + np.pi, TWO_PI) - np.pi  # in (-pi, pi]
-    return pd.DataFrame({
-        "joint": JOINT_NAMES,
-        "frequency": (step / (TWO_PI * actor.constants.dt)).numpy(),
-        "intrinsic_frequency": float(feedback["frequency"][0, 0]),
-        "target_amplitude": (actor.amplitude + feedback["kappa"][0]).numpy(),
-        "amplitude": out.next_state[0, :N_OSC].numpy(),
-        "phase": theta_new.numpy(),
-        "chi": feedback["chi"][0].numpy(),
-    })

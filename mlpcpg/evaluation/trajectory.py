@@ -82,19 +82,6 @@ def command_toward(target_xy: np.ndarray, base_xy: np.ndarray, yaw: float) -> np
     ])
 
 
-def distance_to_path(points: np.ndarray, path: np.ndarray, chunk: int = 64) -> np.ndarray:
-    """Shortest distance [m] from each point (n, 2) to the polyline `path` (m, 2); points are
-    processed `chunk` at a time to bound memory."""
-    a, ab = path[:-1], np.diff(path, axis=0)
-    length2 = np.maximum((ab**2).sum(axis=1), 1e-12)
-    out = np.empty(len(points))
-    for start in range(0, len(points), chunk):
-        p = points[start:start + chunk, None, :]
-        t = np.clip(((p - a) * ab).sum(axis=2) / length2, 0.0, 1.0)
-        out[start:start + chunk] = np.linalg.norm(p - (a + t[..., None] * ab), axis=2).min(1)
-    return out
-
-
 def follow(actor: nn.Module, curve: str | Curve, settings: EvalSettings,
            trained: dict | None = None) -> pd.DataFrame:
     """trajectory.csv rows of one curve: per step the target the command was computed from,

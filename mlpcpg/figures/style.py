@@ -45,7 +45,6 @@ RC_PARAMS = {
 LABELS = {
     "fixed-1.5hz": "Fixed 1.5Hz",
     "fixed-3hz": "Fixed 3.0Hz",
-    "fixed-2hz": "Fixed 2.0Hz (not in the paper)",
     "adaptive-curve": "Adaptive Curve",
     "adaptive-free": "Adaptive Free",
     "baseline-phase-mlp": "Phase MLP (baseline)",
@@ -53,7 +52,6 @@ LABELS = {
 COLORS = {
     "fixed-1.5hz": "#1f77b4",
     "fixed-3hz": "#ff7f0e",
-    "fixed-2hz": "#8c564b",
     "adaptive-curve": "#2ca02c",
     "adaptive-free": "#d62728",
     "baseline-phase-mlp": "#7f7f7f",

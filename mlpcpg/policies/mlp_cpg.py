@@ -14,15 +14,14 @@ Feedback bounds the paper leaves open (docs/spec.md lists every such choice), ch
 * chi in [-1, 1] (pre-tanh units, the same as psi);
 * sigma in [0.05, 0.5] (see policies/base.py).
 
-How the networks see the CPG state (`phase_features`):
-* `wrapped` (the paper): r and theta mod 2 pi, 24 inputs; a phase jumps from 2 pi to 0 once
-  per cycle, so actor and critics must learn functions that are discontinuous there;
-* `sincos` (not from the paper): r, sin theta and cos theta, 36 inputs, continuous in the
-  phase, as the external-phase baseline sees its clock.
+The networks see the CPG state as the paper does: r and theta mod 2 pi, 24 inputs (a phase
+jumps from 2 pi to 0 once per cycle, so actor and critics learn functions that are
+discontinuous there).
 
 Initial coupling and phase bias (the paper learns both and leaves their start open):
 * `zero`: eps = phi = 0, so each oscillator keeps the random phase it starts from;
-* `trot`: a trot prior the DRL then adapts: eps = 0.3 rad/s between every pair and phi locking
+* `trot` (committed policies only, LOADABLE_CPG_INITS; no new run starts from it): a trot
+  prior the DRL then adapts: eps = 0.3 rad/s between every pair and phi locking
   the diagonal pairs (FL, RR) and (FR, RL) in anti-phase, with each knee's phase pi/2 ahead of
   its hip pitch. From random initial phases the network locks within about 1 s (the pull on one
   oscillator is at most 11 x 0.3 = 3.3 rad/s, below the xi bound, so the MLP can override it).
@@ -63,11 +62,10 @@ from mlpcpg.policies.base import (
 from mlpcpg.robot import CPG_OFFSET_PER_LEG
 from mlpcpg.settings.actor import (
     AMPLITUDE_PER_LEG,
-    CPG_INITS,
     CPG_STARTS,
     INITIAL_AMPLITUDE,
     KAPPA_RANGE,
-    PHASE_FEATURES,
+    LOADABLE_CPG_INITS,
     XI_BOUND,
     check_initial_amplitude,
 )
@@ -117,8 +115,8 @@ class MLPCPGActor(nn.Module):
         fixed_frequency: if given [Hz], f is this constant (Fixed 1.5 Hz / 3.0 Hz); otherwise
             f is an MLP output bounded to [0, 3] Hz.
         hidden: width of the two tanh hidden layers.
-        cpg_init: initial coupling and phase bias, one of CPG_INITS (see the module docstring).
-        phase_features: how actor and critics see the phases, one of PHASE_FEATURES.
+        cpg_init: initial coupling and phase bias, one of LOADABLE_CPG_INITS (see the module
+            docstring).
         xi_bound: [rad/s] bound of the phase feedback xi.
         cpg_start: initial CPG state of an episode, one of CPG_STARTS.
         initial_amplitude: hip pitch and knee target amplitude eta + kappa of the untrained
@@ -131,29 +129,25 @@ class MLPCPGActor(nn.Module):
     OUTPUT_GROUPS = OUTPUT_GROUPS
 
     def __init__(self, obs_dim: int, fixed_frequency: float | None = None, hidden: int = 256,
-                 cpg_init: str = "zero", phase_features: str = "wrapped",
-                 xi_bound: float = XI_BOUND, cpg_start: str = "paper",
+                 cpg_init: str = "zero", xi_bound: float = XI_BOUND, cpg_start: str = "paper",
                  initial_amplitude: float = INITIAL_AMPLITUDE, learn_coupling: bool = True,
                  dt: float = POLICY_DT):
         super().__init__()
-        if cpg_init not in CPG_INITS:
-            raise ValueError(f"unknown cpg_init {cpg_init!r}; allowed: {', '.join(CPG_INITS)}")
+        if cpg_init not in LOADABLE_CPG_INITS:
+            raise ValueError(f"unknown cpg_init {cpg_init!r}; allowed: "
+                             f"{', '.join(LOADABLE_CPG_INITS)}")
         if cpg_start not in CPG_STARTS:
             raise ValueError(f"unknown cpg_start {cpg_start!r}; allowed: "
                              f"{', '.join(CPG_STARTS)}")
         check_initial_amplitude(initial_amplitude)
         eta = AMPLITUDE_PER_LEG[1]
-        if phase_features not in PHASE_FEATURES:
-            raise ValueError(f"unknown phase_features {phase_features!r}; allowed: "
-                             f"{', '.join(PHASE_FEATURES)}")
         if not (math.isfinite(xi_bound) and xi_bound > 0):
             raise ValueError(f"xi_bound must be a finite number > 0 [rad/s], got {xi_bound!r}")
         self.fixed_frequency = fixed_frequency
-        self.phase_features, self.xi_bound = phase_features, xi_bound
+        self.xi_bound = xi_bound
         self.cpg_start = cpg_start
         self.constants = CPGConstants(dt=dt)
-        feature_dim = N_OSC * (2 if phase_features == "wrapped" else 3)
-        self.feedback = mlp(obs_dim + feature_dim, 1 + 4 * N_OSC, hidden)
+        self.feedback = mlp(obs_dim + self.state_dim, 1 + 4 * N_OSC, hidden)
         last = self.feedback[-1]
         nn.init.uniform_(last.weight, -1e-3, 1e-3)
         with torch.no_grad():
@@ -191,12 +185,9 @@ class MLPCPGActor(nn.Module):
         return [p for p in (self.coupling, self.phase_bias) if isinstance(p, nn.Parameter)]
 
     def state_features(self, state: torch.Tensor) -> torch.Tensor:
-        """Network view of the CPG state: r, then theta wrapped to [0, 2 pi) or its sine and
-        cosine (`phase_features`)."""
+        """Network view of the CPG state: r, then theta wrapped to [0, 2 pi)."""
         r, theta = state.split(N_OSC, dim=-1)
-        if self.phase_features == "wrapped":
-            return torch.cat([r, wrap_phase(theta)], dim=-1)
-        return torch.cat([r, torch.sin(theta), torch.cos(theta)], dim=-1)
+        return torch.cat([r, wrap_phase(theta)], dim=-1)
 
     def initial_state(self, batch: int, generator: torch.Generator | None = None) -> torch.Tensor:
         """r ~ U(0, pi/4) and theta ~ U(0, 2 pi) (section III-H, `paper`), or theta locked on

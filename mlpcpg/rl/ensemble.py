@@ -34,7 +34,7 @@ from mlpcpg.rl.sac import SAC
 
 #: The SAC attributes that are settings, not parameters (equal in every stacked agent).
 SETTINGS = ("config", "frequency_loss", "obs_dim", "action_dim", "perturbed_dims",
-            "command_slice", "scores_next_state", "target_entropy")
+            "command_slice", "target_entropy")
 OPTIMISERS = ("actor_opt", "critic_opt", "alpha_opt")
 
 

@@ -65,11 +65,10 @@ class SAC(nn.Module):
         self.obs_dim, self.action_dim = obs_dim, action_dim
         self.perturbed_dims = min(perturbed_dims, obs_dim)
         self.command_slice = command_slice or PLANAR_COMMAND
-        self.scores_next_state = config.next_cpg_state == "action"
         self.mirrors = self._transition_mirrors(actor) if config.uses_mirror else None
         state_feature_dim = self.actor.state_features(self.actor.initial_state(1)).shape[-1]
-        self.critic = TwinQ(obs_dim + state_feature_dim * (1 + self.scores_next_state)
-                            + action_dim, config.critic_hidden, norm=CRITIC_NORM[config.learner],
+        self.critic = TwinQ(obs_dim + state_feature_dim + action_dim, config.critic_hidden,
+                            norm=CRITIC_NORM[config.learner],
                             dropout=config.critic_dropout if config.learner == "droq" else 0.0,
                             renorm_warmup=config.renorm_warmup)
         self.target_critic = (copy.deepcopy(self.critic).requires_grad_(False)
@@ -187,21 +186,15 @@ class SAC(nn.Module):
 
         # 2. Critics (Q-values (..., 2, B): the critic axis before the batch axis).
         features = self.critic_features(obs, state)
-        next_input = [self.critic_features(next_obs, next_state), action_next]
-        if self.scores_next_state:  # where the current actor moves the CPG from s'
-            next_input.append(self.actor.state_features(neighbours.next_state[..., :n, :]))
-        scored, scored_pi = [features, action], [features, action_pi]
-        if self.scores_next_state:
-            scored.append(self.actor.state_features(next_state))
-            scored_pi.append(self.actor.state_features(out.next_state))  # with gradient
+        next_input = torch.cat([self.critic_features(next_obs, next_state), action_next], -1)
+        scored, scored_pi = torch.cat([features, action], -1), torch.cat([features, action_pi], -1)
         if self.target_critic is None:  # CrossQ: (s, a) and (s', a') in one pass
-            q, q_next = self.critic(torch.cat([torch.cat(scored, -1),
-                                               torch.cat(next_input, -1)], -2)).split(n, -1)
+            q, q_next = self.critic(torch.cat([scored, next_input], -2)).split(n, -1)
             q_next = q_next.detach()
         else:
-            q = self.critic(torch.cat(scored, dim=-1))
+            q = self.critic(scored)
             with torch.no_grad():
-                q_next = self.target_critic(torch.cat(next_input, -1))
+                q_next = self.target_critic(next_input)
         soft_next = q_next.min(-2).values - alpha_ * log_prob_next
         target = batch["reward"] + cfg.discount * (1.0 - batch["done"]) * soft_next
         critic_loss = ((q - target.unsqueeze(-2)) ** 2).mean(-1).sum(-1)
@@ -219,7 +212,7 @@ class SAC(nn.Module):
         stepped: dict[str, torch.Tensor] = {}  # the losses of the actor and temperature steps
         if update_actor:
             self.critic.train(self.target_critic is not None)
-            q_pi = self.critic(torch.cat(scored_pi, dim=-1), detach_params=True)
+            q_pi = self.critic(scored_pi, detach_params=True)
             self.critic.train()
             sac_loss = (alpha_ * log_prob_pi - q_pi.min(-2).values).mean(-1)
             actor_loss = sac_loss + cfg.temporal_weight * temporal + cfg.spatial_weight * spatial

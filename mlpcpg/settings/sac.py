@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 from mlpcpg.settings.options import option, validate
 
-NEXT_CPG_STATES = ("stored", "recomputed", "action")
+NEXT_CPG_STATES = ("stored", "recomputed")
 #: The learners, each a variant of the one SAC update (mlpcpg/rl/sac.py): "sac" (the paper),
 #: "crossq" (Bhatt et al., ICLR 2024: batch-renormalised critics, no target critics, the
 #: (s, a) and (s', a') batches through the critics together) and "droq" (Hiraoka et al. 2022:
@@ -45,12 +45,10 @@ class SACConfig:
     # target uses the c' the acting (older) policy made, as stored in the replay buffer;
     # "recomputed": the target uses the c' the current actor makes from the stored (s, c) (c'
     # is a deterministic function of (s, c) and the actor, eq. 1-2, so recomputing it removes
-    # the staleness of stored recurrent states); "action": c' is part of the action the
-    # critics score, Q(s, c, a, c'), so f, kappa and xi get credit for where they move the
-    # oscillators, and the stored c' is then simply the next state that action reached.
+    # the staleness of stored recurrent states).
     next_cpg_state: str = option("stored", "next CPG state for the critics: stored (made by the "
-                                 "acting policy, the paper), recomputed (by the current actor) "
-                                 "or action (scored with the action)", choices=NEXT_CPG_STATES)
+                                 "acting policy, the paper) or recomputed (by the current actor)",
+                                 choices=NEXT_CPG_STATES)
     # not from the paper: left-right symmetry as data augmentation (mlpcpg.symmetry). Each
     # sampled transition is replaced by its mirror image with this probability, so the batch
     # size and the cost of an update stay the same; the reward is mirror-invariant.
@@ -82,9 +80,6 @@ class SACConfig:
 
     def __post_init__(self) -> None:
         validate(self, "sac")
-        if self.learner == "crossq" and self.next_cpg_state == "action":
-            raise ValueError("sac.next_cpg_state action is not supported by sac.learner "
-                             "crossq; use stored or recomputed")
 
     @property
     def target_critics(self) -> bool:

@@ -15,13 +15,12 @@ from dataclasses import asdict, dataclass, field, fields
 from mlpcpg.actor_spec import ActorSpec
 from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.envs.config import TASKS
-from mlpcpg.envs.rewards import YAW_RATE_KERNEL
 from mlpcpg.settings.actor import (
     CPG_INITS,
     CPG_STARTS,
     INITIAL_AMPLITUDE,
     INITIAL_AMPLITUDE_RANGE,
-    PHASE_FEATURES,
+    PRUNED_AT,
     XI_BOUND,
 )
 from mlpcpg.settings.options import option, validate
@@ -33,11 +32,25 @@ ALGOS = ("sac", "ppo")
 COLLECTORS = ("inline", "process")
 DEVICES = ("cpu", "cuda")
 #: TrainConfig fields that are MLPCPGActor keyword options.
-ACTOR_OPTIONS = ("cpg_init", "phase_features", "xi_bound", "cpg_start", "initial_amplitude",
-                 "learn_coupling")
-#: Settings of older checkpoints that no longer exist, dropped when such a checkpoint is read:
-#: sac.use_frequency_loss now follows from the configuration alone.
-RETIRED_KEYS = {"sac": ("use_frequency_loss",)}
+ACTOR_OPTIONS = ("cpg_init", "xi_bound", "cpg_start", "initial_amplitude", "learn_coupling")
+#: Settings that no longer exist, by block ("train": TrainConfig's own, "sac"), each with the
+#: commit where a run that sets it can still be made (None: any value does what the code does
+#: now, sac.use_frequency_loss following from the configuration alone). A checkpoint's record
+#: drops them when read (`from_checkpoint`); a config is refused with that commit
+#: (`retired_settings`), except that it may still name the value in NEUTRAL.
+RETIRED_KEYS = {"train": {"command_resample_s": PRUNED_AT, "yaw_rate_kernel": PRUNED_AT,
+                          "phase_features": PRUNED_AT},
+                "sac": {"use_frequency_loss": None}}
+#: The value of a retired setting that does what the code does now (one command per episode,
+#: Table V's yaw kernel width, the paper's wrapped phases): a config may still carry it.
+NEUTRAL = {"command_resample_s": 0.0, "yaw_rate_kernel": -1.87, "phase_features": "wrapped"}
+#: Values no new run may take, with the commit where such a run can be made; the committed
+#: runs that took them still load and evaluate (`from_checkpoint`, LOADABLE_CPG_INITS,
+#: configurations.RETIRED_CONFIGURATIONS).
+RETIRED_VALUES = {("train", "task"): {"turn": PRUNED_AT},
+                  ("train", "cpg_init"): {"trot": PRUNED_AT},
+                  ("train", "configuration"): {"fixed-2hz": PRUNED_AT},
+                  ("sac", "next_cpg_state"): {"action": PRUNED_AT}}
 #: The settings nested in a TrainConfig (and in the pipeline config's train block): key -> class.
 NESTED = {"sac": SACConfig, "ppo": PPOConfig}
 
@@ -51,15 +64,8 @@ class TrainConfig:
     seed: int = option(0, "run seed", ge=0)
     steps: int = option(200_000, "environment steps (25 Hz)", ge=1)
     task: str = option("forward", "initial-state and goal distribution: paper (section "
-                       "III-H), forward (1 m/s straight ahead), steer (commands drawn per "
-                       "episode) or turn (steer without lateral commands); the last two are "
-                       "not from the paper", choices=TASKS)
-    command_resample_s: float = option(0.0, "draw a new command from the task's ranges every "
-                                       "this many seconds within a training episode; 0: one "
-                                       "per episode (not from the paper)", ge=0, unit="s")
-    yaw_rate_kernel: float = option(YAW_RATE_KERNEL, "width c of the yaw velocity reward "
-                                    "kernel in training episodes (Table V: -1.87; other values "
-                                    "are not from the paper)", lt=0, unit="s^2/rad^2")
+                       "III-H), forward (1 m/s straight ahead) or steer (commands drawn per "
+                       "episode; not from the paper)", choices=TASKS)
     learning_starts: int = option(5_000, "steps collected with the initial policy before the "
                                   "first update", ge=0)
     replay_capacity: int = option(1_000_000, "replay buffer size [transitions]", ge=1)
@@ -76,12 +82,9 @@ class TrainConfig:
                                        "passed since the last checkpoint (a machine fact: may "
                                        "change on resume)", gt=0, unit="s")
     threads: int = option(1, "torch threads (a machine fact: may change on resume)", ge=1)
-    cpg_init: str = option("zero", "MLP-CPG initial coupling and phase bias: zero, a trot "
-                           "prior, or mirror-trot, the trot prior with the right hip rolls "
-                           "half a cycle on (the last two not from the paper)",
-                           choices=CPG_INITS)
-    phase_features: str = option("wrapped", "how the MLP-CPG networks see the phases: wrapped "
-                                 "(theta mod 2 pi, the paper) or sincos", choices=PHASE_FEATURES)
+    cpg_init: str = option("zero", "MLP-CPG initial coupling and phase bias: zero, or "
+                           "mirror-trot, a trot prior with the right hip rolls half a cycle "
+                           "on, its own mirror image (not from the paper)", choices=CPG_INITS)
     xi_bound: float = option(XI_BOUND, "bound of the MLP-CPG phase feedback xi", gt=0,
                              unit="rad/s")
     cpg_start: str = option("paper", "initial CPG state of an episode: paper (random phase per "
@@ -128,16 +131,6 @@ class TrainConfig:
         evaluated in (the filters)."""
         return {} if self.filters else {"observation_filter_hz": None, "action_filter_hz": None}
 
-    def training_env_overrides(self) -> dict:
-        """`env_overrides` and what only the training episodes change (command resampling, the
-        yaw velocity reward width): evaluations keep the task's held command and Table V."""
-        overrides = self.env_overrides()
-        if self.command_resample_s:
-            overrides["command_resample_s"] = self.command_resample_s
-        if self.yaw_rate_kernel != YAW_RATE_KERNEL:
-            overrides["yaw_rate_kernel"] = self.yaw_rate_kernel
-        return overrides
-
     @classmethod
     def from_dict(cls, data: dict) -> TrainConfig:
         """Build from plain data nested as a TrainConfig is (a YAML/JSON config, `to_dict`);
@@ -145,8 +138,9 @@ class TrainConfig:
         belongs (`misplaced_keys`)."""
         data = dict(data)
         nested = {key: dict(data.pop(key, {})) for key in NESTED}
-        if message := misplaced_keys(data):
+        if message := misplaced_keys(data) or retired_settings({"train": data, **nested}):
             raise ValueError(message)
+        data = {k: v for k, v in data.items() if k not in RETIRED_KEYS["train"]}
         for keys, where, allowed in ((data, "train", cls), *((nested[key], key, NESTED[key])
                                                             for key in NESTED)):
             names = {f.name for f in fields(allowed)}
@@ -158,9 +152,38 @@ class TrainConfig:
 
     @classmethod
     def from_checkpoint(cls, data: dict) -> TrainConfig:
-        """The config a checkpoint recorded, without settings that have since been retired."""
-        sac = {k: v for k, v in data.get("sac", {}).items() if k not in RETIRED_KEYS["sac"]}
-        return cls.from_dict({**data, "sac": sac})
+        """The config a checkpoint recorded, to read the run it made (its seed, the env it
+        trained in): retired settings (RETIRED_KEYS) dropped, and a retired value
+        (RETIRED_VALUES: a committed run of an abandoned experiment) read as today's default
+        of its setting; the record itself keeps what the run used."""
+        blocks = {"train": dict(data), "sac": dict(data.get("sac", {}))}
+        for block, keys in RETIRED_KEYS.items():
+            for key in keys:
+                blocks[block].pop(key, None)
+        defaults = {"train": cls(), "sac": SACConfig()}
+        for (block, key), values in RETIRED_VALUES.items():
+            if blocks[block].get(key) in values:
+                blocks[block][key] = getattr(defaults[block], key)
+        return cls.from_dict({**blocks["train"], "sac": blocks["sac"]})
+
+
+def retired_settings(blocks: dict[str, dict]) -> str:
+    """What a config ({"train": ..., "sac": ...}) asks for that no longer exists (RETIRED_KEYS
+    other than at their NEUTRAL value, RETIRED_VALUES), with the commit where such a run can be
+    made; "" when nothing."""
+    found = []
+    for block, keys in RETIRED_KEYS.items():
+        for key in sorted(set(keys) & set(blocks.get(block, {}))):
+            value = blocks[block][key]
+            if key not in NEUTRAL or value != NEUTRAL[key]:
+                where = f" (make such a run at commit {keys[key]})" if keys[key] else ""
+                found.append(f"{block}.{key} was removed{where}")
+    for (block, key), values in RETIRED_VALUES.items():
+        value = blocks.get(block, {}).get(key)
+        if isinstance(value, str) and value in values:
+            found.append(f"{block}.{key} {value} was removed (make such a run at commit "
+                         f"{values[value]})")
+    return "; ".join(found)
 
 
 

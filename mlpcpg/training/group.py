@@ -23,6 +23,14 @@ from a checkpoint at the same step written by a group of the same size.
 `device: cuda` puts the stacked learner on the GPU; the runs then act and are evaluated on the
 CPU with copies of their actors, refreshed after every step's updates (so they act as they would
 with the learner on the CPU), and checkpoints and policy files hold CPU tensors.
+
+What is measured and what is not (docs/performance.md): that a grouped run is bit-identical to
+the same seed trained alone (CPU, one learner thread; tests/test_group_train.py), and its
+throughput on the 2-core machine: a group of 6 reached 0.69x (one learner thread) and 0.67x
+(two) the env steps per second of two single runs side by side on the idle machine
+(tests/benchmarks/test_bench_group.py), 1.2x on a loaded one, so the pipeline trains one run per
+job and no reference run was trained in a group. Not measured: the 2x target on a machine
+with more cores, and `device: cuda`, which has never run on a GPU.
 """
 
 from __future__ import annotations
@@ -87,7 +95,7 @@ class GroupSAC:
         self.generators = [stream_generator(seed, "learner") for seed in seeds]
         try:
             self.collector = GroupCollector(
-                partial(make_env, config.task, **config.training_env_overrides()),
+                partial(make_env, config.task, **config.env_overrides()),
                 self.actors, self.seeds, config.env_workers,
                 concurrent=config.collector == "process")
         except BaseException:

@@ -36,7 +36,7 @@ from mlpcpg.provenance import (
     arithmetic_changes,
     provenance,
 )
-from mlpcpg.settings.train import RETIRED_KEYS, TrainConfig
+from mlpcpg.settings.train import NEUTRAL, RETIRED_KEYS, TrainConfig
 from mlpcpg.training.progress import format_progress, progress_record
 from mlpcpg.training.run_state import RunState
 
@@ -227,10 +227,12 @@ def changed_settings(saved: dict, current: dict) -> list[str]:
             out.update(flat(v, f"{prefix}{k}.") if isinstance(v, dict) else {prefix + k: v})
         return out
     # a setting added after the checkpoint was written reads as its default, and one retired
-    # since (RETIRED_KEYS) is ignored
-    retired = {f"{group}.{key}" for group, keys in RETIRED_KEYS.items() for key in keys}
+    # since (RETIRED_KEYS) is ignored where the code now does what it did (NEUTRAL)
+    retired = {key if group == "train" else f"{group}.{key}": (key, commit)
+               for group, keys in RETIRED_KEYS.items() for key, commit in keys.items()}
     a = {k: v for k, v in {**flat(TrainConfig().to_dict()), **flat(saved)}.items()
-         if k not in retired}
+         if k not in retired
+         or (retired[k][1] is not None and v != NEUTRAL.get(retired[k][0]))}
     b = flat(current)
     return sorted(k for k in a.keys() | b.keys()
                   if k not in RESUMABLE_ACROSS and a.get(k) != b.get(k))

@@ -93,9 +93,13 @@ def cli_options(settings, prefix=""):
 def train_options():
     """Every key of the config's train block, as the `mlpcpg train` option of its name: the
     SAC settings (train.sac) as flat as the command line has them (`--learning-rate`), the PPO
-    settings (train.ppo) as `--ppo-<name>` and only for a PPO run."""
+    settings (train.ppo) as `--ppo-<name>` and only for a PPO run; a retired key (which the
+    schema allows only at the value that changes nothing) as none."""
+    from mlpcpg.settings.train import RETIRED_KEYS
+
     train = config["train"]
-    run = {key: value for key, value in train.items() if key not in ("sac", "ppo")}
+    run = {key: value for key, value in train.items()
+           if key not in ("sac", "ppo", *RETIRED_KEYS["train"])}  # retired: at NEUTRAL only
     return cli_options({**run, **train["sac"],
                         **({"ppo": train["ppo"]} if train["algo"] == "ppo" else {})})
 

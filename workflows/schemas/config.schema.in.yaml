@@ -41,10 +41,9 @@ properties:
     description: >
       Initial-state and goal distribution of training: `paper` (section III-H), `forward`
       (1 m/s straight ahead, the reduced task for short budgets) or `steer` (commands drawn
-      per episode from v_x in [0, 2] m/s, v_y in [-0.5, 0.5] m/s, yaw rate in [-1, 1] rad/s)
-      or `turn` (`steer` with v_y = 0).
+      per episode from v_x in [0, 2] m/s, v_y in [-0.5, 0.5] m/s, yaw rate in [-1, 1] rad/s).
     type: string
-    enum: [forward, steer, turn, paper]
+    enum: [forward, steer, paper]
     default: forward
   train:
     description: >

@@ -19,7 +19,6 @@ properties:
       enum:
       - fixed-1.5hz
       - fixed-3hz
-      - fixed-2hz
       - adaptive-curve
       - adaptive-free
       - baseline-phase-mlp
@@ -59,15 +58,13 @@ properties:
   task:
     description: 'Initial-state and goal distribution of training: `paper` (section III-H), `forward`
       (1 m/s straight ahead, the reduced task for short budgets) or `steer` (commands drawn per episode
-      from v_x in [0, 2] m/s, v_y in [-0.5, 0.5] m/s, yaw rate in [-1, 1] rad/s) or `turn` (`steer`
-      with v_y = 0).
+      from v_x in [0, 2] m/s, v_y in [-0.5, 0.5] m/s, yaw rate in [-1, 1] rad/s).
 
       '
     type: string
     enum:
     - forward
     - steer
-    - turn
     - paper
     default: forward
   train:
@@ -90,18 +87,6 @@ properties:
         minimum: 1
         default: 200000
         description: environment steps (25 Hz) (`--steps`)
-      command_resample_s:
-        type: number
-        minimum: 0
-        default: 0.0
-        description: '[s] draw a new command from the task''s ranges every this many seconds within
-          a training episode; 0: one per episode (not from the paper) (`--command-resample-s`)'
-      yaw_rate_kernel:
-        type: number
-        exclusiveMaximum: 0
-        default: -1.87
-        description: '[s^2/rad^2] width c of the yaw velocity reward kernel in training episodes (Table
-          V: -1.87; other values are not from the paper) (`--yaw-rate-kernel`)'
       learning_starts:
         type: integer
         minimum: 0
@@ -149,20 +134,10 @@ properties:
         type: string
         enum:
         - zero
-        - trot
         - mirror-trot
         default: zero
-        description: 'MLP-CPG initial coupling and phase bias: zero, a trot prior, or mirror-trot,
-          the trot prior with the right hip rolls half a cycle on (the last two not from the paper)
-          (`--cpg-init`)'
-      phase_features:
-        type: string
-        enum:
-        - wrapped
-        - sincos
-        default: wrapped
-        description: 'how the MLP-CPG networks see the phases: wrapped (theta mod 2 pi, the paper)
-          or sincos (`--phase-features`)'
+        description: 'MLP-CPG initial coupling and phase bias: zero, or mirror-trot, a trot prior
+          with the right hip rolls half a cycle on, its own mirror image (not from the paper) (`--cpg-init`)'
       xi_bound:
         type: number
         exclusiveMinimum: 0
@@ -217,6 +192,21 @@ properties:
         default: sac
         description: 'trainer: sac (the paper''s SAC, Table III) or ppo (rsl-rl-lib''s PPO over vectorised
           envs; not from the paper) (`--algo`)'
+      command_resample_s:
+        enum:
+        - 0.0
+        description: 'retired (a run with another value is made at commit 0f32215): only 0.0, which
+          changes nothing'
+      yaw_rate_kernel:
+        enum:
+        - -1.87
+        description: 'retired (a run with another value is made at commit 0f32215): only -1.87, which
+          changes nothing'
+      phase_features:
+        enum:
+        - wrapped
+        description: 'retired (a run with another value is made at commit 0f32215): only ''wrapped'',
+          which changes nothing'
       sac:
         description: 'SAC settings (Table III and the choices the paper leaves open): every SACConfig
           field (mlpcpg/settings/sac.py), as the `mlpcpg train --<field-name>` option.
@@ -307,10 +297,9 @@ properties:
             enum:
             - stored
             - recomputed
-            - action
             default: stored
-            description: 'next CPG state for the critics: stored (made by the acting policy, the paper),
-              recomputed (by the current actor) or action (scored with the action) (`--next-cpg-state`)'
+            description: 'next CPG state for the critics: stored (made by the acting policy, the paper)
+              or recomputed (by the current actor) (`--next-cpg-state`)'
           mirror_probability:
             type: number
             minimum: 0
@@ -587,7 +576,6 @@ properties:
         enum:
         - fixed-1.5hz
         - fixed-3hz
-        - fixed-2hz
         - adaptive-curve
         - adaptive-free
         - baseline-phase-mlp

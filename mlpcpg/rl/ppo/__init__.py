@@ -8,4 +8,12 @@
 * `config`: the runner and its configuration, built from PPOConfig (mlpcpg.settings.ppo).
 
 The training loop trains it as one of its algorithms (mlpcpg.training.ppo).
+
+What is measured and what is not (docs/campaign.md, "SAC against PPO"): on the walking recipe
+(adaptive-curve, steer task, one core each) PPO collects 5x SAC's environment steps per second
+(287 against 56) and learns to stand, but in none of the recorded runs does it walk: 250k
+steps plain, 500k with the recipe's symmetry, 300k with desired_kl 0.1, and 1.8M steps in the
+same wall time as SAC's 250k (0/10 walk checks; results/reference/walking/ppo-*), where SAC
+walks by 110k-180k steps. Not measured: whether PPO walks with more samples or other settings
+than rsl-rl's defaults and those three; it is an option, not the paper's algorithm.
 """

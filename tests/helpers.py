@@ -1,0 +1,86 @@
+"""Helpers only the tests use: a plain Gaussian MLP actor (to check SAC on a generic task),
+the readings of one MLP-CPG step, neuron by neuron, and the distance of points to a path."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import torch
+from torch import nn
+
+from mlpcpg.cpg import TWO_PI
+from mlpcpg.evaluation.interpret import JOINT_NAMES
+from mlpcpg.policies.base import ActorOutput, bounded, mlp
+from mlpcpg.policies.mlp_cpg import N_OSC, MLPCPGActor
+
+LOG_STD_BOUNDS = (-5.0, 1.0)
+
+
+class GaussianMLPActor(nn.Module):
+    """A tanh-Gaussian MLP actor with no recurrent state, for generic gymnasium tasks (it
+    keeps the locomotion actors' contract, with an empty state), so that SAC can be checked on
+    a known task such as Pendulum-v1."""
+
+    state_dim = 0
+
+    def __init__(self, obs_dim: int, action_dim: int, hidden: int = 256):
+        super().__init__()
+        self.action_dim = action_dim
+        self.net = mlp(obs_dim, 2 * action_dim, hidden)
+        self.register_buffer("obs_scale", torch.ones(obs_dim))
+
+    def cpg_parameters(self) -> list[nn.Parameter]:
+        return []
+
+    def state_features(self, state: torch.Tensor) -> torch.Tensor:
+        return state
+
+    def initial_state(self, batch: int, generator: torch.Generator | None = None) -> torch.Tensor:
+        return torch.zeros(batch, 0)
+
+    def forward(self, obs: torch.Tensor, state: torch.Tensor) -> ActorOutput:
+        mean, log_std = self.net(obs * self.obs_scale).split(self.action_dim, dim=-1)
+        return ActorOutput(
+            mean=mean, log_std=bounded(log_std, *LOG_STD_BOUNDS), next_state=state,
+            frequency=torch.zeros_like(mean[..., :1]), setpoint=mean,
+        )
+
+
+def neuron_readings(actor: MLPCPGActor, obs: np.ndarray, state: np.ndarray) -> pd.DataFrame:
+    """What each CPG neuron of a trained policy does at one state, read off the network.
+
+    `obs`: environment observation (36,); `state`: CPG state [r (12), theta (12)]. One row per
+    joint: `frequency` [Hz] = theta_dot_i / 2 pi of eq. 1 (f plus the coupling and xi terms),
+    `intrinsic_frequency` f [Hz], `target_amplitude` eta_i + kappa_i, `amplitude` r_i and
+    `phase` theta_i [rad, wrapped] after this step, and the setpoint feedback chi_i.
+    """
+    with torch.no_grad():
+        obs_t = torch.as_tensor(obs, dtype=torch.float32).unsqueeze(0)
+        state_t = torch.as_tensor(state, dtype=torch.float32).unsqueeze(0)
+        feedback = actor.feedback_terms(obs_t, state_t)
+        out = actor(obs_t, state_t)
+    theta = state_t[0, N_OSC:]
+    theta_new = out.next_state[0, N_OSC:]
+    step = torch.remainder(theta_new - theta + np.pi, TWO_PI) - np.pi  # in (-pi, pi]
+    return pd.DataFrame({
+        "joint": JOINT_NAMES,
+        "frequency": (step / (TWO_PI * actor.constants.dt)).numpy(),
+        "intrinsic_frequency": float(feedback["frequency"][0, 0]),
+        "target_amplitude": (actor.amplitude + feedback["kappa"][0]).numpy(),
+        "amplitude": out.next_state[0, :N_OSC].numpy(),
+        "phase": theta_new.numpy(),
+        "chi": feedback["chi"][0].numpy(),
+    })
+
+
+def distance_to_path(points: np.ndarray, path: np.ndarray, chunk: int = 64) -> np.ndarray:
+    """Shortest distance [m] from each point (n, 2) to the polyline `path` (m, 2); points are
+    processed `chunk` at a time to bound memory."""
+    a, ab = path[:-1], np.diff(path, axis=0)
+    length2 = np.maximum((ab**2).sum(axis=1), 1e-12)
+    out = np.empty(len(points))
+    for start in range(0, len(points), chunk):
+        p = points[start:start + chunk, None, :]
+        t = np.clip(((p - a) * ab).sum(axis=2) / length2, 0.0, 1.0)
+        out[start:start + chunk] = np.linalg.norm(p - (a + t[..., None] * ab), axis=2).min(1)
+    return out
