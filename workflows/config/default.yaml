@@ -35,7 +35,6 @@ train:
                          # they drove the oscillators 3.4 Hz faster than f, so f would not set
                          # the step frequency the configurations compare
   filters: false  # not from the paper: no Butterworth filters (Fig. 4 has them)
-  phase_features: wrapped  # MLP-CPG phase inputs: theta mod 2 pi (the paper)
   xi_bound: 6.283185307179586  # [rad/s] MLP-CPG phase feedback bound (2 pi)
   collector: inline  # inline, or process: collect beside the learner on a second core
   sac:
