@@ -1,17 +1,24 @@
 """Helpers only the tests use: a plain Gaussian MLP actor (to check SAC on a generic task),
-the readings of one MLP-CPG step, neuron by neuron, and the distance of points to a path."""
+the readings of one MLP-CPG step, neuron by neuron, the distance of points to a path, an
+untrained policy file and the frames of a rollout GIF."""
 
 from __future__ import annotations
 
 import numpy as np
 import pandas as pd
 import torch
+from PIL import Image
 from torch import nn
 
+from mlpcpg.actor_spec import build_actor
+from mlpcpg.checkpoint import save_checkpoint
+from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.cpg import TWO_PI
 from mlpcpg.evaluation.interpret import JOINT_NAMES
+from mlpcpg.figures.video import END_HOLD_S
 from mlpcpg.policies.base import ActorOutput, bounded, mlp
 from mlpcpg.policies.mlp_cpg import N_OSC, MLPCPGActor
+from mlpcpg.settings.train import TrainConfig
 
 LOG_STD_BOUNDS = (-5.0, 1.0)
 
@@ -84,3 +91,29 @@ def distance_to_path(points: np.ndarray, path: np.ndarray, chunk: int = 64) -> n
         t = np.clip(((p - a) * ab).sum(axis=2) / length2, 0.0, 1.0)
         out[start:start + chunk] = np.linalg.norm(p - (a + t[..., None] * ab), axis=2).min(1)
     return out
+
+
+def policy_file(path, weight_scale: float = 1.0, **train):
+    """An untrained adaptive-curve policy.pt (weights drawn with seed 0); `weight_scale` > 1
+    makes its actions wild."""
+    spec = CONFIGURATIONS["adaptive-curve"].spec()
+    with torch.random.fork_rng():
+        torch.manual_seed(0)
+        actor = build_actor(spec)
+    state = {name: value * weight_scale for name, value in actor.state_dict().items()}
+    return save_checkpoint(path, {
+        "kind": "policy", "actor_spec": spec.to_dict(), "actor": state,
+        "train_config": TrainConfig(configuration="adaptive-curve", **train).to_dict(),
+    })
+
+
+def gif_frames(path) -> list[np.ndarray]:
+    """The RGB frames of a GIF, each checked to be shown 40 ms (25 fps), the last
+    END_HOLD_S."""
+    with Image.open(path) as gif:
+        frames = []
+        for i in range(gif.n_frames):
+            gif.seek(i)
+            frames.append(np.asarray(gif.convert("RGB")))
+            assert gif.info["duration"] == (END_HOLD_S * 1000 if i == gif.n_frames - 1 else 40)
+        return frames

@@ -26,7 +26,7 @@ print(sorted(m for m in {heavy!r} if m in sys.modules))
 @pytest.mark.parametrize("argv", [["--help"], ["train", "--help"], ["walk-check", "--help"],
                                   ["evaluate", "--help"], ["aggregate", "--help"],
                                   ["figures", "--help"], ["snapshots", "--help"],
-                                  ["video", "--help"],
+                                  ["video", "--help"], ["video-grid", "--help"],
                                   ["status", "--help"], ["export-policy", "--help"],
                                   ["train", "--config", "nope", "--steps", "1", "--out", "x"]])
 def test_parsing_loads_no_heavy_module(argv):
@@ -69,6 +69,7 @@ def test_settings_modules_load_no_heavy_module():
     ["evaluate", "--checkpoint", POLICY, "--out", "{blocked}/eval"],
     ["snapshots", "--checkpoint", POLICY, "--out", "{blocked}/snapshots"],
     ["video", "--checkpoint", POLICY, "--out", "{blocked}/videos"],
+    ["video-grid", "--checkpoints", POLICY, "--out", "{blocked}/grid.gif"],
     ["figures", "--only", "2", "--out", "{blocked}/figures"],
     ["train", "--config", "adaptive-curve", "--steps", "10", "--out", "{blocked}/run"],
 ])

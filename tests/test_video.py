@@ -8,11 +8,11 @@ import json
 import numpy as np
 import pybullet as p
 import pytest
-import torch
+from helpers import gif_frames, policy_file
 from PIL import Image
 
 from mlpcpg.actor_spec import build_actor
-from mlpcpg.checkpoint import CheckpointError, save_checkpoint
+from mlpcpg.checkpoint import CheckpointError
 from mlpcpg.cli import main
 from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.evaluation.rollout import rollout
@@ -24,34 +24,9 @@ from mlpcpg.figures.scene import (
     scene_env,
 )
 from mlpcpg.figures.video import END_HOLD_S, record_video
-from mlpcpg.settings.train import TrainConfig
 from mlpcpg.settings.video import VideoSettings, frame_stride
 
 TINY = {"width": 64, "height": 48}  # [px]
-
-
-def policy_file(path, weight_scale: float = 1.0, **train):
-    """An untrained adaptive-curve policy.pt (weights drawn with seed 0); `weight_scale` > 1
-    makes its actions wild."""
-    spec = CONFIGURATIONS["adaptive-curve"].spec()
-    with torch.random.fork_rng():
-        torch.manual_seed(0)
-        actor = build_actor(spec)
-    state = {name: value * weight_scale for name, value in actor.state_dict().items()}
-    return save_checkpoint(path, {
-        "kind": "policy", "actor_spec": spec.to_dict(), "actor": state,
-        "train_config": TrainConfig(configuration="adaptive-curve", **train).to_dict(),
-    })
-
-
-def gif_frames(path) -> list[np.ndarray]:
-    with Image.open(path) as gif:
-        frames = []
-        for i in range(gif.n_frames):
-            gif.seek(i)
-            frames.append(np.asarray(gif.convert("RGB")))
-            assert gif.info["duration"] == (END_HOLD_S * 1000 if i == gif.n_frames - 1 else 40)
-        return frames
 
 
 def test_video_shows_the_whole_episode_at_the_frame_rate(tmp_path):

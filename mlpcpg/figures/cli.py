@@ -1,5 +1,5 @@
-"""Command line of the figures: `mlpcpg figures`, `mlpcpg snapshots`, `mlpcpg video` and
-`mlpcpg trainer-comparison`."""
+"""Command line of the figures: `mlpcpg figures`, `mlpcpg snapshots`, `mlpcpg video`,
+`mlpcpg video-grid` and `mlpcpg trainer-comparison`."""
 
 from __future__ import annotations
 
@@ -8,12 +8,14 @@ import sys
 from pathlib import Path
 
 from mlpcpg.settings.options import add_arguments, from_arguments
-from mlpcpg.settings.video import VideoSettings
+from mlpcpg.settings.video import VideoSettings, check_grid
+
+GRID_PANEL = (320, 180)  # [px] a panel of `video-grid`: the robot about 70 px tall
 
 
 def add_subcommands(sub: argparse._SubParsersAction) -> None:
-    """Register `figures`, `snapshots`, `video` and `trainer-comparison`; each sets `handler`
-    to the function that runs it."""
+    """Register `figures`, `snapshots`, `video`, `video-grid` and `trainer-comparison`; each
+    sets `handler` to the function that runs it."""
     from mlpcpg.figures.catalog import FIGURE_CATALOG as FIGURES
     from mlpcpg.figures.catalog import SCENARIOS
 
@@ -63,6 +65,27 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     add_arguments(p, VideoSettings)
     p.set_defaults(handler=_run_video)
 
+    p = sub.add_parser("video-grid", help="render one episode of each of several policies in "
+                       "one scene, side by side in labelled panels of one animated GIF",
+                       description="The episode, command and frame rate are those of `mlpcpg "
+                                   "video` (mlpcpg/settings/video.py); --width and --height "
+                                   "size each panel.")
+    p.add_argument("--checkpoints", type=Path, nargs="+", required=True, metavar="PT",
+                   help="policy.pt or checkpoint.pt of each panel")
+    p.add_argument("--labels", nargs="+", default=None, metavar="LABEL",
+                   help="one label per checkpoint (default: its configuration)")
+    p.add_argument("--out", type=Path, required=True,
+                   help="the GIF (<name>.gif; <name>.json beside it)")
+    p.add_argument("--scenario", choices=list(SCENARIOS), default="flat",
+                   help="the scene of every panel (default: flat)")
+    p.add_argument("--columns", type=int, default=3, help="panels per row (default: 3)")
+    add_arguments(p, VideoSettings, skip=("width", "height"))
+    p.add_argument("--width", type=int, default=GRID_PANEL[0],
+                   help=f"panel width [px] (default: {GRID_PANEL[0]})")
+    p.add_argument("--height", type=int, default=GRID_PANEL[1],
+                   help=f"panel height [px] (default: {GRID_PANEL[1]})")
+    p.set_defaults(handler=_run_video_grid)
+
     p = sub.add_parser("trainer-comparison", help="learning curves of training runs against "
                        "environment steps and against wall time (e.g. SAC against PPO)")
     p.add_argument("--runs", type=Path, nargs="+", required=True, metavar="DIR",
@@ -98,6 +121,20 @@ def _run_snapshots(args: argparse.Namespace) -> None:
         print(record_snapshots(args.checkpoint, scenario, args.out, frames=args.frames,
                                width=args.width, height=args.height, speed=args.speed,
                                seed=args.seed, duration_s=args.seconds))
+
+
+def _run_video_grid(args: argparse.Namespace) -> None:
+    settings = VideoSettings(**from_arguments(args, VideoSettings))  # bad values fail first
+    check_grid(len(args.checkpoints), None if args.labels is None else len(args.labels),
+               args.columns, args.out)
+    args.out.parent.mkdir(parents=True, exist_ok=True)  # as does an unwritable --out
+    import torch
+
+    from mlpcpg.figures.video_grid import record_video_grid
+
+    torch.set_num_threads(1)  # one small network per step: threads only add overhead
+    print(record_video_grid(args.checkpoints, args.out, args.labels, args.scenario, settings,
+                            args.columns))
 
 
 def _run_video(args: argparse.Namespace) -> None:

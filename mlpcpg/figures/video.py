@@ -17,10 +17,11 @@ length and the time of every frame.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import asdict
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 from PIL import Image
 
 from mlpcpg.checkpoint import load_policy
@@ -53,16 +54,33 @@ def write_gif(path: Path, frames: Sequence[np.ndarray], times: Sequence[float]) 
                    duration=[round(d) for d in delays], loop=0)
 
 
-def record_video(checkpoint: Path, scenario: str, out_dir: Path,
-                 settings: VideoSettings | None = None) -> Path:
-    """Render one episode of the policy of `checkpoint` in `scenario` (catalog SCENARIOS) to
-    `out_dir/<scenario>.gif`, with its metadata in `out_dir/<scenario>.json`; returns the
-    GIF's path. Both files are written atomically."""
-    settings = settings or VideoSettings()
-    started, commit = now_iso(), git_commit()
+@dataclass(frozen=True)
+class Film:
+    """One filmed episode: the frames (RGB uint8, height x width x 3) and their episode times
+    [s], the rollout's trace, the checkpoint's payload and the trained env's overrides."""
+
+    frames: list[np.ndarray]
+    times: list[float]
+    trace: pd.DataFrame
+    payload: dict
+    trained: dict
+    stride: int  # policy steps per frame
+    dt: float  # [s] policy step
+    cpg_start: str  # the actor's initial CPG state distribution (initial_cpg)
+
+    @property
+    def fell(self) -> bool:
+        return bool(self.trace["fell"].iloc[-1])
+
+    @property
+    def episode_s(self) -> float:
+        return len(self.trace) * self.dt
+
+
+def film_episode(checkpoint: Path, scenario: str, settings: VideoSettings) -> Film:
+    """Run the policy of `checkpoint` for one episode of `scenario` and photograph it with
+    the following camera, `settings.width` x `settings.height`, every k-th step."""
     check_scenario(scenario)
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)  # an unwritable folder fails before any work
     actor, payload = load_policy(Path(checkpoint))
     trained = trained_env(payload["train_config"])
 
@@ -81,19 +99,34 @@ def record_video(checkpoint: Path, scenario: str, out_dir: Path,
         recorder.finish()
     finally:
         env.close()
+    return Film(recorder.frames, recorder.times, trace, payload, trained, stride, dt,
+                initial_cpg(actor))
 
-    fell = bool(trace["fell"].iloc[-1])
-    episode_s = len(trace) * dt
+
+def record_video(checkpoint: Path, scenario: str, out_dir: Path,
+                 settings: VideoSettings | None = None) -> Path:
+    """Render one episode of the policy of `checkpoint` in `scenario` (catalog SCENARIOS) to
+    `out_dir/<scenario>.gif`, with its metadata in `out_dir/<scenario>.json`; returns the
+    GIF's path. Both files are written atomically."""
+    settings = settings or VideoSettings()
+    started, commit = now_iso(), git_commit()
+    check_scenario(scenario)
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)  # an unwritable folder fails before any work
+    film = film_episode(checkpoint, scenario, settings)
+
     gif = atomic_write(out_dir / f"{scenario}.gif",
-                       lambda tmp: write_gif(tmp, recorder.frames, recorder.times))
+                       lambda tmp: write_gif(tmp, film.frames, film.times))
     config = {"checkpoint": str(checkpoint), "scenario": scenario,
-              "configuration": payload["train_config"]["configuration"],
-              "env_overrides": trained, "cpg_start": initial_cpg(actor), **asdict(settings)}
+              "configuration": film.payload["train_config"]["configuration"],
+              "env_overrides": film.trained, "cpg_start": film.cpg_start,
+              **asdict(settings)}
     atomic_write_json(out_dir / f"{scenario}.json", {
         **provenance(config, settings.seed, started, commit),
-        "fell": fell, "fall_time_s": episode_s if fell else None, "episode_s": episode_s,
-        "frames": len(recorder.frames), "frame_stride_steps": stride,
-        "frame_times_s": [round(t, 6) for t in recorder.times], "end_hold_s": END_HOLD_S,
+        "fell": film.fell, "fall_time_s": film.episode_s if film.fell else None,
+        "episode_s": film.episode_s,
+        "frames": len(film.frames), "frame_stride_steps": film.stride,
+        "frame_times_s": [round(t, 6) for t in film.times], "end_hold_s": END_HOLD_S,
         "gif": gif.name,
     })
     return gif

@@ -5,6 +5,7 @@ nor the physics, so the command line parses at once."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 from mlpcpg.contract import POLICY_DT
 from mlpcpg.settings.options import option, validate
@@ -40,3 +41,16 @@ class VideoSettings:
     def __post_init__(self) -> None:
         validate(self, "video")
         frame_stride(self.fps)
+
+
+def check_grid(checkpoints: int, labels: int | None, columns: int, out: Path) -> None:
+    """ValueError unless a video grid of `checkpoints` panels, with `labels` labels (None:
+    the configurations), `columns` to a row, can be written to `out` (a .gif)."""
+    if checkpoints < 1:
+        raise ValueError("video grid: no checkpoints given")
+    if labels is not None and labels != checkpoints:
+        raise ValueError(f"video grid: {labels} labels for {checkpoints} checkpoints")
+    if columns < 1:
+        raise ValueError(f"video grid: columns must be >= 1, got {columns}")
+    if Path(out).suffix != ".gif":
+        raise ValueError(f"video grid: the output must be a .gif, got {out}")
