@@ -28,6 +28,7 @@ from mlpcpg.settings.video import VideoSettings, check_grid
 
 GAP = 4  # [px] between panels and around the grid
 BACKGROUND = (255, 255, 255)
+LABEL_BACKGROUND = (225, 225, 225)  # grey: the strip stands apart from the panel's white sky
 LABEL_COLOUR = (0, 0, 0)
 
 
@@ -39,7 +40,7 @@ def label_height(panel_height: int) -> int:
 def label_strip(text: str, width: int, height: int) -> np.ndarray:
     """The strip (height x width x 3, uint8) with `text` centred on it, in a font sized to
     the strip."""
-    image = Image.new("RGB", (width, height), BACKGROUND)
+    image = Image.new("RGB", (width, height), LABEL_BACKGROUND)
     font = ImageFont.load_default(size=max(8, round(height * 0.7)))
     ImageDraw.Draw(image).text((width / 2, height / 2), text, fill=LABEL_COLOUR, font=font,
                                anchor="mm")
