@@ -43,7 +43,8 @@ NOT_SETTINGS = ("configuration", "seed", "threads", "env_workers")
 #: the pipeline config files (in a checkout; absent from an installed package)
 PIPELINE_CONFIGS = Path(__file__).resolve().parent.parent / "workflows" / "config"
 PIPELINE_SCHEMA = PIPELINE_CONFIGS.parent / "schemas" / "config.schema.yaml"
-
+#: What every training loop's progress.json holds (mlpcpg.training.progress).
+PROGRESS_KEYS = frozenset({"configuration", "seed", "step", "steps"})
 
 def format_age(seconds: float | None) -> str:
     """"40 s", "12 min", "3.5 h", "2.0 d" (a heartbeat's age, an ETA); "?" when unknown."""
@@ -266,6 +267,8 @@ def status_rows(folder: Path, now: float | None = None) -> list[dict[str, str]]:
             record = json.loads(path.read_text())
         except (OSError, ValueError):
             continue  # being replaced: the next call reads it
+        if not isinstance(record, dict) or not set(record) >= PROGRESS_KEYS:
+            continue  # not a training loop's record (another tool's file of that name)
         config = run_settings(path.parent)
         age = heartbeat_age_s(record, path, now)
         state, why = run_state(record, age,

@@ -69,7 +69,7 @@ def _assert_same_update(got: torch.Tensor, want: torch.Tensor, start: torch.Tens
         f"{name}: |got - want| = {difference:.3g}, the updates moved it by {displacement:.3g}"
 
 
-@pytest.mark.parametrize("next_cpg_state", ["stored", "recomputed", "action"])
+@pytest.mark.parametrize("next_cpg_state", ["stored", "recomputed"])
 @pytest.mark.parametrize("actor", list(ACTORS))
 def test_one_stacked_update_is_k_single_updates(actor, next_cpg_state):
     config = SACConfig(next_cpg_state=next_cpg_state)

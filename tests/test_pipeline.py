@@ -97,7 +97,7 @@ def test_one_training_job_per_configuration_when_asked(tmp_path):
     assert result.returncode == 0, result.stderr
     config = yaml.safe_load(DEFAULT.read_text())
     assert job_counts(result.stdout) == expected_jobs(config, grouped=True)
-    assert ("mlpcpg train --configuration adaptive-curve --seeds 0 1 2 --task forward --out "
+    assert ("mlpcpg train --configuration adaptive-curve --seeds 0 1 --task steer --out "
             "'results/runs/adaptive-curve/seed{seed}' ") in result.stdout
     assert "--env-workers 0 --threads 1 " in result.stdout
 

@@ -162,3 +162,12 @@ def test_the_command_prints_the_table(tmp_path, capsys):
     assert main(["status", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert "adaptive-curve/seed0" in out and "running" in out and "2.12" in out
+
+
+def test_a_progress_file_that_is_no_runs_is_left_out(tmp_path):
+    """A progress.json without a training loop's fields (another tool's file of that name, a
+    test's stand-in) is not a run: the table lists the runs beside it."""
+    write_run(tmp_path / "run")
+    (tmp_path / "other").mkdir()
+    (tmp_path / "other" / "progress.json").write_text('{"step": 50000}')
+    assert list(rows_by_run(tmp_path)) == ["run"]

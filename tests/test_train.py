@@ -566,7 +566,7 @@ def test_progress_is_readable_in_the_log_and_in_status(tiny_run, capsys):
     progress = json.loads((tiny_run / "progress.json").read_text())
     assert (progress["step"], progress["steps"], progress["eval_step"]) == (240, 240, 240)
     assert progress["steps_per_s"] > 0 and progress["eta_s"] == 0
-    assert main(["status", str(tiny_run.parent)]) == 0
+    assert main(["status", str(tiny_run)]) == 0  # the run's own folder: its parent is shared
     table = capsys.readouterr().out
     assert "240 / 240" in table and "done" in table and "adaptive-curve" in table
     assert main(["status", str(tiny_run / "nothing-here")]) == 2
