@@ -170,6 +170,25 @@ def test_policy_delay_steps_the_critics_alone():
     assert actor_losses <= set(agent.update(_batch(agent.actor), update_actor=True))
 
 
+def test_the_critics_learn_at_their_own_rate():
+    """`critic_learning_rate` sets the critics' step alone: Adam's first step moves every
+    parameter with a gradient by the learning rate (|m / sqrt(v)| = 1), so the largest move of
+    a critic weight is the critics' rate and of an actor weight the actor's."""
+    agent = _agent("crossq", learning_rate=1e-4, cpg_learning_rate=1e-4,
+                   critic_learning_rate=1e-3)
+    actor_before = [p.detach().clone() for p in agent.actor.parameters()]
+    critic_before = [p.detach().clone() for p in agent.critic.parameters()]
+    agent.update(_batch(agent.actor))
+
+    def largest_move(params, before):
+        return max(float((p.detach() - b).abs().max()) for p, b in zip(params, before, strict=True))
+
+    assert largest_move(agent.critic.parameters(), critic_before) == pytest.approx(1e-3,
+                                                                                   rel=1e-2)
+    assert largest_move(agent.actor.parameters(), actor_before) == pytest.approx(1e-4, rel=1e-2)
+    assert _agent("sac").critic_opt.param_groups[0]["lr"] == SACConfig().learning_rate
+
+
 def test_learner_settings_are_checked():
     with pytest.raises(ValueError, match=r"sac\.learner must be one of"):
         SACConfig(learner="redq")

@@ -90,7 +90,8 @@ class SAC(nn.Module):
         betas = (config.adam_beta1, 0.999)
         kw = {"lr": config.learning_rate, "weight_decay": config.weight_decay, "betas": betas}
         self.actor_opt = self.ADAMW(groups, **kw)
-        self.critic_opt = self.ADAMW(self.critic.parameters(), **kw)
+        critic_lr = config.critic_learning_rate or config.learning_rate
+        self.critic_opt = self.ADAMW(self.critic.parameters(), **{**kw, "lr": critic_lr})
         self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=config.learning_rate,
                                           betas=betas)
         if self.target_critic is not None:

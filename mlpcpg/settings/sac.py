@@ -25,6 +25,12 @@ class SACConfig:
                                      "target <- 0.999 target + 0.001 online", gt=0, lt=1)
     learning_rate: float = option(3e-4, "Adam(W) learning rate of actor, critics and "
                                   "temperature", gt=0)
+    # not from the paper: the critics may learn at a rate of their own (none: learning_rate);
+    # CrossQ with the MLP-CPG actor collapses at lr 1e-3 for actor and critics alike, while
+    # its critics tolerate 1e-3 (results/reference/learners/README.md).
+    critic_learning_rate: float | None = option(None, "Adam(W) learning rate of the critics "
+                                                "(none: learning_rate; not from the paper)",
+                                                gt=0, flag="--critic-lr")
     cpg_learning_rate: float = option(3e-4, "learning rate of the coupling and phase bias "
                                       "(open)", gt=0, flag="--cpg-lr")
     weight_decay: float = option(1e-6, "decoupled (AdamW) weight decay; the paper says only "

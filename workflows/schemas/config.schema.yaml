@@ -234,6 +234,14 @@ properties:
             exclusiveMinimum: 0
             default: 0.0003
             description: Adam(W) learning rate of actor, critics and temperature (`--learning-rate`)
+          critic_learning_rate:
+            type:
+            - number
+            - 'null'
+            exclusiveMinimum: 0
+            default: null
+            description: 'Adam(W) learning rate of the critics (none: learning_rate; not from the
+              paper) (`--critic-learning-rate`)'
           cpg_learning_rate:
             type: number
             exclusiveMinimum: 0
