@@ -13,7 +13,7 @@ import yaml
 from snakemake.utils import min_version, update_config, validate
 
 from mlpcpg.pipeline_schema import SCHEMA, typed
-from mlpcpg.settings.train import misplaced_keys
+from mlpcpg.settings.train_config import misplaced_keys
 
 min_version("9.0")
 

@@ -9,8 +9,9 @@ from typing import Any
 
 import torch
 
-from mlpcpg.actor_spec import ActorSpec, build_actor
 from mlpcpg.io import atomic_write
+from mlpcpg.policies.build import build_actor
+from mlpcpg.settings.actor_spec import ActorSpec
 
 FORMAT_VERSION = 1
 
@@ -65,8 +66,8 @@ def stored_actor_spec(payload: dict[str, Any], path: Path | str = "checkpoint") 
             return ActorSpec.from_dict(payload["actor_spec"])
         except (TypeError, ValueError) as e:
             raise CheckpointError(f"checkpoint {path} holds an invalid actor spec: {e}") from e
-    from mlpcpg.configurations import CONFIGURATIONS, RETIRED_CONFIGURATIONS
-    from mlpcpg.settings.train import ACTOR_OPTIONS
+    from mlpcpg.settings.configurations import CONFIGURATIONS, RETIRED_CONFIGURATIONS
+    from mlpcpg.settings.train_config import ACTOR_OPTIONS
 
     train_config = payload.get("train_config", {})
     name = train_config.get("configuration")

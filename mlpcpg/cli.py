@@ -6,31 +6,33 @@ import argparse
 import sys
 from pathlib import Path
 
-from mlpcpg.evaluation import cli as evaluation_cli
-from mlpcpg.figures.cli import add_subcommands as add_figure_subcommands
+from mlpcpg.evaluation import evaluation_cli
+from mlpcpg.figures.figures_cli import add_subcommands as add_figure_subcommands
 from mlpcpg.seeds import ACCEPTANCE_SEED
 from mlpcpg.settings.options import add_arguments, from_arguments
-from mlpcpg.settings.ppo import PPOConfig
-from mlpcpg.settings.sac import SACConfig
+from mlpcpg.settings.ppo_config import PPOConfig
+from mlpcpg.settings.sac_config import SACConfig
 
 
 def _add_train(sub: argparse._SubParsersAction) -> None:
-    from mlpcpg.settings.train import TrainConfig
+    from mlpcpg.settings.train_config import TrainConfig
 
     p = sub.add_parser("train", help="train one configuration and seed with SAC (or PPO)",
                        description="Every TrainConfig, SACConfig and PPOConfig field is an "
-                                   "option (mlpcpg/settings/train.py, mlpcpg/settings/sac.py, "
-                                   "mlpcpg/settings/ppo.py).")
+                                   "option (mlpcpg/settings/train_config.py, "
+                                   "mlpcpg/settings/sac_config.py, "
+                                   "mlpcpg/settings/ppo_config.py).")
     p.add_argument("--out", type=Path, required=True, help="run directory")
     add_arguments(p, TrainConfig, required=("configuration", "steps"))
     add_arguments(p.add_argument_group("SAC (Table III and the paper's open points)"),
                   SACConfig)
-    add_arguments(p.add_argument_group("PPO (with --algo ppo; mlpcpg/settings/ppo.py)"),
+    add_arguments(p.add_argument_group("PPO (with --algo ppo; mlpcpg/settings/ppo_config.py)"),
                   PPOConfig, prefix="ppo_")
     p.add_argument("--seeds", type=int, nargs="+", metavar="SEED",
                    help="train the configuration once per seed, as one group in one learner "
-                        "(mlpcpg/training/group.py), instead of --seed; OUT names the runs' "
-                        "folders with {seed}, e.g. results/runs/adaptive-curve/seed{seed}")
+                        "(mlpcpg/training/group_sac_algorithm.py), instead of --seed; OUT "
+                        "names the runs' folders with {seed}, e.g. "
+                        "results/runs/adaptive-curve/seed{seed}")
     p.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
     p.add_argument("--overwrite", action="store_true",
                    help="start afresh in an OUT that already holds a run")
@@ -41,7 +43,7 @@ def _add_train(sub: argparse._SubParsersAction) -> None:
 
 
 def _run_train(args: argparse.Namespace) -> None:
-    from mlpcpg.settings.train import TrainConfig
+    from mlpcpg.settings.train_config import TrainConfig
 
     # the settings are checked before torch and the physics load: a bad flag fails at once
     if args.seeds is not None and args.seed != TrainConfig.seed:
@@ -90,13 +92,13 @@ def _add_walk_check(sub: argparse._SubParsersAction) -> None:
 def _run_walk_check(args: argparse.Namespace) -> None:
     from mlpcpg.checkpoint import load_policy
     from mlpcpg.envs.jueying import make_env
-    from mlpcpg.evaluation.schema import MOTION_SOURCES, READING_PREFIX, WALK_FREQUENCIES
+    from mlpcpg.evaluation.columns import MOTION_SOURCES, READING_PREFIX, WALK_FREQUENCIES
     from mlpcpg.evaluation.statistics import format_rate
     from mlpcpg.evaluation.walk_checks import EPISODES_NOTE, GAIT_COLUMNS
     from mlpcpg.evaluation.walking import walking_episodes
     from mlpcpg.io import atomic_write_json
     from mlpcpg.provenance import provenance
-    from mlpcpg.settings.train import TrainConfig
+    from mlpcpg.settings.train_config import TrainConfig
 
     if args.episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {args.episodes}")

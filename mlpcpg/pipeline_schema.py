@@ -20,13 +20,13 @@ from typing import Any
 
 import yaml
 
-from mlpcpg.configurations import CONFIGURATIONS
-from mlpcpg.settings.evaluation import EvalSettings
+from mlpcpg.settings.configurations import CONFIGURATIONS
+from mlpcpg.settings.evaluation_settings import EvalSettings
 from mlpcpg.settings.options import schema_properties
-from mlpcpg.settings.ppo import PPOConfig
-from mlpcpg.settings.sac import SACConfig
-from mlpcpg.settings.train import NEUTRAL, RETIRED_KEYS, TrainConfig
-from mlpcpg.settings.video import VideoSettings
+from mlpcpg.settings.ppo_config import PPOConfig
+from mlpcpg.settings.sac_config import SACConfig
+from mlpcpg.settings.train_config import NEUTRAL, RETIRED_KEYS, TrainConfig
+from mlpcpg.settings.video_settings import VideoSettings
 
 SCHEMAS = Path(__file__).resolve().parent.parent / "workflows" / "schemas"
 TEMPLATE, SCHEMA = SCHEMAS / "config.schema.in.yaml", SCHEMAS / "config.schema.yaml"

@@ -10,15 +10,15 @@ import torch
 from PIL import Image
 from torch import nn
 
-from mlpcpg.actor_spec import build_actor
 from mlpcpg.checkpoint import save_checkpoint
-from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.cpg import TWO_PI
 from mlpcpg.evaluation.interpret import JOINT_NAMES
 from mlpcpg.figures.video import END_HOLD_S
 from mlpcpg.policies.base import ActorOutput, bounded, mlp
+from mlpcpg.policies.build import build_actor
 from mlpcpg.policies.mlp_cpg import N_OSC, MLPCPGActor
-from mlpcpg.settings.train import TrainConfig
+from mlpcpg.settings.configurations import CONFIGURATIONS
+from mlpcpg.settings.train_config import TrainConfig
 
 LOG_STD_BOUNDS = (-5.0, 1.0)
 

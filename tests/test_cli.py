@@ -54,9 +54,10 @@ def test_a_bad_training_setting_is_refused_before_torch_loads(argv, message, tmp
 
 def test_settings_modules_load_no_heavy_module():
     """What the pipeline imports at parse time (check_config, the registries) is as light."""
-    modules = ("mlpcpg.settings.train", "mlpcpg.settings.evaluation", "mlpcpg.configurations",
-               "mlpcpg.figures.catalog", "mlpcpg.settings.video",
-               "mlpcpg.evaluation.schema", "mlpcpg.seeds")
+    modules = ("mlpcpg.settings.train_config", "mlpcpg.settings.evaluation_settings",
+               "mlpcpg.settings.configurations",
+               "mlpcpg.figures.catalog", "mlpcpg.settings.video_settings",
+               "mlpcpg.evaluation.columns", "mlpcpg.seeds")
     probe = (f"import sys, importlib\nfor m in {modules!r}: importlib.import_module(m)\n"
              f"print(sorted(m for m in {HEAVY!r} if m in sys.modules))")
     result = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,

@@ -9,10 +9,10 @@ from functools import partial
 import numpy as np
 import torch
 
-from mlpcpg.actor_spec import build_actor
-from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.envs.jueying import make_env
+from mlpcpg.policies.build import build_actor
 from mlpcpg.rl.collector import ProcessCollector, for_run
+from mlpcpg.settings.configurations import CONFIGURATIONS
 
 SEED = 3
 make_actor = partial(build_actor, CONFIGURATIONS["adaptive-curve"].spec())

@@ -8,9 +8,9 @@ import pytest
 
 from mlpcpg import contract
 from mlpcpg.cpg import CPGConstants
-from mlpcpg.envs.config import EnvConfig, InitDistribution
 from mlpcpg.envs.jueying import JueyingEnv
 from mlpcpg.policies.phase_mlp import PhaseMLPActor
+from mlpcpg.settings.env_config import EnvConfig, InitDistribution
 
 
 def test_the_cpg_steps_with_the_policy_time_step():

@@ -10,9 +10,10 @@ from gymnasium.utils.env_checker import check_env
 
 import mlpcpg
 from mlpcpg import robot
-from mlpcpg.envs import EnvConfig, InitDistribution, JueyingEnv
 from mlpcpg.envs.filters import ButterworthFilter
+from mlpcpg.envs.jueying import JueyingEnv
 from mlpcpg.envs.rewards import REWARD_TERMS, WEIGHT_DENOMINATOR, rbf, rbf_each, rbf_scalar
+from mlpcpg.settings.env_config import EnvConfig, InitDistribution
 
 NOMINAL_ACTION = np.tanh(np.tile(robot.CPG_OFFSET_PER_LEG, 4))
 

@@ -9,14 +9,14 @@ import pytest
 
 from mlpcpg.evaluation import claims, metrics, statistics
 from mlpcpg.evaluation.aggregate import aggregate, per_seed_table
-from mlpcpg.evaluation.schema import (
+from mlpcpg.evaluation.columns import (
     AGGREGATE_TABLES,
     CLAIMS_COLUMNS,
     PER_SEED_COLUMNS,
     SUMMARY_COLUMNS,
     TABLES,
 )
-from mlpcpg.evaluation.tables import write_table
+from mlpcpg.evaluation.table_files import write_table
 
 # ---------------------------------------------------------------- statistics
 

@@ -7,13 +7,13 @@ import pytest
 import torch
 from outputs import comparable
 
-from mlpcpg.actor_spec import build_actor
 from mlpcpg.checkpoint import save_checkpoint
 from mlpcpg.cli import main
-from mlpcpg.configurations import CONFIGURATIONS
-from mlpcpg.evaluation.robustness_scenes import SCENE_SETS, SCENES
-from mlpcpg.evaluation.schema import AGGREGATE_TABLES, ID_COLUMNS, TABLES
-from mlpcpg.settings.train import TrainConfig
+from mlpcpg.evaluation.columns import AGGREGATE_TABLES, ID_COLUMNS, TABLES
+from mlpcpg.policies.build import build_actor
+from mlpcpg.settings.configurations import CONFIGURATIONS
+from mlpcpg.settings.robustness_scenes import SCENE_SETS, SCENES
+from mlpcpg.settings.train_config import TrainConfig
 
 TINY = ["--sweep-seconds", "2", "--warmup-seconds", "0.5", "--speed-step", "2",
         "--frequency-window-seconds", "1", "--ramp-seconds", "1", "--ramp-hold-seconds", "1",

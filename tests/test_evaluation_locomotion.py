@@ -7,12 +7,12 @@ import pandas as pd
 import pytest
 import torch
 
-from mlpcpg.actor_spec import build_actor
-from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.evaluation import interpret, locomotion
+from mlpcpg.evaluation.columns import FREQUENCY_SOURCES
 from mlpcpg.evaluation.rollout import LEGS
-from mlpcpg.evaluation.schema import FREQUENCY_SOURCES
-from mlpcpg.settings.evaluation import GAIT_SPEEDS, EvalSettings
+from mlpcpg.policies.build import build_actor
+from mlpcpg.settings.configurations import CONFIGURATIONS
+from mlpcpg.settings.evaluation_settings import GAIT_SPEEDS, EvalSettings
 
 DT = 0.04  # [s]
 MASS = 42.0  # [kg]
@@ -168,11 +168,11 @@ def test_settings_reject_bad_values():
 
 
 def test_rollout_records_foot_positions_on_the_ground(cpg_actor):
+    from mlpcpg.evaluation.evaluation_env import evaluation_env
     from mlpcpg.evaluation.rollout import rollout
     from mlpcpg.robot import FOOT
-    from mlpcpg.settings.evaluation import make_env
 
-    env = make_env(1.0)
+    env = evaluation_env(1.0)
     try:
         trace = rollout(cpg_actor, env, 0, np.array([1.0, 0.0, 0.0]), steps=10)
     finally:

@@ -6,11 +6,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from mlpcpg.actor_spec import build_actor
-from mlpcpg.configurations import CONFIGURATIONS, RETIRED_CONFIGURATIONS
 from mlpcpg.evaluation import locomotion, signals
 from mlpcpg.evaluation.rollout import LEGS
-from mlpcpg.settings.evaluation import EvalSettings
+from mlpcpg.policies.build import build_actor
+from mlpcpg.settings.configurations import CONFIGURATIONS, RETIRED_CONFIGURATIONS
+from mlpcpg.settings.evaluation_settings import EvalSettings
 
 DATA = Path(__file__).parent / "data"
 FS = 25.0  # [Hz]

@@ -7,12 +7,12 @@ import pandas as pd
 import pytest
 from helpers import distance_to_path
 
-from mlpcpg.evaluation import curves, trajectory
+from mlpcpg.evaluation import curves, target_following
 
 
-@pytest.mark.parametrize("name", list(trajectory.CURVES))
+@pytest.mark.parametrize("name", list(target_following.CURVES))
 def test_named_curves_start_at_the_origin_and_are_finite(name):
-    resolved, curve = trajectory.resolve_curve(name)
+    resolved, curve = target_following.resolve_curve(name)
     assert resolved == name
     points = curve(np.linspace(0, 1, 101))
     assert points.shape == (101, 2) and np.all(np.isfinite(points))
@@ -21,41 +21,41 @@ def test_named_curves_start_at_the_origin_and_are_finite(name):
 
 def test_unknown_curve_names_the_allowed_ones():
     with pytest.raises(ValueError, match=r"unknown trajectory 'spiral'.*square_wave.*clover"):
-        trajectory.resolve_curve("spiral")
+        target_following.resolve_curve("spiral")
 
 
 def test_any_callable_curve_works():
     def line(u):
         return np.stack([4.0 * u, np.zeros_like(u)], axis=-1)
 
-    name, curve = trajectory.resolve_curve(line)
+    name, curve = target_following.resolve_curve(line)
     assert name == "line" and curve is line
-    target = trajectory.MovingTarget(line, speed=0.5)
+    target = target_following.MovingTarget(line, speed=0.5)
     assert target.arc[-1] == pytest.approx(4.0)
     np.testing.assert_allclose(target.position(2.0), [1.0, 0.0], atol=1e-9)
     np.testing.assert_allclose(target.position(100.0), [4.0, 0.0])  # stops at the end
     with pytest.raises(ValueError, match="planar points"):
-        trajectory.MovingTarget(lambda u: u, 1.0)
+        target_following.MovingTarget(lambda u: u, 1.0)
 
 
 def test_square_wave_target_moves_at_constant_speed_along_corners():
-    target = trajectory.MovingTarget(curves.square_wave, speed=1.0)
+    target = target_following.MovingTarget(curves.square_wave, speed=1.0)
     assert target.arc[-1] == pytest.approx(12.0, abs=0.01)
     np.testing.assert_allclose(target.position(2.5), [2.0, 0.5], atol=0.01)
 
 
 def test_command_moves_toward_the_target_and_is_bounded():
-    ahead = trajectory.command_toward([2.0, 0.0], [0.0, 0.0], 0.0)
+    ahead = target_following.command_toward([2.0, 0.0], [0.0, 0.0], 0.0)
     np.testing.assert_allclose(ahead, [2.0, 0.0, 0.0])
-    left = trajectory.command_toward([0.5, 0.5], [0.0, 0.0], 0.0)
+    left = target_following.command_toward([0.5, 0.5], [0.0, 0.0], 0.0)
     assert left[0] == pytest.approx(0.5) and left[1] == pytest.approx(0.5)
     assert left[2] == pytest.approx(math.pi / 4)  # turn left, toward the target
     # the target is expressed in the base frame: robot facing +y, target at +y is ahead
-    turned = trajectory.command_toward([0.0, 3.0], [0.0, 1.0, 0.5], math.pi / 2)
+    turned = target_following.command_toward([0.0, 3.0], [0.0, 1.0, 0.5], math.pi / 2)
     np.testing.assert_allclose(turned, [2.0, 0.0, 0.0], atol=1e-12)
-    far = trajectory.command_toward([10.0, -30.0], [0.0, 0.0], 0.0)
+    far = target_following.command_toward([10.0, -30.0], [0.0, 0.0], 0.0)
     np.testing.assert_allclose(far, [4.0, -0.75, -1.0])
-    behind = trajectory.command_toward([-5.0, 0.1], [0.0, 0.0], 0.0)
+    behind = target_following.command_toward([-5.0, 0.1], [0.0, 0.0], 0.0)
     np.testing.assert_allclose(behind, [-1.0, 0.1, 1.0])
 
 
@@ -80,14 +80,14 @@ def test_straight_line_walker_has_known_tracking_and_path_completed():
         "target_y": 0.0, "command_vx": 1.0, "command_vy": 0.3, "vx": 0.8, "vy": 0.0,
         "fell": False,
     })
-    summary = trajectory.summarise(rows, line, target_speed=0.8)
+    summary = target_following.summarise(rows, line, target_speed=0.8)
     assert summary["trajectory"] == "line"
     assert summary["tracking_error"] == pytest.approx(0.2)
     assert summary["path_completed"] == pytest.approx(0.5, abs=0.01)  # 4 of 8 m in 5 s
     assert math.isnan(summary["fall_time"]) and summary["fell"] is False
     assert summary["velocity_tracking_error"] == pytest.approx(math.hypot(0.2, 0.3))
     fallen = rows[rows["time"] < 2.0].assign(fell=lambda r: r["time"] >= 1.96)
-    summary = trajectory.summarise(fallen, line, target_speed=0.8)
+    summary = target_following.summarise(fallen, line, target_speed=0.8)
     assert summary["fall_time"] == pytest.approx(2.0) and summary["fell"] is True
     assert summary["path_completed"] == pytest.approx(0.2, abs=0.01)  # 1.6 of 8 m
 
@@ -105,7 +105,7 @@ def test_a_robot_left_behind_is_not_credited_with_the_path():
         "target_y": 0.0, "command_vx": 1.0, "command_vy": 0.0, "vx": 0.0, "vy": 0.0,
         "fell": False,
     })
-    summary = trajectory.summarise(rows, line, target_speed=0.8)
+    summary = target_following.summarise(rows, line, target_speed=0.8)
     moving = target[0.8 * t < 8.0]
     assert summary["tracking_error"] == pytest.approx(np.sqrt(np.mean(moving**2)))
     assert summary["path_completed"] == pytest.approx(0.3 / 8.0, abs=0.005)

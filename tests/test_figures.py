@@ -11,20 +11,20 @@ import pandas as pd
 import pytest
 from matplotlib import image
 
-from mlpcpg.actor_spec import build_actor
 from mlpcpg.checkpoint import save_checkpoint
 from mlpcpg.cli import main
-from mlpcpg.configurations import CONFIGURATIONS
-from mlpcpg.evaluation.schema import TABLES
+from mlpcpg.evaluation.columns import TABLES
 from mlpcpg.evaluation.statistics import estimate, iqm
 from mlpcpg.figures import cpg_demo, overlays
 from mlpcpg.figures.catalog import FIGURE_CATALOG, SCENARIOS
+from mlpcpg.figures.figure_inputs import seed_statistics, table_columns
 from mlpcpg.figures.gait import figure_8
 from mlpcpg.figures.make import FIGURES, FigureInputs, make_all_figures
 from mlpcpg.figures.snapshots import record_snapshots
-from mlpcpg.figures.tables import seed_statistics, table_columns
 from mlpcpg.figures.trainers import learning_curve, run_label, step_axis_scale, trainer_comparison
-from mlpcpg.settings.train import TrainConfig
+from mlpcpg.policies.build import build_actor
+from mlpcpg.settings.configurations import CONFIGURATIONS
+from mlpcpg.settings.train_config import TrainConfig
 
 SEEDS = (0, 1)
 SPEEDS = (0.5, 1.0, 2.0, 3.0, 4.0)

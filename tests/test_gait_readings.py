@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 
 from mlpcpg import robot
-from mlpcpg.actor_spec import build_actor
-from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.contract import LEGS
 from mlpcpg.evaluation import gait_readings as gait
+from mlpcpg.evaluation.evaluation_env import evaluation_env
 from mlpcpg.evaluation.signals import duty_factors
-from mlpcpg.settings.evaluation import make_env
+from mlpcpg.policies.build import build_actor
+from mlpcpg.settings.configurations import CONFIGURATIONS
 
 DT = 0.04  # [s] 25 Hz policy
 PERIOD, HALF = 20, 10  # samples: a 0.8 s stride, half of it
@@ -183,7 +183,7 @@ def test_gait_readings_of_a_synthetic_trot():
 
 def test_recorded_rollout_of_an_untrained_policy():
     actor = build_actor(CONFIGURATIONS["adaptive-curve"].spec())
-    env = make_env(2.0)
+    env = evaluation_env(2.0)
     try:
         trace, signals = gait.record_gait(actor, env, 0, np.array([1.0, 0.0, 0.0]), steps=40)
     finally:

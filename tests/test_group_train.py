@@ -1,4 +1,5 @@
-"""A group of runs in one learner (mlpcpg/training/group.py): run folders, determinism, resume."""
+"""A group of runs in one learner (mlpcpg/training/group_sac_algorithm.py): run folders,
+determinism, resume."""
 
 import json
 import random
@@ -17,7 +18,7 @@ import torch
 
 from mlpcpg.checkpoint import load_checkpoint, load_policy, save_checkpoint
 from mlpcpg.cli import main
-from mlpcpg.settings.train import TrainConfig
+from mlpcpg.settings.train_config import TrainConfig
 from mlpcpg.training.dispatch import run_folders, train, train_group, trainer
 from mlpcpg.training.run_folder import NEXT_CHECKPOINT, settle_checkpoints
 

@@ -8,7 +8,7 @@ from helpers import neuron_readings
 
 from mlpcpg.envs.jueying import OBS_DIM
 from mlpcpg.policies.mlp_cpg import MLPCPGActor
-from mlpcpg.settings.actor import INITIAL_AMPLITUDE
+from mlpcpg.settings.actor_bounds import INITIAL_AMPLITUDE
 
 
 def test_uncoupled_neurons_run_at_the_intrinsic_frequency():

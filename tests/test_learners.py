@@ -16,7 +16,7 @@ from mlpcpg.rl.batch_renorm import EPS, MOMENTUM, BatchRenorm
 from mlpcpg.rl.critic import TwinQ
 from mlpcpg.rl.ensemble import StackedSAC
 from mlpcpg.rl.sac import SAC, SACConfig
-from mlpcpg.settings.train import TrainConfig
+from mlpcpg.settings.train_config import TrainConfig
 from mlpcpg.training.dispatch import train, trainer
 from mlpcpg.training.loop import TrainingLoop
 

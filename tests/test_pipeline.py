@@ -176,7 +176,7 @@ def test_the_paper_config_meets_the_experiment_design():
     settings, the Fig. 4 filters, the paper's CPG start and learned coupling, and section IV's
     evaluation protocol (speed sweep 0-4 m/s in 0.5 m/s steps, 10 s per speed; robustness at
     1 m/s, 10 s, at least 10 trials)."""
-    from mlpcpg.settings.train import TrainConfig
+    from mlpcpg.settings.train_config import TrainConfig
 
     config = merged(yaml.safe_load(DEFAULT.read_text()), yaml.safe_load(PAPER.read_text()))
     assert config["configurations"] == ["fixed-1.5hz", "fixed-3hz", "adaptive-curve",
@@ -217,7 +217,7 @@ def test_the_default_config_marks_each_departure_that_paper_yaml_restores():
 
 
 def test_schema_names_exactly_the_known_configurations():
-    from mlpcpg.configurations import CONFIGURATIONS
+    from mlpcpg.settings.configurations import CONFIGURATIONS
 
     schema = yaml.safe_load(SCHEMA.read_text())
     assert schema["properties"]["configurations"]["items"]["enum"] == list(CONFIGURATIONS)
@@ -230,9 +230,9 @@ def test_the_committed_schema_is_generated_from_the_dataclasses():
     the machine facts, nested as TrainConfig nests them: every SACConfig field under `sac`
     (as the flat `mlpcpg train` option), every PPOConfig field under `ppo`."""
     from mlpcpg.pipeline_schema import NOT_TRAIN_KEYS, schema_text
-    from mlpcpg.settings.ppo import PPOConfig
-    from mlpcpg.settings.sac import SACConfig
-    from mlpcpg.settings.train import NEUTRAL, TrainConfig
+    from mlpcpg.settings.ppo_config import PPOConfig
+    from mlpcpg.settings.sac_config import SACConfig
+    from mlpcpg.settings.train_config import NEUTRAL, TrainConfig
 
     assert SCHEMA.read_text() == schema_text(), \
         "stale schema: run python -m mlpcpg.pipeline_schema --write"

@@ -5,16 +5,17 @@ import math
 import pytest
 import torch
 
-from mlpcpg.actor_spec import ActorSpec, build_actor
-from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.contract import POLICY_DT
 from mlpcpg.cpg import hopf_step
 from mlpcpg.envs.jueying import OBS_DIM
 from mlpcpg.policies.base import LOG_STD_MAX, LOG_STD_MIN, sample_squashed
+from mlpcpg.policies.build import build_actor
 from mlpcpg.policies.mlp_cpg import MAX_FREQUENCY, MLPCPGActor
 from mlpcpg.rl.sac import SAC, SACConfig
-from mlpcpg.settings.actor import KAPPA_RANGE, PRUNED_AT
-from mlpcpg.settings.train import TrainConfig
+from mlpcpg.settings.actor_bounds import KAPPA_RANGE, PRUNED_AT
+from mlpcpg.settings.actor_spec import ActorSpec
+from mlpcpg.settings.configurations import CONFIGURATIONS
+from mlpcpg.settings.train_config import TrainConfig
 
 
 def _batch(actor, n=8):

@@ -13,16 +13,16 @@ from outputs import comparable
 from tensordict import TensorDict
 
 from mlpcpg.checkpoint import load_checkpoint, load_policy
-from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.envs.jueying import OBS_DIM, make_env
 from mlpcpg.envs.vec_env import OBS_GROUP, JueyingVecEnv
 from mlpcpg.rl.ppo.algorithm import successor_positions
-from mlpcpg.rl.ppo.config import make_runner, runner_config
 from mlpcpg.rl.ppo.cpg_env import STATE_GROUP, CPGStateEnv
 from mlpcpg.rl.ppo.mirror import mirror_batch
 from mlpcpg.rl.ppo.models import CPGActorModel
-from mlpcpg.settings.ppo import PPOConfig
-from mlpcpg.settings.train import TrainConfig
+from mlpcpg.rl.ppo.runner_config import make_runner, runner_config
+from mlpcpg.settings.configurations import CONFIGURATIONS
+from mlpcpg.settings.ppo_config import PPOConfig
+from mlpcpg.settings.train_config import TrainConfig
 from mlpcpg.symmetry import action_mirror, observation_mirror
 from mlpcpg.training.dispatch import train
 

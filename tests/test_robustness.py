@@ -8,18 +8,15 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from mlpcpg.envs.config import TERRAINS, EnvConfig
 from mlpcpg.envs.simulator import pybullet as p
 from mlpcpg.envs.terrain import make_terrain
-from mlpcpg.envs.terrain_specs import (
-    TERRAIN_SPECS,
-    BlockField,
-    Flat,
-    SmoothBumpField,
-    Stairs,
-)
 from mlpcpg.evaluation import robustness
-from mlpcpg.evaluation.robustness_scenes import (
+from mlpcpg.evaluation.robustness_table import write_robustness_table
+from mlpcpg.evaluation.table_files import write_table
+from mlpcpg.seeds import robustness_trial_seed
+from mlpcpg.settings.env_config import TERRAINS, EnvConfig
+from mlpcpg.settings.evaluation_settings import EvalSettings
+from mlpcpg.settings.robustness_scenes import (
     GRADED_SCENES,
     PAPER_SCENES,
     SCENE_SETS,
@@ -27,10 +24,13 @@ from mlpcpg.evaluation.robustness_scenes import (
     commanded_distance,
     robustness_success,
 )
-from mlpcpg.evaluation.robustness_table import write_robustness_table
-from mlpcpg.evaluation.tables import write_table
-from mlpcpg.seeds import robustness_trial_seed
-from mlpcpg.settings.evaluation import EvalSettings
+from mlpcpg.settings.terrain_specs import (
+    TERRAIN_SPECS,
+    BlockField,
+    Flat,
+    SmoothBumpField,
+    Stairs,
+)
 
 FIELDS = {name: spec for name, spec in TERRAIN_SPECS.items()
           if isinstance(spec, BlockField | SmoothBumpField)}

@@ -15,7 +15,7 @@ import yaml
 
 from mlpcpg.cli import main
 from mlpcpg.provenance import now_iso
-from mlpcpg.settings.train import TrainConfig
+from mlpcpg.settings.train_config import TrainConfig
 from mlpcpg.status import (
     PIPELINE_CONFIGS,
     checkpoint_settings,

@@ -11,14 +11,14 @@ from helpers import GaussianMLPActor
 
 from mlpcpg.contract import OBS_DIM
 from mlpcpg.cpg import hopf_step, wrap_phase
-from mlpcpg.envs.config import InitDistribution
 from mlpcpg.envs.jueying import JueyingEnv
 from mlpcpg.policies.mlp_cpg import MLPCPGActor, trot_phases
 from mlpcpg.policies.phase_mlp import PhaseMLPActor
 from mlpcpg.rl.ensemble import StackedSAC
 from mlpcpg.rl.sac import SAC, SACConfig
 from mlpcpg.robot import CPG_OFFSET_PER_LEG
-from mlpcpg.settings.train import TrainConfig
+from mlpcpg.settings.env_config import InitDistribution
+from mlpcpg.settings.train_config import TrainConfig
 from mlpcpg.symmetry import action_mirror, joint_mirror, leg_swap, observation_mirror
 
 

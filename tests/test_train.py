@@ -25,14 +25,14 @@ from outputs import comparable
 from mlpcpg.checkpoint import CheckpointError, load_checkpoint, load_policy, save_checkpoint
 from mlpcpg.cli import main
 from mlpcpg.divergence import DivergenceError
-from mlpcpg.evaluation.schema import MOTION_SOURCES, WALK_FREQUENCIES
+from mlpcpg.evaluation.columns import MOTION_SOURCES, WALK_FREQUENCIES
 from mlpcpg.evaluation.statistics import format_rate, wilson_interval
 from mlpcpg.evaluation.walk_checks import GAIT_TITLE, WALK_CHECK_MODES, walk_check_markdown
-from mlpcpg.figures.tables import run_identity
+from mlpcpg.figures.figure_inputs import run_identity
 from mlpcpg.policies.mlp_cpg import trot_phases
 from mlpcpg.rl.sac import SACConfig
-from mlpcpg.settings.actor import PRUNED_AT
-from mlpcpg.settings.train import NEUTRAL, TrainConfig
+from mlpcpg.settings.actor_bounds import PRUNED_AT
+from mlpcpg.settings.train_config import NEUTRAL, TrainConfig
 from mlpcpg.training.dispatch import train, trainer
 from mlpcpg.training.progress import (
     LEARNING,

@@ -11,10 +11,8 @@ import pytest
 from helpers import gif_frames, policy_file
 from PIL import Image
 
-from mlpcpg.actor_spec import build_actor
 from mlpcpg.checkpoint import CheckpointError
 from mlpcpg.cli import main
-from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.evaluation.rollout import rollout
 from mlpcpg.figures.catalog import SCENARIOS
 from mlpcpg.figures.scene import (
@@ -24,7 +22,9 @@ from mlpcpg.figures.scene import (
     scene_env,
 )
 from mlpcpg.figures.video import END_HOLD_S, record_video
-from mlpcpg.settings.video import VideoSettings, frame_stride
+from mlpcpg.policies.build import build_actor
+from mlpcpg.settings.configurations import CONFIGURATIONS
+from mlpcpg.settings.video_settings import VideoSettings, frame_stride
 
 TINY = {"width": 64, "height": 48}  # [px]
 

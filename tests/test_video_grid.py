@@ -18,7 +18,7 @@ from mlpcpg.figures.video_grid import (
     panel_origins,
     record_video_grid,
 )
-from mlpcpg.settings.video import VideoSettings
+from mlpcpg.settings.video_settings import VideoSettings
 
 W, H = 64, 48  # [px] of a panel
 

@@ -9,17 +9,17 @@ import numpy as np
 import pytest
 import torch
 
-from mlpcpg.actor_spec import build_actor
 from mlpcpg.checkpoint import load_policy
 from mlpcpg.cli import main
-from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.cpg import wrap_phase
-from mlpcpg.envs.config import InitDistribution
 from mlpcpg.envs.jueying import OBS_DIM, make_env
 from mlpcpg.evaluation.walking import heading_hold
+from mlpcpg.policies.build import build_actor
 from mlpcpg.policies.mlp_cpg import MLPCPGActor, trot_phases
 from mlpcpg.rl.sac import SAC, SACConfig
-from mlpcpg.settings.train import TrainConfig
+from mlpcpg.settings.configurations import CONFIGURATIONS
+from mlpcpg.settings.env_config import InitDistribution
+from mlpcpg.settings.train_config import TrainConfig
 from mlpcpg.training.dispatch import trainer
 
 

@@ -1,17 +1,4 @@
-"""Simulation environments.
-
-`EnvConfig` and `InitDistribution` load at once; `JueyingEnv` (PyBullet, the filters) loads on
-first use, so settings that name an env config do not pay for the physics.
+"""Simulation environments: the PyBullet env (`jueying`), its terrains, disturbances, filters
+and reward terms, and many envs stepped in worker processes (`vec_env`). Their settings
+(`EnvConfig`, the terrain specs) are in mlpcpg.settings, torch- and physics-free.
 """
-
-from mlpcpg.envs.config import EnvConfig, InitDistribution
-
-__all__ = ["EnvConfig", "InitDistribution", "JueyingEnv"]
-
-
-def __getattr__(name: str):
-    if name == "JueyingEnv":
-        from mlpcpg.envs.jueying import JueyingEnv
-
-        return JueyingEnv
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

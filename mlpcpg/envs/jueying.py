@@ -28,12 +28,12 @@ import numpy as np
 
 from mlpcpg import robot
 from mlpcpg.contract import N_JOINTS, OBS_DIM, OBS_ROBOT_DIM
-from mlpcpg.envs.config import EnvConfig, InitDistribution
 from mlpcpg.envs.filters import ButterworthFilter
 from mlpcpg.envs.rewards import RewardInputs, compute_reward
 from mlpcpg.envs.scenarios import CubeThrower, Payload
 from mlpcpg.envs.simulator import pybullet as p
 from mlpcpg.envs.terrain import make_terrain
+from mlpcpg.settings.env_config import EnvConfig, InitDistribution
 
 
 class BodyState(NamedTuple):

@@ -1,7 +1,7 @@
 """The test terrains' PyBullet bodies: flat plane, block fields, smooth-bump fields, stairs.
 
 The geometry (sizes, seeded heights, the ground height under a point) is defined once in
-mlpcpg/envs/terrain_specs.py, with what the paper supports and what the project chose; this
+mlpcpg/settings/terrain_specs.py, with what the paper supports and what the project chose; this
 module only builds it. Every terrain lies on the plane z = 0 and answers `height_at(x, y)`
 [m], the ground height under a world point.
 """
@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from mlpcpg.envs.simulator import pybullet as p
-from mlpcpg.envs.terrain_specs import (
+from mlpcpg.settings.terrain_specs import (
     TERRAIN_SPECS,
     BlockField,
     SmoothBumpField,

@@ -21,13 +21,13 @@ import numpy as np
 import pandas as pd
 
 from mlpcpg.evaluation import claims, statistics
+from mlpcpg.evaluation.columns import PER_SEED_COLUMNS, SUMMARY_COLUMNS
 from mlpcpg.evaluation.locomotion import POWER_MODEL
 from mlpcpg.evaluation.metrics import NO_FALL_RATE, RATES, SUCCESS_RATE, TRIALS, folder_metrics
-from mlpcpg.evaluation.robustness_scenes import PAPER_SCENES
-from mlpcpg.evaluation.schema import PER_SEED_COLUMNS, SUMMARY_COLUMNS
-from mlpcpg.evaluation.tables import read_provenance
+from mlpcpg.evaluation.table_files import read_provenance
 from mlpcpg.io import atomic_write_json, atomic_write_text
 from mlpcpg.provenance import now_iso, provenance
+from mlpcpg.settings.robustness_scenes import PAPER_SCENES
 
 LOW_SPEED_MAX = 1.0  # [m/s] commanded speeds in (0, LOW_SPEED_MAX] are the "low speeds"
 

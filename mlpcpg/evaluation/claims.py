@@ -31,9 +31,9 @@ import numpy as np
 import pandas as pd
 
 from mlpcpg.evaluation import statistics
+from mlpcpg.evaluation.columns import CLAIMS_COLUMNS
 from mlpcpg.evaluation.metrics import SUCCESS_RATE, TRAINED_SPEED, speed_label
-from mlpcpg.evaluation.robustness_scenes import PAPER_SCENES, PROGRESS_FRACTION
-from mlpcpg.evaluation.schema import CLAIMS_COLUMNS
+from mlpcpg.settings.robustness_scenes import PAPER_SCENES, PROGRESS_FRACTION
 
 REPRODUCED, NOT_REPRODUCED, INCONCLUSIVE = "reproduced", "not reproduced", "inconclusive"
 NOT_TESTABLE = "not testable at this budget"

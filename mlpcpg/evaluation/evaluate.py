@@ -23,13 +23,14 @@ import pandas as pd
 import torch
 
 from mlpcpg.checkpoint import load_policy
-from mlpcpg.evaluation import interpret, locomotion, robustness, trajectory
+from mlpcpg.evaluation import interpret, locomotion, robustness, target_following
+from mlpcpg.evaluation.columns import PROVENANCE
 from mlpcpg.evaluation.curves import CURVES, Curve
-from mlpcpg.evaluation.schema import PROVENANCE
-from mlpcpg.evaluation.tables import write_table
+from mlpcpg.evaluation.evaluation_env import initial_cpg, trained_env
+from mlpcpg.evaluation.table_files import write_table
 from mlpcpg.io import atomic_write_json
 from mlpcpg.provenance import now_iso, provenance
-from mlpcpg.settings.evaluation import SUITES, EvalSettings, initial_cpg, trained_env
+from mlpcpg.settings.evaluation_settings import SUITES, EvalSettings
 
 
 def resolve_suites(names: Sequence[str]) -> tuple[str, ...]:
@@ -52,7 +53,7 @@ def evaluate(checkpoint: Path, out: Path, suites: Sequence[str] = ("all",),
     simulation."""
     settings = settings or EvalSettings()
     chosen = resolve_suites(suites)
-    curves = [trajectory.resolve_curve(name) for name in trajectories]
+    curves = [target_following.resolve_curve(name) for name in trajectories]
     actor, payload = load_policy(checkpoint, expected_configuration)
     Path(out).mkdir(parents=True, exist_ok=True)
     started = now_iso()
@@ -70,7 +71,7 @@ def evaluate(checkpoint: Path, out: Path, suites: Sequence[str] = ("all",),
                          "paper_cpg_start_sweep": "sweep" in chosen
                          and initial_cpg(actor) not in ("paper", "none")},
          "definitions": {"cost_of_transport": locomotion.POWER_MODEL,
-                         "command_law": trajectory.COMMAND_LAW},
+                         "command_law": target_following.COMMAND_LAW},
          "checkpoint_provenance": payload.get("provenance")},
         settings.seed, started)
     written.append(atomic_write_json(Path(out) / PROVENANCE, record))
@@ -92,11 +93,11 @@ def _run_suites(actor: torch.nn.Module, suites: set[str], settings: EvalSettings
     if "gait" in suites:
         tables["gait.csv"] = locomotion.gait(traces, actor, settings)
     if "trajectory" in suites:
-        rows = {name: trajectory.follow(actor, curve, settings, trained)
+        rows = {name: target_following.follow(actor, curve, settings, trained)
                 for name, curve in curves}
         tables["trajectory.csv"] = pd.concat(rows.values(), ignore_index=True)
         tables["trajectory_summary.csv"] = pd.DataFrame(
-            [trajectory.summarise(rows[name], curve, settings.target_speed)
+            [target_following.summarise(rows[name], curve, settings.target_speed)
              for name, curve in curves])
     if "robustness" in suites:
         tables["robustness.csv"] = robustness.robustness(actor, settings, trained)

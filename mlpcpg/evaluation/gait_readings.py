@@ -34,8 +34,8 @@ from mlpcpg import robot
 from mlpcpg.contract import LEGS
 from mlpcpg.envs.jueying import JueyingEnv
 from mlpcpg.envs.simulator import pybullet as p
+from mlpcpg.evaluation.columns import READING_PREFIX
 from mlpcpg.evaluation.rollout import CommandFn, rollout
-from mlpcpg.evaluation.schema import READING_PREFIX
 from mlpcpg.evaluation.signals import duty_factors, touchdowns, without_bounces
 
 SATURATION_SHARE = 0.95  # a sample is saturated at |tau| >= this share of the joint's limit

@@ -32,7 +32,7 @@ from torch import nn
 
 from mlpcpg.contract import LEGS
 from mlpcpg.cpg import coupling_term
-from mlpcpg.evaluation.schema import FREQUENCY_SOURCES, MOTION_SOURCES
+from mlpcpg.evaluation.columns import FREQUENCY_SOURCES, MOTION_SOURCES
 from mlpcpg.policies.mlp_cpg import N_OSC, MLPCPGActor
 from mlpcpg.robot import JOINT_KINDS
 

@@ -20,16 +20,11 @@ from torch import nn
 
 from mlpcpg.contract import POLICY_DT
 from mlpcpg.evaluation import signals
+from mlpcpg.evaluation.evaluation_env import cpg_start, evaluation_env, initial_cpg
 from mlpcpg.evaluation.interpret import HIP_PITCH, KNEE, joint_readings, mean_amplitude, phases
 from mlpcpg.evaluation.rollout import LEGS, rollout
 from mlpcpg.policies.mlp_cpg import N_OSC
-from mlpcpg.settings.evaluation import (
-    GAIT_SPEEDS,
-    EvalSettings,
-    cpg_start,
-    initial_cpg,
-    make_env,
-)
+from mlpcpg.settings.evaluation_settings import GAIT_SPEEDS, EvalSettings
 
 N_STATE = 2 * N_OSC  # CPG state columns of a rollout: r (12), theta (12)
 
@@ -43,9 +38,9 @@ def constant_speed_traces(actor: nn.Module, speeds: tuple[float, ...], settings:
                           trained: dict | None = None
                           ) -> tuple[dict[float, pd.DataFrame], float]:
     """One deterministic episode per commanded forward speed [m/s], same seed for all, in the
-    trained environment (`trained`, settings.make_env); returns the traces by speed and the
+    trained environment (`trained`, evaluation_env); returns the traces by speed and the
     robot's total mass [kg]."""
-    env = make_env(settings.sweep_seconds, trained)
+    env = evaluation_env(settings.sweep_seconds, trained)
     try:
         traces = {v: rollout(actor, env, settings.seed, np.array([v, 0.0, 0.0]))
                   for v in speeds}
@@ -215,7 +210,7 @@ def velocity_ramp(actor: nn.Module, settings: EvalSettings,
     def command(t: float, info: dict) -> np.ndarray:
         return np.array([top * min(t / ramp, 1.0), 0.0, 0.0])
 
-    env = make_env(ramp + settings.ramp_hold_seconds, trained)
+    env = evaluation_env(ramp + settings.ramp_hold_seconds, trained)
     try:
         trace = rollout(actor, env, settings.seed, command)
     finally:

@@ -43,13 +43,13 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from mlpcpg.envs.config import InitDistribution
-from mlpcpg.evaluation.robustness_scenes import (
+from mlpcpg.evaluation.table_files import read_provenance, read_table
+from mlpcpg.settings.env_config import InitDistribution
+from mlpcpg.settings.robustness_scenes import (
     PROGRESS_FRACTION,
     commanded_distance,
     robustness_success,
 )
-from mlpcpg.evaluation.tables import read_provenance, read_table
 
 SWEEP_COLUMNS = ("measured_speed", "cost_of_transport", "step_frequency", "frequency_feedback",
                  "step_length_velocity", "step_length_touchdown", "hip_amplitude",

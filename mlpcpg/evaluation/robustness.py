@@ -1,6 +1,6 @@
 """Robustness tests of section IV-E (Fig. 10) on a policy trained on flat ground.
 
-Scenes (mlpcpg/evaluation/robustness_scenes.py; the terrains in mlpcpg/envs/terrain_specs.py,
+Scenes (mlpcpg/settings/robustness_scenes.py; the terrains in mlpcpg/settings/terrain_specs.py,
 the disturbances in mlpcpg/envs/scenarios.py):
 * the paper's four, the headline rows: uneven_terrain (the project's blocks, heights
   U(0, 0.1) m, from 1 m ahead), perturbation (a 5 kg cube thrown at the trunk every 4 s from a
@@ -26,21 +26,22 @@ import pandas as pd
 from torch import nn
 
 from mlpcpg.evaluation import signals
-from mlpcpg.evaluation.robustness_scenes import (
+from mlpcpg.evaluation.evaluation_env import evaluation_env
+from mlpcpg.evaluation.rollout import distance_along_initial_heading, rollout
+from mlpcpg.seeds import robustness_trial_seed
+from mlpcpg.settings.evaluation_settings import EvalSettings
+from mlpcpg.settings.robustness_scenes import (
     SCENE_SETS,
     SCENES,
     commanded_distance,
     robustness_success,
 )
-from mlpcpg.evaluation.rollout import distance_along_initial_heading, rollout
-from mlpcpg.seeds import robustness_trial_seed
-from mlpcpg.settings.evaluation import EvalSettings, make_env
 
 
 def robustness(actor: nn.Module, settings: EvalSettings,
                trained: dict | None = None) -> pd.DataFrame:
     """robustness.csv: one row per scene (of settings.robustness_scenes) and trial, in the
-    trained environment (`trained`: EnvConfig overrides, settings.make_env) with the scene's
+    trained environment (`trained`: EnvConfig overrides, evaluation_env) with the scene's
     terrain or disturbance added."""
     rows = []
     command = np.array([settings.robustness_speed, 0.0, 0.0])
@@ -54,7 +55,7 @@ def robustness(actor: nn.Module, settings: EvalSettings,
                 if overrides != env_overrides:  # build a new world only when it differs
                     if env is not None:
                         env.close()
-                    env = make_env(settings.robustness_seconds, trained, **overrides)
+                    env = evaluation_env(settings.robustness_seconds, trained, **overrides)
                     env_overrides = overrides
                 trace = rollout(actor, env, seed, command)
                 fell, distance = bool(trace["fell"].any()), distance_along_initial_heading(trace)

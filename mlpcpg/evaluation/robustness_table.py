@@ -23,11 +23,11 @@ from pathlib import Path
 import pandas as pd
 
 from mlpcpg.evaluation.metrics import robustness_trials
-from mlpcpg.evaluation.robustness_scenes import PAPER_SCENES, SCENES
 from mlpcpg.evaluation.statistics import format_rate, wilson_interval
-from mlpcpg.evaluation.tables import read_provenance, read_table
+from mlpcpg.evaluation.table_files import read_provenance, read_table
 from mlpcpg.io import atomic_write_json, atomic_write_text
 from mlpcpg.provenance import provenance
+from mlpcpg.settings.robustness_scenes import PAPER_SCENES, SCENES
 
 #: Column of robustness.csv -> how the table names its rule.
 RULES = {"success": "success (no fall and >= 70 % of the commanded distance)",
@@ -101,7 +101,7 @@ def robustness_markdown(results: list[dict], title: str) -> str:
              "(mlpcpg/evaluation/robustness_table.py). Rows in bold are the paper's tests, "
              "in the project's reading (the headline); the others are the graded terrains "
              "(not from the paper). Geometry and which of it the paper supports: "
-             "mlpcpg/envs/terrain_specs.py.", "",
+             "mlpcpg/settings/terrain_specs.py.", "",
              "Made at commit / on CPU: " + "; ".join(f"`{c}` / {cpu}" for c, cpu in made)
              + ".", ""]
     for rule, name in RULES.items():

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from mlpcpg.evaluation.schema import (
+from mlpcpg.evaluation.columns import (
     GAIT_HEADLINE,
     MOTION_SOURCES,
     READING_PREFIX,

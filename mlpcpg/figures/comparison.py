@@ -17,6 +17,7 @@ import pandas as pd
 
 from mlpcpg import robot
 from mlpcpg.figures import style
+from mlpcpg.figures.figure_inputs import common_grid_curves, one_seed, rows_of, seed_statistics
 from mlpcpg.figures.panels import (
     band_line,
     compared,
@@ -26,7 +27,6 @@ from mlpcpg.figures.panels import (
     series_panel,
     sweep_panel,
 )
-from mlpcpg.figures.tables import common_grid_curves, one_seed, rows_of, seed_statistics
 from mlpcpg.rl.frequency import reference_frequency
 
 VELOCITY_LABEL = "velocity [m/s]"

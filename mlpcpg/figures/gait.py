@@ -17,8 +17,8 @@ from matplotlib.axes import Axes
 
 from mlpcpg.contract import POLICY_DT
 from mlpcpg.figures import style
+from mlpcpg.figures.figure_inputs import one_seed, rows_of, shown_configuration
 from mlpcpg.figures.panels import legend_below, say_why_empty
-from mlpcpg.figures.tables import one_seed, rows_of, shown_configuration
 
 NOTE_WIDTH = 34  # characters per line of a panel's note
 

@@ -21,11 +21,11 @@ import pandas as pd
 from mlpcpg.figures.catalog import FIGURE_CATALOG
 from mlpcpg.figures.comparison import figure_6
 from mlpcpg.figures.cpg_demo import figure_2
+from mlpcpg.figures.figure_inputs import read_evaluations, read_learning_curves, without_falls
 from mlpcpg.figures.frequency_curve import figure_5
 from mlpcpg.figures.gait import figure_8
 from mlpcpg.figures.overlays import figure_1, figure_10
 from mlpcpg.figures.step_length import figure_7
-from mlpcpg.figures.tables import read_evaluations, read_learning_curves, without_falls
 from mlpcpg.figures.trajectory import figure_9
 
 

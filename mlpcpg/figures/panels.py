@@ -9,7 +9,7 @@ import pandas as pd
 from matplotlib.axes import Axes
 
 from mlpcpg.figures import style
-from mlpcpg.figures.tables import seed_statistics
+from mlpcpg.figures.figure_inputs import seed_statistics
 
 
 def band_line(ax: Axes, x: np.ndarray, statistics: pd.DataFrame, configuration: str,

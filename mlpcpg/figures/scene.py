@@ -20,9 +20,9 @@ import numpy as np
 from torch import nn
 
 from mlpcpg.envs.jueying import JueyingEnv, camera_matrices, render_rgb
+from mlpcpg.evaluation.evaluation_env import evaluation_env
 from mlpcpg.evaluation.rollout import rollout
 from mlpcpg.figures.catalog import SCENARIOS
-from mlpcpg.settings.evaluation import make_env
 
 RENDER_FOV_DEG = 60.0  # vertical field of view of `render_rgb`
 CAMERA_YAW_DEG, CAMERA_PITCH_DEG = 0.0, -15.0  # side view, looking slightly down
@@ -46,9 +46,9 @@ def check_scenario(scenario: str) -> None:
 def scene_env(scenario: str, trained: dict, seconds: float) -> JueyingEnv:
     """The environment of catalog scene `scenario`, episodes of `seconds` started at rest with
     mild joint noise (the `forward` preset), in the environment the policy trained in
-    (`trained`: EnvConfig overrides, `mlpcpg.settings.evaluation.trained_env`)."""
+    (`trained`: EnvConfig overrides, `mlpcpg.settings.evaluation_settings.trained_env`)."""
     check_scenario(scenario)
-    return make_env(seconds, trained, **SCENARIOS[scenario].env)
+    return evaluation_env(seconds, trained, **SCENARIOS[scenario].env)
 
 
 @dataclass(frozen=True)

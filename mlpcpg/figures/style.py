@@ -14,8 +14,8 @@ import matplotlib as mpl
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.io import atomic_write
+from mlpcpg.settings.configurations import CONFIGURATIONS
 
 SINGLE_COLUMN = 3.5  # [in]
 DOUBLE_COLUMN = 7.16  # [in]

@@ -14,8 +14,8 @@ import numpy as np
 import pandas as pd
 
 from mlpcpg.figures import style
+from mlpcpg.figures.figure_inputs import one_seed, rows_of, shown_configuration
 from mlpcpg.figures.panels import legend_below, tracking_panel
-from mlpcpg.figures.tables import one_seed, rows_of, shown_configuration
 
 TRACKED = (  # (command column, measured column, axis label)
     ("command_vx", "vx", "$v_x$ [m/s]"),

@@ -25,7 +25,7 @@ import pandas as pd
 from PIL import Image
 
 from mlpcpg.checkpoint import load_policy
-from mlpcpg.envs.config import EnvConfig
+from mlpcpg.evaluation.evaluation_env import initial_cpg, trained_env
 from mlpcpg.evaluation.rollout import rollout
 from mlpcpg.figures.scene import (
     FrameRecorder,
@@ -36,8 +36,8 @@ from mlpcpg.figures.scene import (
 )
 from mlpcpg.io import atomic_write, atomic_write_json
 from mlpcpg.provenance import git_commit, now_iso, provenance
-from mlpcpg.settings.evaluation import initial_cpg, trained_env
-from mlpcpg.settings.video import VideoSettings, frame_stride
+from mlpcpg.settings.env_config import EnvConfig
+from mlpcpg.settings.video_settings import VideoSettings, frame_stride
 
 END_HOLD_S = 1.0  # [s] the last frame stays this long before the GIF starts again
 

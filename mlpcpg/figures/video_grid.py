@@ -24,7 +24,7 @@ from mlpcpg.figures.scene import check_scenario
 from mlpcpg.figures.video import END_HOLD_S, Film, film_episode, write_gif
 from mlpcpg.io import atomic_write, atomic_write_json
 from mlpcpg.provenance import git_commit, now_iso, provenance
-from mlpcpg.settings.video import VideoSettings, check_grid
+from mlpcpg.settings.video_settings import VideoSettings, check_grid
 
 GAP = 4  # [px] between panels and around the grid
 BACKGROUND = (255, 255, 255)

@@ -60,7 +60,7 @@ from mlpcpg.policies.base import (
     mlp,
 )
 from mlpcpg.robot import CPG_OFFSET_PER_LEG
-from mlpcpg.settings.actor import (
+from mlpcpg.settings.actor_bounds import (
     AMPLITUDE_PER_LEG,
     CPG_STARTS,
     INITIAL_AMPLITUDE,

@@ -1,4 +1,5 @@
-"""Experience collection for a group of K runs trained in one learner (mlpcpg.training.group).
+"""Experience collection for a group of K runs trained in one learner
+(mlpcpg.training.group_sac_algorithm).
 
 Each run acts in the learner's process with its own actor (its views of the stacked networks)
 through its own `Collector`, with its own action-noise and CPG-state generators; the physics

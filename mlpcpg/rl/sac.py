@@ -39,7 +39,7 @@ from mlpcpg.policies.base import ActorOutput, sample_squashed
 from mlpcpg.rl.critic import TwinQ
 from mlpcpg.rl.frequency import reference_frequency
 from mlpcpg.rl.optim import FusedAdamW
-from mlpcpg.settings.sac import SACConfig
+from mlpcpg.settings.sac_config import SACConfig
 from mlpcpg.symmetry import action_mirror, observation_mirror
 
 #: A bounded output within this fraction of its range from a bound counts as saturated.

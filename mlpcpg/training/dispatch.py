@@ -9,11 +9,11 @@ from dataclasses import replace
 from pathlib import Path
 
 from mlpcpg.provenance import git_commit, now_iso
-from mlpcpg.settings.train import TrainConfig
-from mlpcpg.training.group import GroupSAC
+from mlpcpg.settings.train_config import TrainConfig
+from mlpcpg.training.group_sac_algorithm import GroupSAC
 from mlpcpg.training.loop import Algorithm, TrainingLoop
 from mlpcpg.training.run_folder import RunFolder
-from mlpcpg.training.sac import SingleSAC
+from mlpcpg.training.sac_algorithm import SingleSAC
 
 
 def algorithm_for(config: TrainConfig, seeds: Sequence[int] | None = None) -> Algorithm:
@@ -21,7 +21,7 @@ def algorithm_for(config: TrainConfig, seeds: Sequence[int] | None = None) -> Al
     if seeds is not None:
         return GroupSAC(config, seeds)
     if config.algo == "ppo":
-        from mlpcpg.training.ppo import PPO  # rsl-rl loads here, for PPO runs only
+        from mlpcpg.training.ppo_algorithm import PPO  # rsl-rl loads here, for PPO runs only
 
         return PPO(config)
     return SingleSAC(config)
@@ -63,9 +63,9 @@ def train(config: TrainConfig, out: Path, resume: bool = False, progress: bool =
 def train_group(config: TrainConfig, seeds: Sequence[int], outs: Sequence[Path],
                 resume: bool = False, progress: bool = True, overwrite: bool = False,
                 tensorboard: bool = True) -> list[Path]:
-    """Train `config` once per seed as one group in one learner (mlpcpg.training.group), each
-    run into its folder of `outs` (the options are `train`'s); returns the runs' final
-    checkpoint paths."""
+    """Train `config` once per seed as one group in one learner
+    (mlpcpg.training.group_sac_algorithm), each run into its folder of `outs` (the options
+    are `train`'s); returns the runs' final checkpoint paths."""
     return trainer(config, outs, seeds, resume=resume, progress=progress, overwrite=overwrite,
                    tensorboard=tensorboard).run()
 

@@ -17,7 +17,7 @@ logged into the runs' states; then the loop
 
 The budget `steps` ends the loop with a final checkpoint, each run's `policy.pt` and `run.json`.
 A killed run resumes from its checkpoint exactly where it was (PPO: on new episodes,
-mlpcpg.training.ppo).
+mlpcpg.training.ppo_algorithm).
 """
 
 from __future__ import annotations
@@ -30,9 +30,9 @@ from typing import Protocol
 from torch import nn
 from tqdm import tqdm
 
-from mlpcpg.actor_spec import ActorSpec
 from mlpcpg.envs.jueying import JueyingEnv
 from mlpcpg.seeds import check_seed_plan
+from mlpcpg.settings.actor_spec import ActorSpec
 from mlpcpg.training.progress import Heartbeat
 from mlpcpg.training.rows import evaluation, log_row
 from mlpcpg.training.run_folder import RunFolder, save_checkpoints, settle_checkpoints

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 from mlpcpg.provenance import now_iso
 
 if TYPE_CHECKING:
-    from mlpcpg.settings.train import TrainConfig
+    from mlpcpg.settings.train_config import TrainConfig
 
 HEARTBEAT_S = 30.0  # [s] of wall time between two reports, at most
 HEARTBEAT_STEPS = 1000  # [env steps] between two reports, at most

@@ -9,7 +9,7 @@ from torch import nn
 from mlpcpg.envs.jueying import JueyingEnv
 from mlpcpg.evaluation.walking import evaluate_turning, evaluate_walking
 from mlpcpg.seeds import selection_seed
-from mlpcpg.settings.train import TrainConfig
+from mlpcpg.settings.train_config import TrainConfig
 
 
 def log_row(step: int, episodes: int, interval: dict[str, list[float]]) -> dict:

@@ -36,7 +36,7 @@ from mlpcpg.provenance import (
     arithmetic_changes,
     provenance,
 )
-from mlpcpg.settings.train import NEUTRAL, RETIRED_KEYS, TrainConfig
+from mlpcpg.settings.train_config import NEUTRAL, RETIRED_KEYS, TrainConfig
 from mlpcpg.training.progress import format_progress, progress_record
 from mlpcpg.training.run_state import RunState
 

@@ -15,7 +15,8 @@ import pytest
 import torch
 
 from mlpcpg import robot
-from mlpcpg.envs import EnvConfig, InitDistribution, JueyingEnv
+from mlpcpg.envs.jueying import JueyingEnv
+from mlpcpg.settings.env_config import EnvConfig, InitDistribution
 
 pytestmark = pytest.mark.benchmark
 

@@ -1,6 +1,6 @@
-"""Many runs in one learner (mlpcpg/training/group.py): the stacked update and the machine's
-throughput, against single runs. Run on an otherwise idle machine: the ratios are those of the
-cores the runs share.
+"""Many runs in one learner (mlpcpg/training/group_sac_algorithm.py): the stacked update and
+the machine's throughput, against single runs. Run on an otherwise idle machine: the ratios
+are those of the cores the runs share.
 
 * `test_stacked_update_time_per_run`: one `StackedSAC.update` of K runs at the paper's sizes,
   per run, against one `SAC.update` measured in the same test, and the fraction of the matmul
@@ -25,7 +25,7 @@ from mlpcpg.envs.jueying import OBS_DIM
 from mlpcpg.policies.mlp_cpg import MLPCPGActor
 from mlpcpg.rl.ensemble import StackedSAC
 from mlpcpg.rl.sac import SAC, SACConfig
-from mlpcpg.settings.train import TrainConfig
+from mlpcpg.settings.train_config import TrainConfig
 from mlpcpg.training.dispatch import run_folders, train_group
 
 from .test_bench_sac import ACTION_DIM, BATCH, _batch, matmul_flops_per_second, update_flops

@@ -11,7 +11,7 @@ from dataclasses import replace
 import pandas as pd
 import pytest
 
-from mlpcpg.settings.train import TrainConfig
+from mlpcpg.settings.train_config import TrainConfig
 from mlpcpg.training.dispatch import train
 
 pytestmark = pytest.mark.benchmark

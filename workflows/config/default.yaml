@@ -46,7 +46,7 @@ train:
                              # 2018), the lever that made the policy turn both ways
     temporal_weight: 0.1  # not from the paper: lambda_T of eq. 4 at 100x Table III's 1e-3; with
                           # it the oscillators, not the setpoint chi, move the joints
-evaluate:  # section IV protocol (mlpcpg.settings.evaluation)
+evaluate:  # section IV protocol (mlpcpg.settings.evaluation_settings)
   seed: 0
   speed_step: 0.5  # [m/s] sweep 0, 0.5, ..., max_speed
   max_speed: 4.0  # [m/s]

@@ -17,7 +17,7 @@ import shlex
 import sys
 from pathlib import Path
 
-from mlpcpg.evaluation.schema import AGGREGATE_TABLES, TABLES
+from mlpcpg.evaluation.columns import AGGREGATE_TABLES, TABLES
 from mlpcpg.evaluation.walk_checks import WALK_CHECK_MODES
 from mlpcpg.figures.catalog import FIGURE_CATALOG, SCENARIOS
 
@@ -44,9 +44,9 @@ def check_config():
     """What the JSON schema cannot express: the checks of the dataclasses the jobs build
     (non-finite numbers, cross-field rules), run at parse time so that a bad value fails
     before any job; and cross-field checks of the pipeline config itself."""
-    from mlpcpg.settings.evaluation import EvalSettings
-    from mlpcpg.settings.video import VideoSettings
-    from mlpcpg.settings.train import TrainConfig
+    from mlpcpg.settings.evaluation_settings import EvalSettings
+    from mlpcpg.settings.video_settings import VideoSettings
+    from mlpcpg.settings.train_config import TrainConfig
 
     try:
         for name in config["configurations"]:
@@ -95,7 +95,7 @@ def train_options():
     SAC settings (train.sac) as flat as the command line has them (`--learning-rate`), the PPO
     settings (train.ppo) as `--ppo-<name>` and only for a PPO run; a retired key (which the
     schema allows only at the value that changes nothing) as none."""
-    from mlpcpg.settings.train import RETIRED_KEYS
+    from mlpcpg.settings.train_config import RETIRED_KEYS
 
     train = config["train"]
     run = {key: value for key, value in train.items()
@@ -141,7 +141,7 @@ def eval_dirs():
 
 
 def eval_tables():
-    """Every evaluation table (mlpcpg/evaluation/schema.py TABLES) of every run."""
+    """Every evaluation table (mlpcpg/evaluation/columns.py TABLES) of every run."""
     return [f"{folder}/{name}" for folder in eval_dirs() for name in TABLES]
 
 

@@ -38,7 +38,7 @@ else:
 
     rule train_group:
         """SAC training of every seed of one configuration as one group in one learner
-        (mlpcpg/training/group.py): the same run folders, the same resume (every run's
+        (mlpcpg/training/group_sac_algorithm.py): the same run folders, the same resume (every run's
         checkpoint.pt, written together, none of them an output), one job.
 
         The process collector's work (stepping the group's environments) goes to one worker

@@ -29,7 +29,7 @@ properties:
     description: >
       How the runs are trained: `per-run`, one `train` job per configuration and seed, or
       `per-configuration`, one `train_group` job per configuration training all its seeds in
-      one learner (`mlpcpg train --seeds`, mlpcpg/training/group.py), each run into its own
+      one learner (`mlpcpg train --seeds`, mlpcpg/training/group_sac_algorithm.py), each run into its own
       folder as `per-run` writes it (SAC with learner sac only: PPO, CrossQ and DroQ runs
       train one per job). A run of a group is the run trained alone up to the rounding of the
       batched kernels, so this is a machine fact: profiles set it (the workstation profile
@@ -47,7 +47,7 @@ properties:
     default: forward
   train:
     description: >
-      One training run's settings, nested as TrainConfig nests them (mlpcpg/settings/train.py):
+      One training run's settings, nested as TrainConfig nests them (mlpcpg/settings/train_config.py):
       every TrainConfig field but the configuration and seed (the wildcards), the task (above)
       and the machine facts (torch threads and env workers, from the job's threads), with the
       SAC settings under `sac` and the PPO settings under `ppo`. Each key is the `mlpcpg train`
@@ -63,14 +63,14 @@ properties:
       sac:
         description: >
           SAC settings (Table III and the choices the paper leaves open): every SACConfig
-          field (mlpcpg/settings/sac.py), as the `mlpcpg train --<field-name>` option.
+          field (mlpcpg/settings/sac_config.py), as the `mlpcpg train --<field-name>` option.
         type: object
         additionalProperties: false
         default: {}
         x-properties-from: train.sac
       ppo:
         description: >
-          PPO settings (with algo ppo): every PPOConfig field (mlpcpg/settings/ppo.py),
+          PPO settings (with algo ppo): every PPOConfig field (mlpcpg/settings/ppo_config.py),
           as the `mlpcpg train --ppo-<field-name>` option.
         type: object
         additionalProperties: false
@@ -79,7 +79,7 @@ properties:
   evaluate:
     description: >
       Section IV evaluation protocol, one `mlpcpg evaluate --<key-with-dashes>` option per key
-      (mlpcpg.settings.evaluation.EvalSettings; defaults are the documented protocol).
+      (mlpcpg.settings.evaluation_settings.EvalSettings; defaults are the documented protocol).
     type: object
     additionalProperties: false
     default: {}
@@ -105,7 +105,7 @@ properties:
   videos:
     description: >
       Rollout videos of every trained policy, one per scene, one `mlpcpg video
-      --<key-with-dashes>` option per key (mlpcpg.settings.video.VideoSettings).
+      --<key-with-dashes>` option per key (mlpcpg.settings.video_settings.VideoSettings).
     type: object
     additionalProperties: false
     default: {}

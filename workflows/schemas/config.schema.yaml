@@ -43,7 +43,7 @@ properties:
   train_jobs:
     description: 'How the runs are trained: `per-run`, one `train` job per configuration and seed,
       or `per-configuration`, one `train_group` job per configuration training all its seeds in one
-      learner (`mlpcpg train --seeds`, mlpcpg/training/group.py), each run into its own folder as
+      learner (`mlpcpg train --seeds`, mlpcpg/training/group_sac_algorithm.py), each run into its own folder as
       `per-run` writes it (SAC with learner sac only: PPO, CrossQ and DroQ runs train one per job).
       A run of a group is the run trained alone up to the rounding of the batched kernels, so this
       is a machine fact: profiles set it (the workstation profile groups, the SLURM profile keeps
@@ -68,7 +68,7 @@ properties:
     - paper
     default: forward
   train:
-    description: 'One training run''s settings, nested as TrainConfig nests them (mlpcpg/settings/train.py):
+    description: 'One training run''s settings, nested as TrainConfig nests them (mlpcpg/settings/train_config.py):
       every TrainConfig field but the configuration and seed (the wildcards), the task (above) and
       the machine facts (torch threads and env workers, from the job''s threads), with the SAC settings
       under `sac` and the PPO settings under `ppo`. Each key is the `mlpcpg train` option of the same
@@ -209,7 +209,7 @@ properties:
           which changes nothing'
       sac:
         description: 'SAC settings (Table III and the choices the paper leaves open): every SACConfig
-          field (mlpcpg/settings/sac.py), as the `mlpcpg train --<field-name>` option.
+          field (mlpcpg/settings/sac_config.py), as the `mlpcpg train --<field-name>` option.
 
           '
         type: object
@@ -356,7 +356,7 @@ properties:
             default: 0.01
             description: 'droq: dropout probability of the critics'' hidden layers in training (`--critic-dropout`)'
       ppo:
-        description: 'PPO settings (with algo ppo): every PPOConfig field (mlpcpg/settings/ppo.py),
+        description: 'PPO settings (with algo ppo): every PPOConfig field (mlpcpg/settings/ppo_config.py),
           as the `mlpcpg train --ppo-<field-name>` option.
 
           '
@@ -478,7 +478,7 @@ properties:
               (not from the paper) (`--ppo-mirror-loss-weight`)
   evaluate:
     description: 'Section IV evaluation protocol, one `mlpcpg evaluate --<key-with-dashes>` option
-      per key (mlpcpg.settings.evaluation.EvalSettings; defaults are the documented protocol).
+      per key (mlpcpg.settings.evaluation_settings.EvalSettings; defaults are the documented protocol).
 
       '
     type: object
@@ -565,7 +565,7 @@ properties:
         default: all
         description: 'robustness scenes to run: paper (the paper''s four tests), graded (flat, block
           and smooth-bump fields of 0.02, 0.05 and 0.1 m, the 0.05 m stairs; not from the paper) or
-          all (mlpcpg/evaluation/robustness_scenes.py) (`--robustness-scenes`)'
+          all (mlpcpg/settings/robustness_scenes.py) (`--robustness-scenes`)'
       progress_fraction:
         type: number
         exclusiveMinimum: 0
@@ -622,7 +622,7 @@ properties:
         description: initial-state seed
   videos:
     description: 'Rollout videos of every trained policy, one per scene, one `mlpcpg video --<key-with-dashes>`
-      option per key (mlpcpg.settings.video.VideoSettings).
+      option per key (mlpcpg.settings.video_settings.VideoSettings).
 
       '
     type: object

@@ -5,9 +5,9 @@
 * `models`: the actor and critic as rsl-rl model classes, named in the runner configuration;
 * `algorithm.CPGPPO`: rsl-rl's PPO plus the chi regularisers (eq. 4) and the frequency loss
   (eq. 5-6);
-* `config`: the runner and its configuration, built from PPOConfig (mlpcpg.settings.ppo).
+* `config`: the runner and its configuration, built from PPOConfig (mlpcpg.settings.ppo_config).
 
-The training loop trains it as one of its algorithms (mlpcpg.training.ppo).
+The training loop trains it as one of its algorithms (mlpcpg.training.ppo_algorithm).
 
 What is measured and what is not (docs/campaign.md, "SAC against PPO"): on the walking recipe
 (adaptive-curve, steer task, one core each) PPO collects 5x SAC's environment steps per second

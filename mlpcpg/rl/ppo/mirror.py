@@ -22,7 +22,7 @@ from tensordict import TensorDict
 
 from mlpcpg.contract import N_JOINTS
 from mlpcpg.rl.ppo.cpg_env import CPGStateEnv
-from mlpcpg.settings.ppo import PPOConfig
+from mlpcpg.settings.ppo_config import PPOConfig
 from mlpcpg.symmetry import action_mirror
 
 _ACTION_MIRROR = action_mirror()

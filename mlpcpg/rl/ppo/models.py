@@ -29,10 +29,11 @@ from rsl_rl.modules.distribution import HeteroscedasticGaussianDistribution
 from tensordict import TensorDict
 from torch import nn
 
-from mlpcpg.actor_spec import ActorSpec, build_actor
 from mlpcpg.envs.vec_env import OBS_GROUP
 from mlpcpg.policies.base import LOG_STD_MAX, LOG_STD_MIN, OBS_SCALE, ActorOutput
+from mlpcpg.policies.build import build_actor
 from mlpcpg.rl.ppo.cpg_env import STATE_GROUP
+from mlpcpg.settings.actor_spec import ActorSpec
 
 INPUT_GROUPS = [OBS_GROUP, STATE_GROUP]
 
@@ -78,7 +79,7 @@ class CPGActorModel(_NonRecurrent, nn.Module):
     """rsl-rl actor model around the actor of `actor_spec` (module docstring).
 
     Args (after rsl-rl's obs, obs_groups, obs_set, output_dim):
-        actor_spec: the actor, as `mlpcpg.actor_spec.ActorSpec.to_dict()` (plain data, as
+        actor_spec: the actor, as `mlpcpg.settings.actor_spec.ActorSpec.to_dict()` (plain data, as
             rsl-rl's runner configuration holds it).
     """
 

@@ -40,18 +40,18 @@ from functools import partial
 
 import torch
 
-from mlpcpg.actor_spec import build_actor
 from mlpcpg.contract import N_JOINTS, OBS_DIM
 from mlpcpg.divergence import DivergenceError, check_finite_parameters
 from mlpcpg.envs.jueying import make_env
+from mlpcpg.policies.build import build_actor
 from mlpcpg.rl.ensemble import StackedSAC
 from mlpcpg.rl.group_collector import GroupCollector
 from mlpcpg.rl.replay import ReplayBuffer
 from mlpcpg.rl.sac import SAC
 from mlpcpg.seeds import SEED_PLAN, seed_networks, stream_generator
-from mlpcpg.settings.train import TrainConfig
+from mlpcpg.settings.train_config import TrainConfig
 from mlpcpg.training.run_state import RunState
-from mlpcpg.training.sac import log_update, record
+from mlpcpg.training.sac_algorithm import log_update, record
 
 
 class GroupSAC:

@@ -9,14 +9,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from mlpcpg.actor_spec import ActorSpec
+from mlpcpg.settings.actor_spec import ActorSpec
 
 
 @dataclass(frozen=True)
 class PolicyConfiguration:
     name: str
     description: str
-    actor_type: str  # mlpcpg.actor_spec.ACTOR_TYPES
+    actor_type: str  # mlpcpg.settings.actor_spec.ACTOR_TYPES
     fixed_frequency: float | None = None  # [Hz] CPG frequency (None: learned) or clock
     frequency_loss: bool = False
 
@@ -41,7 +41,7 @@ CONFIGURATIONS: dict[str, PolicyConfiguration] = {
                             "phase-mlp", fixed_frequency=2.0),
     )
 }
-#: Configurations no new run uses (mlpcpg.settings.train.RETIRED_VALUES) whose committed
+#: Configurations no new run uses (mlpcpg.settings.train_config.RETIRED_VALUES) whose committed
 #: policies predate the stored actor spec: `stored_actor_spec` rebuilds their actor from here
 #: (fixed-2hz: results/reference/walking/fixed-2hz-*, docs/campaign.md).
 RETIRED_CONFIGURATIONS: dict[str, PolicyConfiguration] = {

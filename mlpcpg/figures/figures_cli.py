@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from mlpcpg.settings.options import add_arguments, from_arguments
-from mlpcpg.settings.video import VideoSettings, check_grid
+from mlpcpg.settings.video_settings import VideoSettings, check_grid
 
 GRID_PANEL = (320, 180)  # [px] a panel of `video-grid`: the robot about 70 px tall
 
@@ -56,7 +56,7 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("video", help="render one episode of a policy per scene as an animated "
                        "GIF, with a JSON sidecar (provenance, whether and when it fell)",
                        description="Every VideoSettings field is an option "
-                                   "(mlpcpg/settings/video.py).")
+                                   "(mlpcpg/settings/video_settings.py).")
     p.add_argument("--checkpoint", type=Path, required=True, help="policy.pt or checkpoint.pt")
     p.add_argument("--out", type=Path, required=True,
                    help="folder for <scenario>.gif and <scenario>.json")
@@ -68,8 +68,8 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("video-grid", help="render one episode of each of several policies in "
                        "one scene, side by side in labelled panels of one animated GIF",
                        description="The episode, command and frame rate are those of `mlpcpg "
-                                   "video` (mlpcpg/settings/video.py); --width and --height "
-                                   "size each panel.")
+                                   "video` (mlpcpg/settings/video_settings.py); --width and "
+                                   "--height size each panel.")
     p.add_argument("--checkpoints", type=Path, nargs="+", required=True, metavar="PT",
                    help="policy.pt or checkpoint.pt of each panel")
     p.add_argument("--labels", nargs="+", default=None, metavar="LABEL",

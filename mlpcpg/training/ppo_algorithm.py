@@ -29,10 +29,10 @@ import torch
 from mlpcpg.divergence import check_finite, check_finite_parameters
 from mlpcpg.envs.jueying import make_env
 from mlpcpg.envs.vec_env import JueyingVecEnv
-from mlpcpg.rl.ppo.config import make_runner, runner_config
 from mlpcpg.rl.ppo.cpg_env import CPGStateEnv
+from mlpcpg.rl.ppo.runner_config import make_runner, runner_config
 from mlpcpg.seeds import SEED_PLAN, seed_networks, stream_generator, stream_seed
-from mlpcpg.settings.train import TrainConfig
+from mlpcpg.settings.train_config import TrainConfig
 from mlpcpg.training.run_state import RunState
 
 

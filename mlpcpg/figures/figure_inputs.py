@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 
 from mlpcpg.evaluation import statistics
-from mlpcpg.evaluation.schema import ID_COLUMNS, TABLES, TRAINING_METRICS
+from mlpcpg.evaluation.columns import ID_COLUMNS, TABLES, TRAINING_METRICS
 from mlpcpg.figures import style
 
 LEG_NAMES = ("FL", "FR", "RL", "RR")

@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, fields
 
 from mlpcpg.settings.options import option, validate
-from mlpcpg.settings.sac import SACConfig
+from mlpcpg.settings.sac_config import SACConfig
 
 _SAC = SACConfig()
 CRITIC_ACTIVATIONS = ("elu", "relu", "tanh")
@@ -42,7 +42,7 @@ class PPOConfig:
     critic_hidden: int = option(256, "width of the critic's two hidden layers", ge=1)
     critic_activation: str = option("elu", "activation of the critic", choices=CRITIC_ACTIVATIONS)
     # eq. 4-6, the same weights as SAC's (the frequency loss only where the configuration
-    # uses it, see mlpcpg.configurations)
+    # uses it, see mlpcpg.settings.configurations)
     temporal_weight: float = option(_SAC.temporal_weight, "lambda_T of eq. 4", ge=0)
     spatial_weight: float = option(_SAC.spatial_weight, "lambda_S of eq. 4", ge=0)
     spatial_noise_std: float = option(_SAC.spatial_noise_std, "delta of eq. 4", ge=0)

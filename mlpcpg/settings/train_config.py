@@ -12,10 +12,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field, fields
 
-from mlpcpg.actor_spec import ActorSpec
-from mlpcpg.configurations import CONFIGURATIONS
-from mlpcpg.envs.config import TASKS
-from mlpcpg.settings.actor import (
+from mlpcpg.settings.actor_bounds import (
     CPG_INITS,
     CPG_STARTS,
     INITIAL_AMPLITUDE,
@@ -23,9 +20,12 @@ from mlpcpg.settings.actor import (
     PRUNED_AT,
     XI_BOUND,
 )
+from mlpcpg.settings.actor_spec import ActorSpec
+from mlpcpg.settings.configurations import CONFIGURATIONS
+from mlpcpg.settings.env_config import TASKS
 from mlpcpg.settings.options import option, validate
-from mlpcpg.settings.ppo import PPOConfig
-from mlpcpg.settings.sac import SACConfig
+from mlpcpg.settings.ppo_config import PPOConfig
+from mlpcpg.settings.sac_config import SACConfig
 
 ALGOS = ("sac", "ppo")
 #: How SAC collects experience (mlpcpg.rl.collector): in the learner's process or beside it.

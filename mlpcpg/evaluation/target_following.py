@@ -28,8 +28,9 @@ from torch import nn
 from mlpcpg.contract import POLICY_DT
 from mlpcpg.evaluation import signals
 from mlpcpg.evaluation.curves import CURVES, Curve
+from mlpcpg.evaluation.evaluation_env import evaluation_env
 from mlpcpg.evaluation.rollout import rollout
-from mlpcpg.settings.evaluation import EvalSettings, make_env
+from mlpcpg.settings.evaluation_settings import EvalSettings
 
 VX_BOUNDS = (-1.0, 4.0)  # [m/s]
 VY_BOUNDS = (-0.75, 0.75)  # [m/s]
@@ -94,7 +95,7 @@ def follow(actor: nn.Module, curve: str | Curve, settings: EvalSettings,
         base = info.get("base_position", np.zeros(3))
         return command_toward(target.position(t), base, info.get("base_yaw", 0.0))
 
-    env = make_env(settings.trajectory_seconds, trained)
+    env = evaluation_env(settings.trajectory_seconds, trained)
     try:
         trace = rollout(actor, env, settings.seed, command)
     finally:

@@ -14,10 +14,10 @@ INITIAL_AMPLITUDE_RANGE = (AMPLITUDE_PER_LEG[1] + KAPPA_RANGE[0],
                            AMPLITUDE_PER_LEG[1] + KAPPA_RANGE[1])
 #: main's last commit with the options of the experiments abandoned in the walking campaign
 #: (issue 30): a run or actor that used one is re-made there (docs/campaign.md lists each
-#: option with the committed runs that used it; mlpcpg.settings.train.RETIRED_KEYS).
+#: option with the committed runs that used it; mlpcpg.settings.train_config.RETIRED_KEYS).
 PRUNED_AT = "0f32215"
 CPG_INITS = ("zero", "mirror-trot")  # initial coupling and phase bias of a new run
-#: Initial coupling and phase bias no new run uses (mlpcpg.settings.train.RETIRED_VALUES) but
+#: Initial coupling and phase bias no new run uses (mlpcpg.settings.train_config.RETIRED_VALUES) but
 #: committed policies were built with: the actor still accepts them, so that they load and
 #: evaluate as trained (`trot`: 15 runs under results/reference/, docs/campaign.md).
 LOADABLE_CPG_INITS = (*CPG_INITS, "trot")

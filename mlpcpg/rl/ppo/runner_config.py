@@ -1,21 +1,22 @@
-"""The rsl-rl runner built from the PPO settings (mlpcpg.settings.ppo), and its configuration.
+"""The rsl-rl runner built from the PPO settings (mlpcpg.settings.ppo_config), and its
+configuration.
 
 rsl-rl names its model and algorithm classes inside the runner configuration; here they are
 the classes themselves (rsl-rl's `resolve_callable` accepts a callable), not strings, so a
 typo fails at import time. Everything else a run needs (configuration, seed, budget, task,
-intervals, actor spec, filters) is the shared `mlpcpg.settings.train.TrainConfig`.
+intervals, actor spec, filters) is the shared `mlpcpg.settings.train_config.TrainConfig`.
 """
 
 from __future__ import annotations
 
 from rsl_rl.runners import OnPolicyRunner
 
-from mlpcpg.actor_spec import ActorSpec
 from mlpcpg.rl.ppo.algorithm import CPGPPO
 from mlpcpg.rl.ppo.cpg_env import CPGStateEnv
 from mlpcpg.rl.ppo.mirror import symmetry_config
 from mlpcpg.rl.ppo.models import INPUT_GROUPS, CPGActorModel, CPGCriticModel
-from mlpcpg.settings.ppo import PPOConfig
+from mlpcpg.settings.actor_spec import ActorSpec
+from mlpcpg.settings.ppo_config import PPOConfig
 
 
 def runner_config(actor_spec: ActorSpec, ppo: PPOConfig) -> dict:

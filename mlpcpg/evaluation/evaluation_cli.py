@@ -14,9 +14,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from mlpcpg.configurations import CONFIGURATIONS
 from mlpcpg.evaluation.curves import CURVES
-from mlpcpg.settings.evaluation import SUITES, EvalSettings
+from mlpcpg.settings.configurations import CONFIGURATIONS
+from mlpcpg.settings.evaluation_settings import SUITES, EvalSettings
 from mlpcpg.settings.options import add_arguments, from_arguments
 
 COMMANDS = ("evaluate", "aggregate")

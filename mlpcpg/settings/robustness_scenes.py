@@ -3,7 +3,7 @@
 The paper's four tests (`PAPER_SCENES`, its reading of each: the headline rows) and the graded
 terrain scenes of issue 33 (`GRADED_SCENES`, not from the paper: how far below the paper's
 field a policy still copes). Terrain geometry, and which of it the paper's words support, is
-in mlpcpg/envs/terrain_specs.py.
+in mlpcpg/settings/terrain_specs.py.
 
 Success rule (`robustness_success`): a trial succeeds when the robot does not fall AND covers at
 least `PROGRESS_FRACTION` (70 %) of the commanded distance (commanded speed x episode length)

@@ -1,23 +1,21 @@
-"""What an actor is, as one value: `ActorSpec`, and the one function that builds it.
+"""What an actor is, as one value: `ActorSpec` (torch-free; mlpcpg.policies.build makes the actor).
 
 A spec fixes an actor's architecture and behaviour: its type, input size, time step, fixed
 frequency, whether the frequency loss of eq. 5 trains it, and the MLP-CPG keyword options
 (`mlpcpg.policies.mlp_cpg.MLPCPGActor`). Every checkpoint and `policy.pt` stores the spec it
 was trained with (`to_dict`), and every consumer (training, the PPO models, evaluation, the
-figures) builds its actor with `build_actor(spec)`, so an actor is rebuilt exactly as trained.
+figures) builds its actor with
+`mlpcpg.policies.build.build_actor(spec)`, so an actor is rebuilt exactly as trained.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from mlpcpg.contract import OBS_DIM, POLICY_DT
-from mlpcpg.settings.actor import PRUNED_AT
-
-if TYPE_CHECKING:
-    from torch import nn
+from mlpcpg.settings.actor_bounds import PRUNED_AT
 
 ACTOR_TYPES = ("mlp-cpg", "phase-mlp")
 
@@ -77,14 +75,3 @@ class ActorSpec:
             raise ValueError(f"phase_features {features!r} was removed; such an actor is built "
                              f"at commit {PRUNED_AT}")
         return cls(**{**data, "cpg_options": options})
-
-
-def build_actor(spec: ActorSpec) -> nn.Module:
-    """A freshly initialised actor of `spec` (torch's global RNG draws its weights)."""
-    from mlpcpg.policies.mlp_cpg import MLPCPGActor  # torch loads here, not with the spec
-    from mlpcpg.policies.phase_mlp import PhaseMLPActor
-
-    if spec.actor_type == "mlp-cpg":
-        return MLPCPGActor(spec.obs_dim, fixed_frequency=spec.fixed_frequency, dt=spec.dt,
-                           **spec.cpg_options)
-    return PhaseMLPActor(spec.obs_dim, clock_frequency=spec.fixed_frequency, dt=spec.dt)

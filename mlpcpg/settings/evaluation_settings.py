@@ -9,20 +9,12 @@ line parses (and `--help` answers) at once.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
-from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-from mlpcpg.evaluation.robustness_scenes import PROGRESS_FRACTION, SCENE_SETS
 from mlpcpg.settings.options import option, validate
-
-if TYPE_CHECKING:
-    from torch import nn
-
-    from mlpcpg.envs.jueying import JueyingEnv
+from mlpcpg.settings.robustness_scenes import PROGRESS_FRACTION, SCENE_SETS
 
 SUITES = ("sweep", "ramp", "gait", "trajectory", "robustness", "interpret")
 
@@ -53,7 +45,7 @@ class EvalSettings:
     robustness_scenes: str = option(
         "all", "robustness scenes to run: paper (the paper's four tests), graded (flat, block "
         "and smooth-bump fields of 0.02, 0.05 and 0.1 m, the 0.05 m stairs; not from the "
-        "paper) or all (mlpcpg/evaluation/robustness_scenes.py)", choices=tuple(SCENE_SETS))
+        "paper) or all (mlpcpg/settings/robustness_scenes.py)", choices=tuple(SCENE_SETS))
     progress_fraction: float = option(
         PROGRESS_FRACTION, "fraction of the commanded distance (robustness speed x seconds) a "
         "robustness trial must cover, besides not falling, to succeed", gt=0, le=1)
@@ -71,39 +63,3 @@ class EvalSettings:
         """Commanded forward speeds [m/s]: 0, speed_step, ... up to max_speed inclusive."""
         n = math.floor(self.max_speed / self.speed_step + 1e-9)
         return tuple(round(float(v), 6) for v in np.arange(n + 1) * self.speed_step)
-
-
-def trained_env(train_config: dict) -> dict:
-    """EnvConfig overrides of the environment a checkpoint's policy trained in (its recorded
-    `train_config`; e.g. no Butterworth filters): every evaluation runs the policy there."""
-    from mlpcpg.settings.train import TrainConfig
-
-    return TrainConfig.from_checkpoint(train_config).env_overrides()
-
-
-def initial_cpg(actor: nn.Module) -> str:
-    """The actor's initial CPG state distribution (`cpg_start`: paper or locked), or `none`
-    for an actor without a CPG."""
-    return str(getattr(actor, "cpg_start", "none"))
-
-
-@contextmanager
-def cpg_start(actor: nn.Module, start: str) -> Iterator[nn.Module]:
-    """The actor with its episodes started from initial CPG distribution `start`, restored
-    on exit."""
-    trained = actor.cpg_start
-    actor.cpg_start = start
-    try:
-        yield actor
-    finally:
-        actor.cpg_start = trained
-
-
-def make_env(seconds: float, trained: dict | None = None, **overrides) -> JueyingEnv:
-    """An evaluation environment: episodes of `seconds`, started at rest (`forward` preset),
-    in the environment the policy trained in (`trained`: EnvConfig overrides, `trained_env`);
-    `overrides` are the scenario's EnvConfig fields (terrain, terrain_seed, cube_interval_s,
-    payload_kg)."""
-    from mlpcpg.envs.jueying import make_env as make_task_env  # the one env factory
-
-    return make_task_env("forward", episode_seconds=seconds, **{**(trained or {}), **overrides})

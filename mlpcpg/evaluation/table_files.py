@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from mlpcpg.evaluation.schema import ADDED_COLUMNS, ID_COLUMNS, PROVENANCE, TABLES
+from mlpcpg.evaluation.columns import ADDED_COLUMNS, ID_COLUMNS, PROVENANCE, TABLES
 from mlpcpg.io import atomic_write_text
 
 

@@ -6,9 +6,9 @@ import math
 from dataclasses import dataclass, field, fields
 
 from mlpcpg.contract import ACTION_REPEAT, PHYSICS_DT, POLICY_DT
-from mlpcpg.envs.terrain_specs import TERRAIN_SPECS
+from mlpcpg.settings.terrain_specs import TERRAIN_SPECS
 
-TERRAINS = tuple(TERRAIN_SPECS)  # mlpcpg/envs/terrain_specs.py
+TERRAINS = tuple(TERRAIN_SPECS)  # mlpcpg/settings/terrain_specs.py
 TASKS = ("paper", "forward", "steer")
 
 Range = tuple[float, float]

@@ -9,7 +9,7 @@ streams; the collector's streams are saved between two episodes, so the loop che
 single run only there (`checkpoints_at_episode_ends`).
 
 `record` and `log_update` are how a transition and an update's metrics enter a run's state,
-here and in a group of runs (mlpcpg.training.group).
+here and in a group of runs (mlpcpg.training.group_sac_algorithm).
 """
 
 from __future__ import annotations
@@ -20,15 +20,15 @@ from functools import partial
 import numpy as np
 import torch
 
-from mlpcpg.actor_spec import build_actor
 from mlpcpg.contract import N_JOINTS, OBS_DIM
 from mlpcpg.divergence import check_finite, check_finite_parameters
 from mlpcpg.envs.jueying import make_env
+from mlpcpg.policies.build import build_actor
 from mlpcpg.rl.collector import Collector, ProcessCollector, Transition, for_run
 from mlpcpg.rl.replay import ReplayBuffer
 from mlpcpg.rl.sac import SAC
 from mlpcpg.seeds import SEED_PLAN, seed_networks, stream_generator
-from mlpcpg.settings.train import TrainConfig
+from mlpcpg.settings.train_config import TrainConfig
 from mlpcpg.training.run_state import RunState
 
 OPTIMISERS = ("actor_opt", "critic_opt", "alpha_opt")
