@@ -15,7 +15,8 @@ by construction:
 The collector's streams are the same whether it runs in the learner's process (`inline`), in a
 child process (`process`) or in the env workers of a group of runs
 (mlpcpg.training.group_sac_algorithm): the collectors differ only in the weights they act
-with (mlpcpg.rl.collector). A run of a group draws exactly the streams of the same run trained alone.
+with (mlpcpg.rl.collector). A run of a group draws exactly the streams of the same run
+trained alone.
 
 Episode seeds of the checks are fixed offsets, the same for every code version, so that a
 committed policy's checks reproduce:

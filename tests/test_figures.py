@@ -347,3 +347,9 @@ def test_step_axis_is_logarithmic_only_for_runs_of_very_different_lengths():
     assert step_axis_scale([sac, sac_longer]) == "linear"  # 3.6x apart
     assert step_axis_scale([sac, ppo]) == "log"  # 7.2x apart
     assert step_axis_scale([ppo]) == "linear"
+
+
+def test_the_figures_name_and_colour_every_configuration_in_its_order():
+    from mlpcpg.figures import style
+
+    assert list(style.LABELS) == list(style.COLORS) == list(CONFIGURATIONS)

@@ -19,16 +19,29 @@ import pytest
 
 PACKAGE = "mlpcpg"
 ROOT = Path(__file__).resolve().parents[1] / PACKAGE
-#: Modules in the longest chain of imports, its ends counted. Issue 30 aims at 9 (it was 13,
-#: with two cycles); the longest is the figures' (cli -> figures.cli -> figures.make ->
-#: figures.<figure> -> figures.panels -> figures.tables -> figures.style -> configurations ->
-#: actor_spec -> policies.mlp_cpg -> symmetry -> contract), the evaluation's is 11 (cli ->
-#: evaluation.cli -> evaluate -> locomotion -> settings.evaluation -> settings.train ->
-#: configurations -> ...), training's 11 (cli -> training.dispatch -> training.loop ->
-#: training.run_folder -> checkpoint -> settings.train -> configurations -> ...). A ratchet:
-#: lower it as the layers below flatten (`build_actor` out of actor_spec takes 2 levels off
-#: every chain through it).
-MAX_DEPTH = 12
+#: Modules in the longest chain of imports, its ends counted. Issue 30 aimed at 9 (it was 13,
+#: with two cycles). The longest chains are 9 (the figures': cli -> figures.figures_cli ->
+#: figures.video_grid -> figures.video -> checkpoint -> policies.build -> policies.mlp_cpg ->
+#: cpg -> contract; training's: cli -> training.dispatch -> training.ppo_algorithm ->
+#: rl.ppo.runner_config -> ...). A ratchet: lower it as the layers flatten.
+MAX_DEPTH = 9
+#: The layers, from the ground up (README.md, Layout): a module imports only modules of its own
+#: layer or of the layers below. Each entry names a module, or a package with all its modules;
+#: a module's layer is that of the longest name that covers it.
+LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
+    ("facts", ("mlpcpg", "mlpcpg.contract", "mlpcpg.robot", "mlpcpg.seeds", "mlpcpg.io",
+               "mlpcpg.provenance", "mlpcpg.capability", "mlpcpg.child_process",
+               "mlpcpg.divergence")),
+    ("settings", ("mlpcpg.settings",)),
+    ("physics and rhythm", ("mlpcpg.cpg", "mlpcpg.symmetry", "mlpcpg.envs")),
+    ("actors", ("mlpcpg.policies", "mlpcpg.checkpoint")),
+    ("learners", ("mlpcpg.rl",)),
+    ("evaluation", ("mlpcpg.evaluation",)),
+    ("training", ("mlpcpg.training",)),
+    ("figures", ("mlpcpg.figures",)),
+    ("command line", ("mlpcpg.cli", "mlpcpg.status", "mlpcpg.training_time",
+                      "mlpcpg.pipeline_schema")),
+)
 
 
 def module_files(root: Path = ROOT) -> dict[str, Path]:
@@ -158,3 +171,48 @@ def test_no_module_imports_itself_back_through_others(graph):
 def test_no_chain_of_imports_is_deeper_than_the_limit(graph):
     chain = longest_chain(graph)
     assert len(chain) <= MAX_DEPTH, f"{len(chain)} levels: " + " -> ".join(chain)
+
+
+def layer_of(module: str) -> int | None:
+    """The index in LAYERS of `module`'s layer (the longest entry naming it or a package above
+    it; the root package `mlpcpg` names only itself), or None."""
+    best: tuple[int, int] | None = None  # (length of the entry, layer)
+    for index, (_, names) in enumerate(LAYERS):
+        for name in names:
+            covers = module == name or (name != PACKAGE and module.startswith(name + "."))
+            if covers and (best is None or len(name) > best[0]):
+                best = (len(name), index)
+    return None if best is None else best[1]
+
+
+def test_the_layer_lookup_takes_the_longest_name():
+    assert LAYERS[layer_of("mlpcpg")][0] == "facts"
+    assert LAYERS[layer_of("mlpcpg.settings.train_config")][0] == "settings"
+    assert LAYERS[layer_of("mlpcpg.rl.ppo.models")][0] == "learners"
+    assert layer_of("mlpcpg.new_module") is None  # the root names only itself
+
+
+def test_every_module_is_assigned_a_layer(graph):
+    unassigned = sorted(m for m in graph if layer_of(m) is None)
+    assert not unassigned, "modules in no layer of LAYERS: " + ", ".join(unassigned)
+
+
+def test_no_module_imports_a_module_of_a_higher_layer(graph):
+    upward = sorted(
+        f"{importer} ({LAYERS[layer_of(importer)][0]}) -> {target} "
+        f"({LAYERS[layer_of(target)][0]})"
+        for importer, targets in graph.items() for target in targets
+        if None not in (layer_of(importer), layer_of(target))
+        and layer_of(target) > layer_of(importer))
+    assert not upward, "upward imports:\n" + "\n".join(upward)
+
+
+def test_no_two_modules_share_a_file_name():
+    """A name says which module it is without its folder (no two `cli.py`): every module file
+    and every package folder of the package has a name of its own."""
+    names: dict[str, list[str]] = {}
+    for name, path in module_files().items():
+        stem = path.parent.name if path.name == "__init__.py" else path.stem
+        names.setdefault(stem, []).append(name)
+    shared = {stem: modules for stem, modules in names.items() if len(modules) > 1}
+    assert not shared, f"modules sharing a name: {shared}"

@@ -46,7 +46,10 @@ from mlpcpg.envs.rewards import REWARD_TERMS
 
 #: The extras["log"] keys of the reward terms, in the order the workers send them.
 REWARD_KEYS = tuple(f"reward/{name}" for name in REWARD_TERMS)
+#: The observation groups of a step: the env's observations, and the CPG state that PPO's
+#: env wrapper adds (mlpcpg.rl.ppo.cpg_env), named here so the PPO models need not import it.
 OBS_GROUP = "policy"
+STATE_GROUP = "cpg_state"
 #: Columns of a block's step reply (`_step_envs`).
 OBS_COLUMNS = slice(0, OBS_DIM)
 REWARD_COLUMN, TERMINATED_COLUMN, TRUNCATED_COLUMN = OBS_DIM, OBS_DIM + 1, OBS_DIM + 2

@@ -26,11 +26,12 @@ from mlpcpg.checkpoint import load_policy
 from mlpcpg.evaluation import interpret, locomotion, robustness, target_following
 from mlpcpg.evaluation.columns import PROVENANCE
 from mlpcpg.evaluation.curves import CURVES, Curve
-from mlpcpg.evaluation.evaluation_env import initial_cpg, trained_env
+from mlpcpg.evaluation.evaluation_env import initial_cpg
 from mlpcpg.evaluation.table_files import write_table
 from mlpcpg.io import atomic_write_json
 from mlpcpg.provenance import now_iso, provenance
 from mlpcpg.settings.evaluation_settings import SUITES, EvalSettings
+from mlpcpg.settings.train_config import trained_env
 
 
 def resolve_suites(names: Sequence[str]) -> tuple[str, ...]:

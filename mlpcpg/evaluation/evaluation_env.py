@@ -1,8 +1,9 @@
 """The environment and actor of an evaluation: the env the policy trained in, started at rest.
 
 `evaluation_env` is every evaluation's environment (built by the one env factory,
-mlpcpg.envs.jueying.make_env); `trained_env` reads the environment a checkpoint's policy
-trained in; `initial_cpg` and `cpg_start` read and set where an actor's episodes start its CPG.
+mlpcpg.envs.jueying.make_env), in the environment a checkpoint's policy trained in
+(mlpcpg.settings.train_config.trained_env); `initial_cpg` and `cpg_start` read and set where an
+actor's episodes start its CPG.
 """
 
 from __future__ import annotations
@@ -12,16 +13,9 @@ from contextlib import contextmanager
 from typing import TYPE_CHECKING
 
 from mlpcpg.envs.jueying import JueyingEnv, make_env
-from mlpcpg.settings.train_config import TrainConfig
 
 if TYPE_CHECKING:
     from torch import nn
-
-
-def trained_env(train_config: dict) -> dict:
-    """EnvConfig overrides of the environment a checkpoint's policy trained in (its recorded
-    `train_config`; e.g. no Butterworth filters): every evaluation runs the policy there."""
-    return TrainConfig.from_checkpoint(train_config).env_overrides()
 
 
 def initial_cpg(actor: nn.Module) -> str:
@@ -44,7 +38,8 @@ def cpg_start(actor: nn.Module, start: str) -> Iterator[nn.Module]:
 
 def evaluation_env(seconds: float, trained: dict | None = None, **overrides) -> JueyingEnv:
     """An evaluation environment: episodes of `seconds`, started at rest (`forward` preset),
-    in the environment the policy trained in (`trained`: EnvConfig overrides, `trained_env`);
+    in the environment the policy trained in (`trained`: EnvConfig overrides,
+    settings.train_config.trained_env);
     `overrides` are the scenario's EnvConfig fields (terrain, terrain_seed, cube_interval_s,
     payload_kg)."""
     return make_env("forward", episode_seconds=seconds, **{**(trained or {}), **overrides})

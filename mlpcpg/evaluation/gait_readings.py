@@ -24,6 +24,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
@@ -32,11 +33,13 @@ from torch import nn
 
 from mlpcpg import robot
 from mlpcpg.contract import LEGS
-from mlpcpg.envs.jueying import JueyingEnv
 from mlpcpg.envs.simulator import pybullet as p
 from mlpcpg.evaluation.columns import READING_PREFIX
 from mlpcpg.evaluation.rollout import CommandFn, rollout
 from mlpcpg.evaluation.signals import duty_factors, touchdowns, without_bounces
+
+if TYPE_CHECKING:
+    from mlpcpg.envs.jueying import JueyingEnv
 
 SATURATION_SHARE = 0.95  # a sample is saturated at |tau| >= this share of the joint's limit
 ROUGH_ABOVE_HZ = 5.0  # [Hz] q-hat power above this counts as rough (policy rate 25 Hz)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
@@ -10,8 +11,10 @@ import torch
 from torch import nn
 
 from mlpcpg.contract import LEGS
-from mlpcpg.envs.jueying import JueyingEnv
 from mlpcpg.envs.simulator import pybullet as p
+
+if TYPE_CHECKING:
+    from mlpcpg.envs.jueying import JueyingEnv
 
 CommandFn = Callable[[float, dict], np.ndarray]  # (time [s], last info) -> command
 

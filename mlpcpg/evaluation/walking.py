@@ -5,17 +5,20 @@ evaluation and best-policy selection read (`evaluate_walking`, `evaluate_turning
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
 from torch import nn
 
 from mlpcpg.contract import LEGS
-from mlpcpg.envs.jueying import JueyingEnv
 from mlpcpg.evaluation.columns import MOTION_SOURCES, WALK_FREQUENCIES
 from mlpcpg.evaluation.gait_readings import gait_readings, record_gait
 from mlpcpg.evaluation.interpret import joint_readings
 from mlpcpg.evaluation.rollout import CommandFn, distance_along_initial_heading, rollout
+
+if TYPE_CHECKING:
+    from mlpcpg.envs.jueying import JueyingEnv
 
 WALK_DISTANCE_PER_SPEED = 7.0  # [m per m/s] the check: >= 7 m in 10 s at 1 m/s
 YAW_RATE_TOLERANCE = 0.2  # [rad/s] the turning check: mean yaw rate within this of the command

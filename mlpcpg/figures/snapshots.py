@@ -22,7 +22,7 @@ import numpy as np
 from mlpcpg.checkpoint import load_policy
 from mlpcpg.envs.jueying import JueyingEnv
 from mlpcpg.envs.simulator import pybullet as p
-from mlpcpg.evaluation.evaluation_env import initial_cpg, trained_env
+from mlpcpg.evaluation.evaluation_env import initial_cpg
 from mlpcpg.evaluation.rollout import rollout
 from mlpcpg.figures.catalog import SCENARIOS
 from mlpcpg.figures.scene import (
@@ -34,6 +34,7 @@ from mlpcpg.figures.scene import (
     scene_env,
 )
 from mlpcpg.io import atomic_write
+from mlpcpg.settings.train_config import trained_env
 
 
 def empty_scene(env: JueyingEnv, camera: Camera, width: int, height: int) -> np.ndarray:

@@ -15,7 +15,6 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from mlpcpg.io import atomic_write
-from mlpcpg.settings.configurations import CONFIGURATIONS
 
 SINGLE_COLUMN = 3.5  # [in]
 DOUBLE_COLUMN = 7.16  # [in]
@@ -41,7 +40,8 @@ RC_PARAMS = {
     "pdf.fonttype": 42,  # embed TrueType, so the text stays editable
 }
 
-#: Paper names (section IV-A) and colours of the configurations, in the paper's order.
+#: Paper names (section IV-A) and colours of the configurations, in the paper's order (that of
+#: mlpcpg.settings.configurations.CONFIGURATIONS; tests/test_figures.py keeps the three equal).
 LABELS = {
     "fixed-1.5hz": "Fixed 1.5Hz",
     "fixed-3hz": "Fixed 3.0Hz",
@@ -56,7 +56,6 @@ COLORS = {
     "adaptive-free": "#d62728",
     "baseline-phase-mlp": "#7f7f7f",
 }
-assert set(LABELS) == set(COLORS) == set(CONFIGURATIONS)
 #: The four configurations the paper compares (section IV-A); every comparison panel names them.
 PAPER_CONFIGURATIONS = ("fixed-1.5hz", "fixed-3hz", "adaptive-curve", "adaptive-free")
 
@@ -74,7 +73,7 @@ TRANSLUCENT_THICK = {"linewidth": 3.0, "alpha": 0.35}
 def ordered(configurations: Iterable[str]) -> list[str]:
     """The given configuration names in the paper's order (unknown names last, sorted)."""
     names = set(configurations)
-    return [c for c in CONFIGURATIONS if c in names] + sorted(names - set(CONFIGURATIONS))
+    return [c for c in LABELS if c in names] + sorted(names - set(LABELS))
 
 
 def label(configuration: str) -> str:

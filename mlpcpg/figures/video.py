@@ -25,7 +25,7 @@ import pandas as pd
 from PIL import Image
 
 from mlpcpg.checkpoint import load_policy
-from mlpcpg.evaluation.evaluation_env import initial_cpg, trained_env
+from mlpcpg.evaluation.evaluation_env import initial_cpg
 from mlpcpg.evaluation.rollout import rollout
 from mlpcpg.figures.scene import (
     FrameRecorder,
@@ -37,6 +37,7 @@ from mlpcpg.figures.scene import (
 from mlpcpg.io import atomic_write, atomic_write_json
 from mlpcpg.provenance import git_commit, now_iso, provenance
 from mlpcpg.settings.env_config import EnvConfig
+from mlpcpg.settings.train_config import trained_env
 from mlpcpg.settings.video_settings import VideoSettings, frame_stride
 
 END_HOLD_S = 1.0  # [s] the last frame stays this long before the GIF starts again

@@ -208,3 +208,9 @@ def misplaced_keys(data: dict, where: str = "train") -> str:
         sentences.append(f"{named} {what} under {where}.{group} "
                          f"({where}: {{{group}: {{{example}}}}})")
     return "; ".join(sentences)
+
+
+def trained_env(train_config: dict) -> dict:
+    """EnvConfig overrides of the environment a checkpoint's policy trained in (its recorded
+    `train_config`; e.g. no Butterworth filters): every evaluation runs the policy there."""
+    return TrainConfig.from_checkpoint(train_config).env_overrides()

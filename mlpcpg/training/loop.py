@@ -25,18 +25,20 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 from torch import nn
 from tqdm import tqdm
 
-from mlpcpg.envs.jueying import JueyingEnv
 from mlpcpg.seeds import check_seed_plan
 from mlpcpg.settings.actor_spec import ActorSpec
 from mlpcpg.training.progress import Heartbeat
 from mlpcpg.training.rows import evaluation, log_row
 from mlpcpg.training.run_folder import RunFolder, save_checkpoints, settle_checkpoints
 from mlpcpg.training.run_state import RunState
+
+if TYPE_CHECKING:
+    from mlpcpg.envs.jueying import JueyingEnv
 
 #: An episode that ended in an iteration: (return, length in env steps).
 Episode = tuple[float, int]

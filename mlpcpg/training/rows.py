@@ -3,13 +3,17 @@ deterministic walking (and turning) evaluation of its policy."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from torch import nn
 
-from mlpcpg.envs.jueying import JueyingEnv
 from mlpcpg.evaluation.walking import evaluate_turning, evaluate_walking
 from mlpcpg.seeds import selection_seed
 from mlpcpg.settings.train_config import TrainConfig
+
+if TYPE_CHECKING:
+    from mlpcpg.envs.jueying import JueyingEnv
 
 
 def log_row(step: int, episodes: int, interval: dict[str, list[float]]) -> dict:

@@ -43,11 +43,11 @@ properties:
   train_jobs:
     description: 'How the runs are trained: `per-run`, one `train` job per configuration and seed,
       or `per-configuration`, one `train_group` job per configuration training all its seeds in one
-      learner (`mlpcpg train --seeds`, mlpcpg/training/group_sac_algorithm.py), each run into its own folder as
-      `per-run` writes it (SAC with learner sac only: PPO, CrossQ and DroQ runs train one per job).
-      A run of a group is the run trained alone up to the rounding of the batched kernels, so this
-      is a machine fact: profiles set it (the workstation profile groups, the SLURM profile keeps
-      one run per job).
+      learner (`mlpcpg train --seeds`, mlpcpg/training/group_sac_algorithm.py), each run into its
+      own folder as `per-run` writes it (SAC with learner sac only: PPO, CrossQ and DroQ runs train
+      one per job). A run of a group is the run trained alone up to the rounding of the batched kernels,
+      so this is a machine fact: profiles set it (the workstation profile groups, the SLURM profile
+      keeps one run per job).
 
       '
     type: string

@@ -27,9 +27,8 @@ import torch
 from rsl_rl.algorithms import PPO
 
 from mlpcpg.contract import OBS_ROBOT_DIM, PLANAR_COMMAND
-from mlpcpg.envs.vec_env import OBS_GROUP
+from mlpcpg.envs.vec_env import OBS_GROUP, STATE_GROUP
 from mlpcpg.rl.frequency import reference_frequency
-from mlpcpg.rl.ppo.cpg_env import STATE_GROUP
 
 #: Where the goal's (v_x, v_y) [m/s] sit in the env observation (right after the robot part).
 COMMAND_SLICE = PLANAR_COMMAND

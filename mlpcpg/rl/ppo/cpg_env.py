@@ -28,12 +28,10 @@ from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 from torch import nn
 
-from mlpcpg.envs.vec_env import OBS_GROUP
+from mlpcpg.envs.vec_env import OBS_GROUP, STATE_GROUP
 from mlpcpg.policies.build import build_actor
 from mlpcpg.settings.actor_spec import ActorSpec
 from mlpcpg.symmetry import observation_mirror
-
-STATE_GROUP = "cpg_state"
 
 
 class CPGStateEnv(VecEnv):

@@ -17,13 +17,17 @@ mirror as the joint targets do (`action_mirror`).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import torch
 from tensordict import TensorDict
 
 from mlpcpg.contract import N_JOINTS
-from mlpcpg.rl.ppo.cpg_env import CPGStateEnv
 from mlpcpg.settings.ppo_config import PPOConfig
 from mlpcpg.symmetry import action_mirror
+
+if TYPE_CHECKING:
+    from mlpcpg.rl.ppo.cpg_env import CPGStateEnv
 
 _ACTION_MIRROR = action_mirror()
 

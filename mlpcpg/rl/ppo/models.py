@@ -29,10 +29,9 @@ from rsl_rl.modules.distribution import HeteroscedasticGaussianDistribution
 from tensordict import TensorDict
 from torch import nn
 
-from mlpcpg.envs.vec_env import OBS_GROUP
+from mlpcpg.envs.vec_env import OBS_GROUP, STATE_GROUP
 from mlpcpg.policies.base import LOG_STD_MAX, LOG_STD_MIN, OBS_SCALE, ActorOutput
 from mlpcpg.policies.build import build_actor
-from mlpcpg.rl.ppo.cpg_env import STATE_GROUP
 from mlpcpg.settings.actor_spec import ActorSpec
 
 INPUT_GROUPS = [OBS_GROUP, STATE_GROUP]
