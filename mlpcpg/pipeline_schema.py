@@ -55,7 +55,7 @@ def generated_properties(name: str) -> dict[str, dict]:
 
 def retired_properties() -> dict[str, dict]:
     """Train-block keys that no longer exist but that a config may still set to the value
-    that does what the code does now (settings.train.NEUTRAL): no default, one allowed value;
+    that does what the code does now (settings.train_config.NEUTRAL): no default, one allowed value;
     the train rule passes no option for them."""
     return {key: {"enum": [value], "description": f"retired (a run with another value is made "
                   f"at commit {RETIRED_KEYS['train'][key]}): only {value!r}, which changes "

@@ -1,4 +1,4 @@
-"""The figures: each is drawn from small synthetic tables that follow schema.py exactly."""
+"""The figures: each is drawn from small synthetic tables that follow columns.py exactly."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Writing and reading the evaluation tables of schema.py (atomic CSV files)."""
+"""Writing and reading the evaluation tables of columns.py (atomic CSV files)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Reading the figure inputs: evaluation tables (schema.py), training curves, seed statistics.
+"""Reading the figure inputs: evaluation tables (columns.py), training curves, seed statistics.
 
 Every reader takes only the columns the contract names, checks them, and raises
 `FileNotFoundError` / `ValueError` naming the file, so a broken pipeline stops with a clear
@@ -28,7 +28,7 @@ RETURN_COLUMN = "train/episode_return"  # sum of rewards of the episodes ending 
 def table_columns(name: str) -> list[str]:
     """Columns of evaluation table `name` (ID columns first, `{leg}` expanded)."""
     if name not in TABLES:
-        raise ValueError(f"unknown evaluation table {name!r}; schema.py lists {sorted(TABLES)}")
+        raise ValueError(f"unknown evaluation table {name!r}; columns.py lists {sorted(TABLES)}")
     columns = list(ID_COLUMNS)
     for column in TABLES[name]:
         columns += [column.format(leg=leg) for leg in LEG_NAMES] if "{leg}" in column else [column]

@@ -151,7 +151,7 @@ def eval_outputs(folder):
 
 
 def table_outputs():
-    """The across-seed tables (schema.py AGGREGATE_TABLES), each in the report with its
+    """The across-seed tables (columns.py AGGREGATE_TABLES), each in the report with its
     caption workflows/report/<stem>.rst."""
     return {
         name.replace(".", "_"): report(

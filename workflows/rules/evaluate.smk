@@ -2,7 +2,7 @@ rule evaluate:
     """Section IV evaluations of one trained policy: velocity sweep and ramp, gait,
     trajectory following, robustness (the paper's four tests and the graded terrains,
     config evaluate.robustness_scenes; success: no fall and progress_fraction of the
-    commanded distance), learned CPG parameters (tables: schema.py TABLES)."""
+    commanded distance), learned CPG parameters (tables: columns.py TABLES)."""
     input:
         policy="results/runs/{configuration}/seed{seed}/policy.pt",
     output:

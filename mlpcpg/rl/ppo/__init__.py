@@ -5,7 +5,8 @@
 * `models`: the actor and critic as rsl-rl model classes, named in the runner configuration;
 * `algorithm.CPGPPO`: rsl-rl's PPO plus the chi regularisers (eq. 4) and the frequency loss
   (eq. 5-6);
-* `config`: the runner and its configuration, built from PPOConfig (mlpcpg.settings.ppo_config).
+* `runner_config`: the runner and its configuration, built from PPOConfig
+  (mlpcpg.settings.ppo_config).
 
 The training loop trains it as one of its algorithms (mlpcpg.training.ppo_algorithm).
 
