@@ -128,8 +128,8 @@ def test_committed_runs_are_named_by_the_nested_config_files():
     assert "algo" not in older and "use_frequency_loss" in older["sac"]
     assert config_name(older, pipeline) == "paper.yaml but steps=400000"
     assert config_name(recorded("set/runs/adaptive-curve/seed0"), pipeline) == "default.yaml"
-    assert config_name(recorded("walking/adaptive-free-steer-c14-lt0001-seed0"), pipeline) == \
-        "default.yaml but sac.temporal_weight=0.001"
+    lambda_t = recorded("walking/adaptive-free-walking-recipe-temporal-weight-0.001-seed0")
+    assert config_name(lambda_t, pipeline) == "default.yaml but sac.temporal_weight=0.001"
 
 
 def test_a_checkpoints_settings_are_read_without_torch(tmp_path):
