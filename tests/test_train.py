@@ -405,6 +405,31 @@ def test_every_config_field_is_a_train_option(tmp_path):
     assert all(getattr(config, name) == getattr(defaults, name) for name in untouched)
 
 
+@pytest.mark.parametrize(("flags", "observation_hz", "action_hz"), [
+    ([], 10.0, 5.0), (["--no-filters"], None, None),
+    (["--no-observation-filter"], None, 5.0), (["--no-action-filter"], 10.0, None),
+    (["--no-filters", "--observation-filter"], None, None)])
+def test_each_filter_can_be_left_out_alone(flags, observation_hz, action_hz):
+    """--no-observation-filter and --no-action-filter leave one Fig. 4 filter out of every
+    env the run trains and is evaluated in; --no-filters leaves out both, whatever the two."""
+    import argparse
+
+    from mlpcpg.cli import _add_train
+    from mlpcpg.envs.jueying import make_env
+    from mlpcpg.settings.options import from_arguments
+    parser = argparse.ArgumentParser()
+    _add_train(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(["train", "--config", "fixed-3hz", "--steps", "7", "--out", "x",
+                              *flags])
+    config = TrainConfig(**from_arguments(args, TrainConfig))
+    with make_env("forward", **config.env_overrides()) as env:
+        robot = env.unwrapped
+        assert (robot.config.observation_filter_hz, robot.config.action_filter_hz) == \
+            (observation_hz, action_hz)
+        assert [robot.obs_filter is not None, robot.action_filter is not None] == \
+            [observation_hz is not None, action_hz is not None]
+
+
 def test_cli_reports_bad_input_clearly(tmp_path, capsys):
     assert main(["train", "--config", "adaptive-curve", "--steps", "0",
                  "--out", str(tmp_path)]) == 2

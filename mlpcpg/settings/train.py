@@ -98,6 +98,12 @@ class TrainConfig:
                                   "paper); --no-learn-coupling holds them at cpg_init")
     filters: bool = option(True, "the Butterworth observation and action filters of Fig. 4; "
                            "--no-filters trains and checks without them (not from the paper)")
+    observation_filter: bool = option(True, "with filters: the 10 Hz observation filter; "
+                                      "--no-observation-filter leaves it out alone (not from "
+                                      "the paper)")
+    action_filter: bool = option(True, "with filters: the 5 Hz filter of the target joint "
+                                 "angles; --no-action-filter leaves it out alone (not from the "
+                                 "paper)")
     collector: str = option("inline", "inline: collect and learn in turn; process: collect in "
                             "a child process while the learner updates (uses a second core)",
                             choices=COLLECTORS)
@@ -129,7 +135,12 @@ class TrainConfig:
     def env_overrides(self) -> dict:
         """EnvConfig fields this run changes from the defaults in every env it trains or is
         evaluated in (the filters)."""
-        return {} if self.filters else {"observation_filter_hz": None, "action_filter_hz": None}
+        overrides = {}
+        if not (self.filters and self.observation_filter):
+            overrides["observation_filter_hz"] = None
+        if not (self.filters and self.action_filter):
+            overrides["action_filter_hz"] = None
+        return overrides
 
     @classmethod
     def from_dict(cls, data: dict) -> TrainConfig:

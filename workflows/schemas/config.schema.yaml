@@ -168,6 +168,16 @@ properties:
         default: true
         description: the Butterworth observation and action filters of Fig. 4; --no-filters trains
           and checks without them (not from the paper) (`--filters`)
+      observation_filter:
+        type: boolean
+        default: true
+        description: 'with filters: the 10 Hz observation filter; --no-observation-filter leaves it
+          out alone (not from the paper) (`--observation-filter`)'
+      action_filter:
+        type: boolean
+        default: true
+        description: 'with filters: the 5 Hz filter of the target joint angles; --no-action-filter
+          leaves it out alone (not from the paper) (`--action-filter`)'
       collector:
         type: string
         enum:
