@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Regenerate results/reference/mirror-loss-learned-coupling/ (the section IV evaluations, tables, snapshots,
-# videos and figures of the walking campaign's c11 policies, before the reference set of
+# videos and figures of the walking campaign's mirror-loss-learned-coupling policies (the recipe
+# before lambda_T 0.1 and the held coupling), before the reference set of
 # issue 17: set/, tables/, figures/) from the committed policies of the walking campaign
 # (walking/) and the external-phase baseline:
 #   results/reference/regenerate.sh [JOBS]        # JOBS evaluations at a time (default 2)
