@@ -71,15 +71,21 @@ class GaitSignals:
 
 
 # ---------------------------------------------------------------------- torque saturation
-def torque_saturation(torque: np.ndarray, torque_limit: np.ndarray,
+def saturated_samples(torque: np.ndarray, torque_limit: np.ndarray,
                       share: float = SATURATION_SHARE) -> np.ndarray:
-    """Per joint, the fraction of samples with |tau| >= share * tau_max.
+    """Which samples saturate: |tau| >= share * tau_max, (n_samples, n_joints) booleans.
 
     torque: (n_samples, n_joints) [N m], every 1 kHz PD sample; torque_limit: (n_joints,)
-    [N m]. Returns (n_joints,) fractions in [0, 1].
+    [N m].
     """
-    saturated = np.abs(np.asarray(torque, dtype=float)) >= share * np.asarray(torque_limit)
-    return saturated.mean(axis=0)
+    return np.abs(np.asarray(torque, dtype=float)) >= share * np.asarray(torque_limit)
+
+
+def torque_saturation(torque: np.ndarray, torque_limit: np.ndarray,
+                      share: float = SATURATION_SHARE) -> np.ndarray:
+    """Per joint, the fraction of samples with |tau| >= share * tau_max (`saturated_samples`).
+    Returns (n_joints,) fractions in [0, 1]."""
+    return saturated_samples(torque, torque_limit, share).mean(axis=0)
 
 
 def saturation_per_joint_type(per_joint: np.ndarray) -> dict[str, float]:

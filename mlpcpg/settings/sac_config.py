@@ -23,8 +23,8 @@ class SACConfig:
     discount: float = option(0.95, "discount gamma", gt=0, lt=1)
     target_smoothing: float = option(0.999, "Polyak coefficient of the target critics: "
                                      "target <- 0.999 target + 0.001 online", gt=0, lt=1)
-    learning_rate: float = option(3e-4, "Adam(W) learning rate of actor, critics and "
-                                  "temperature", gt=0)
+    learning_rate: float = option(3e-4, "Adam(W) learning rate of actor, critics (unless "
+                                  "critic_learning_rate) and temperature", gt=0)
     # not from the paper: the critics may learn at a rate of their own (none: learning_rate);
     # CrossQ with the MLP-CPG actor collapses at lr 1e-3 for actor and critics alike, while
     # its critics tolerate 1e-3 (results/reference/learners/README.md).

@@ -243,7 +243,8 @@ properties:
             type: number
             exclusiveMinimum: 0
             default: 0.0003
-            description: Adam(W) learning rate of actor, critics and temperature (`--learning-rate`)
+            description: Adam(W) learning rate of actor, critics (unless critic_learning_rate) and
+              temperature (`--learning-rate`)
           critic_learning_rate:
             type:
             - number

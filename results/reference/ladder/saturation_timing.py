@@ -20,7 +20,7 @@ import numpy as np
 from mlpcpg.checkpoint import load_policy
 from mlpcpg.contract import LEGS
 from mlpcpg.envs.jueying import make_env
-from mlpcpg.evaluation.gait_readings import record_gait
+from mlpcpg.evaluation.gait_readings import record_gait, saturated_samples
 from mlpcpg.robot import JOINT_KINDS
 from mlpcpg.seeds import ACCEPTANCE_SEED
 from mlpcpg.settings.train_config import TrainConfig
@@ -32,7 +32,7 @@ def main(policy: Path, seed: int) -> None:
     with make_env("forward", **trained.env_overrides()) as env:
         repeat = env.config.action_repeat
         _, signals = record_gait(actor, env, seed, np.array([1.0, 0.0, 0.0]))
-    saturated = np.abs(signals.torque) >= 0.95 * signals.torque_limit
+    saturated = saturated_samples(signals.torque, signals.torque_limit)
     stance = np.repeat(signals.contact, repeat, axis=0)[: len(saturated)]
     in_step = np.arange(len(saturated)) % repeat  # [ms] since the target last changed
     print(f"{policy}: {len(saturated)} PD samples, episode seed {seed}")
