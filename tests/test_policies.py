@@ -105,6 +105,29 @@ def test_xi_is_bounded_by_xi_bound():
         MLPCPGActor(OBS_DIM, xi_bound=0.0)
 
 
+def test_min_frequency_floors_the_learned_frequency_and_keeps_its_start():
+    """f in [min_frequency, 3] Hz, 1.5 Hz untrained whatever the floor; the paper's actor
+    (floor 0) is unchanged."""
+    paper, floored = MLPCPGActor(OBS_DIM), MLPCPGActor(OBS_DIM, min_frequency=1.0)
+    obs, state = _batch(paper)
+    assert paper.feedback[-1].bias[0] == 0.0  # the paper's actor as before the option
+    for actor in (paper, floored):
+        assert torch.allclose(actor.feedback_terms(obs, state)["frequency"],
+                              torch.tensor(1.5), atol=0.02)  # weights U(-1e-3, 1e-3)
+    for shift, expected in ((-100.0, 1.0), (200.0, MAX_FREQUENCY)):  # saturate low, then high
+        with torch.no_grad():
+            floored.feedback[-1].bias[0] += shift
+        f = floored.feedback_terms(obs, state)["frequency"]
+        assert torch.allclose(f, torch.tensor(expected))
+    with pytest.raises(ValueError, match=r"min_frequency must be in \[0, 1.5\) Hz"):
+        MLPCPGActor(OBS_DIM, min_frequency=1.5)
+    with pytest.raises(ValueError, match=r"train\.min_frequency must be 0 for configuration "
+                                         r"fixed-3hz"):
+        TrainConfig(configuration="fixed-3hz", min_frequency=1.0)
+    spec = TrainConfig(configuration="adaptive-free", min_frequency=1.0).actor_spec()
+    assert build_actor(spec).min_frequency == 1.0
+
+
 def test_a_spec_of_the_wrapped_phase_inputs_loads_and_another_names_its_commit():
     """Specs stored before phase_features was removed hold the paper's `wrapped` (every
     committed policy); a spec with any other value is refused, naming the commit that builds

@@ -1,7 +1,9 @@
 """The MLP-CPG actor (section III-D): a feedback MLP modulating 12 coupled Hopf oscillators.
 
 Feedback bounds the paper leaves open (docs/spec.md lists every such choice), chosen here:
-* f in [0, 3] Hz (paper), one frequency for all oscillators;
+* f in [0, 3] Hz (paper), one frequency for all oscillators; optionally floored at
+  `min_frequency` (not from the paper: Gait in Eight bounds f to [1, 4] Hz), with the untrained
+  f at 1.5 Hz, the centre of the paper's range, whatever the floor;
 * kappa in [-0.8, 0.6], so the target amplitude eta + kappa of hip pitch and knee (eta = 0.8)
   spans [0, 1.4]: the policy can stop a joint's oscillation, and with gamma dt = 0.48 the
   Euler update of r stays stable (it diverges above eta + kappa = 1.44);
@@ -64,6 +66,7 @@ from mlpcpg.settings.actor_bounds import (
     AMPLITUDE_PER_LEG,
     CPG_STARTS,
     INITIAL_AMPLITUDE,
+    INITIAL_FREQUENCY,
     KAPPA_RANGE,
     LOADABLE_CPG_INITS,
     XI_BOUND,
@@ -113,7 +116,7 @@ class MLPCPGActor(nn.Module):
     Args:
         obs_dim: environment observation size (robot observation + goal).
         fixed_frequency: if given [Hz], f is this constant (Fixed 1.5 Hz / 3.0 Hz); otherwise
-            f is an MLP output bounded to [0, 3] Hz.
+            f is an MLP output bounded to [min_frequency, 3] Hz.
         hidden: width of the two tanh hidden layers.
         cpg_init: initial coupling and phase bias, one of LOADABLE_CPG_INITS (see the module
             docstring).
@@ -122,6 +125,9 @@ class MLPCPGActor(nn.Module):
         initial_amplitude: hip pitch and knee target amplitude eta + kappa of the untrained
             actor, in [0, 1.4] (the kappa range).
         learn_coupling: whether eps and phi are trained (the paper) or held at `cpg_init`.
+        min_frequency: [Hz] floor of the learned f, in [0, INITIAL_FREQUENCY) (the paper: 0;
+            a floor is not from the paper). The untrained f is INITIAL_FREQUENCY whatever the
+            floor.
         dt: [s] the Euler step of the oscillators, one policy step of the env.
     """
 
@@ -131,7 +137,7 @@ class MLPCPGActor(nn.Module):
     def __init__(self, obs_dim: int, fixed_frequency: float | None = None, hidden: int = 256,
                  cpg_init: str = "zero", xi_bound: float = XI_BOUND, cpg_start: str = "paper",
                  initial_amplitude: float = INITIAL_AMPLITUDE, learn_coupling: bool = True,
-                 dt: float = POLICY_DT):
+                 min_frequency: float = 0.0, dt: float = POLICY_DT):
         super().__init__()
         if cpg_init not in LOADABLE_CPG_INITS:
             raise ValueError(f"unknown cpg_init {cpg_init!r}; allowed: "
@@ -143,8 +149,12 @@ class MLPCPGActor(nn.Module):
         eta = AMPLITUDE_PER_LEG[1]
         if not (math.isfinite(xi_bound) and xi_bound > 0):
             raise ValueError(f"xi_bound must be a finite number > 0 [rad/s], got {xi_bound!r}")
+        if not (math.isfinite(min_frequency) and 0.0 <= min_frequency < INITIAL_FREQUENCY):
+            raise ValueError(f"min_frequency must be in [0, {INITIAL_FREQUENCY:g}) Hz, got "
+                             f"{min_frequency!r}")
         self.fixed_frequency = fixed_frequency
         self.xi_bound = xi_bound
+        self.min_frequency = min_frequency
         self.cpg_start = cpg_start
         self.constants = CPGConstants(dt=dt)
         self.feedback = mlp(obs_dim + self.state_dim, 1 + 4 * N_OSC, hidden)
@@ -155,6 +165,8 @@ class MLPCPGActor(nn.Module):
             low, high = KAPPA_RANGE
             kappa = torch.tensor((0.0, initial_amplitude - eta, initial_amplitude - eta) * 4)
             last.bias[1 : 1 + N_OSC] = torch.atanh((2 * kappa - low - high) / (high - low))
+            last.bias[0] = math.atanh((2 * INITIAL_FREQUENCY - min_frequency - MAX_FREQUENCY)
+                                      / (MAX_FREQUENCY - min_frequency))
         coupling, phase_bias = (trot_prior(cpg_init == "mirror-trot") if cpg_init != "zero"
                                 else (torch.zeros(N_OSC, N_OSC), torch.zeros(N_OSC, N_OSC)))
         self.register_buffer("start_pattern", trot_phases(cpg_init == "mirror-trot"),
@@ -173,7 +185,7 @@ class MLPCPGActor(nn.Module):
         self.register_buffer("obs_scale", OBS_SCALE.clone())
         # Every output is bounded as low + (tanh + 1) / 2 (high - low): one tanh and one
         # affine map over all 49 outputs (f, kappa, xi, chi, log sigma).
-        bounds = ([(0.0, MAX_FREQUENCY)] + [KAPPA_RANGE] * N_OSC
+        bounds = ([(min_frequency, MAX_FREQUENCY)] + [KAPPA_RANGE] * N_OSC
                   + [(-xi_bound, xi_bound)] * N_OSC + [(-CHI_BOUND, CHI_BOUND)] * N_OSC
                   + [(LOG_STD_MIN, LOG_STD_MAX)] * N_OSC)
         low, high = torch.tensor(bounds).T

@@ -17,6 +17,7 @@ from mlpcpg.settings.actor_bounds import (
     CPG_STARTS,
     INITIAL_AMPLITUDE,
     INITIAL_AMPLITUDE_RANGE,
+    INITIAL_FREQUENCY,
     PRUNED_AT,
     XI_BOUND,
 )
@@ -32,7 +33,8 @@ ALGOS = ("sac", "ppo")
 COLLECTORS = ("inline", "process")
 DEVICES = ("cpu", "cuda")
 #: TrainConfig fields that are MLPCPGActor keyword options.
-ACTOR_OPTIONS = ("cpg_init", "xi_bound", "cpg_start", "initial_amplitude", "learn_coupling")
+ACTOR_OPTIONS = ("cpg_init", "xi_bound", "cpg_start", "initial_amplitude", "learn_coupling",
+                 "min_frequency")
 #: Settings that no longer exist, by block ("train": TrainConfig's own, "sac"), each with the
 #: commit where a run that sets it can still be made (None: any value does what the code does
 #: now, sac.use_frequency_loss following from the configuration alone). A checkpoint's record
@@ -96,6 +98,10 @@ class TrainConfig:
                                       lt=INITIAL_AMPLITUDE_RANGE[1])
     learn_coupling: bool = option(True, "train the MLP-CPG coupling and phase bias (the "
                                   "paper); --no-learn-coupling holds them at cpg_init")
+    min_frequency: float = option(0.0, "floor of the learned MLP-CPG frequency f (0: the "
+                                  "paper's [0, 3] Hz; a floor is not from the paper; "
+                                  "configurations with a fixed frequency take 0 only)", ge=0,
+                                  lt=INITIAL_FREQUENCY, unit="Hz")
     filters: bool = option(True, "the Butterworth observation and action filters of Fig. 4; "
                            "--no-filters trains and checks without them (not from the paper)")
     observation_filter: bool = option(True, "with filters: the 10 Hz observation filter; "
@@ -120,6 +126,10 @@ class TrainConfig:
 
     def __post_init__(self) -> None:
         validate(self, "train")
+        if self.min_frequency and CONFIGURATIONS[self.configuration].fixed_frequency is not None:
+            raise ValueError(f"train.min_frequency must be 0 for configuration "
+                             f"{self.configuration} (its frequency is fixed), got "
+                             f"{self.min_frequency!r}")
 
     def to_dict(self) -> dict:
         return asdict(self)

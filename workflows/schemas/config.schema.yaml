@@ -163,6 +163,13 @@ properties:
         default: true
         description: train the MLP-CPG coupling and phase bias (the paper); --no-learn-coupling holds
           them at cpg_init (`--learn-coupling`)
+      min_frequency:
+        type: number
+        minimum: 0
+        exclusiveMaximum: 1.5
+        default: 0.0
+        description: '[Hz] floor of the learned MLP-CPG frequency f (0: the paper''s [0, 3] Hz; a
+          floor is not from the paper; configurations with a fixed frequency take 0 only) (`--min-frequency`)'
       filters:
         type: boolean
         default: true
