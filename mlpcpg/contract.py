@@ -4,7 +4,9 @@ The observation (what `JueyingEnv` returns and every actor and critic reads), by
     base linear velocity (heading frame) [m/s], base angular velocity (base frame) [rad/s],
     gravity direction (base frame), joint angles [rad], joint velocities [rad/s]: the robot
     part, filtered when the observation filter is on; then the goal (v_x [m/s], v_y [m/s],
-    yaw rate [rad/s]), unfiltered.
+    yaw rate [rad/s]), unfiltered; then, only where the environment observes its action filter
+    (`EnvConfig.observe_action_filter`, not from the paper), the filter's state in target
+    units: the filtered target joint angles [rad] and their rate [rad/s].
 Joints are ordered leg by leg (FL, FR, RL, RR), each hip roll, hip pitch, knee. The policy
 steps at 25 Hz: 40 physics steps of 1 ms, and the CPG's Euler step uses the same dt.
 """
@@ -24,6 +26,15 @@ OBS_ROBOT_DIM = 9 + 2 * N_JOINTS
 GOAL = slice(OBS_ROBOT_DIM, OBS_ROBOT_DIM + 3)
 PLANAR_COMMAND = slice(OBS_ROBOT_DIM, OBS_ROBOT_DIM + 2)  # (v_x, v_y) of the goal [m/s]
 OBS_DIM = OBS_ROBOT_DIM + 3
+FILTERED_TARGET = slice(OBS_DIM, OBS_DIM + N_JOINTS)  # [rad], with the action filter observed
+FILTERED_TARGET_RATE = slice(OBS_DIM + N_JOINTS, OBS_DIM + 2 * N_JOINTS)  # [rad/s]
+OBS_DIM_WITH_ACTION_FILTER = FILTERED_TARGET_RATE.stop
+
+
+def observation_dim(observe_action_filter: bool) -> int:
+    """Values in the observation: OBS_DIM, or OBS_DIM_WITH_ACTION_FILTER where the environment
+    observes its action filter."""
+    return OBS_DIM_WITH_ACTION_FILTER if observe_action_filter else OBS_DIM
 
 PHYSICS_DT = 0.001  # [s] 1 kHz physics and PD control
 ACTION_REPEAT = 40  # physics steps per policy step

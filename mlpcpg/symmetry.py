@@ -10,7 +10,9 @@ x and z and keeps y. Hence, for the observation of `mlpcpg.contract`:
 * gravity (base frame) (g_x, g_y, g_z) -> (g_x, -g_y, g_z);
 * joints: every leg takes its mirror leg's values; a hip roll (axis +x on both sides, range
   symmetric about 0) flips sign, hip pitch and knee (axes along -y) keep theirs;
-* goal (v_x, v_y, yaw rate) -> (v_x, -v_y, -yaw rate).
+* goal (v_x, v_y, yaw rate) -> (v_x, -v_y, -yaw rate);
+* the action filter's readout, where observed (filtered targets and their rates), as the
+  joints (the filter acts on each joint alike).
 The action (normalised joint targets, symmetric about 0 for the hip roll) mirrors as the joints.
 Every Table V term is invariant under the reflection, so a mirrored transition is a transition
 of the same task with the same reward (tests/test_symmetry.py steps a mirrored world to check).
@@ -23,7 +25,7 @@ from functools import cached_property
 
 import torch
 
-from mlpcpg.contract import JOINTS_PER_LEG, LEGS
+from mlpcpg.contract import JOINTS_PER_LEG, LEGS, OBS_DIM, observation_dim
 
 MIRROR_LEG_NAME = {"FL": "FR", "FR": "FL", "RL": "RR", "RR": "RL"}
 #: Each leg's mirror leg, by index into LEGS.
@@ -79,10 +81,16 @@ def _signs(*signs: float) -> SignedPermutation:
     return SignedPermutation(tuple(range(len(signs))), signs)
 
 
-def observation_mirror() -> SignedPermutation:
-    """The observation of `mlpcpg.contract` (module docstring)."""
-    return (_signs(1.0, -1.0, 1.0) + _signs(-1.0, 1.0, -1.0) + _signs(1.0, -1.0, 1.0)
-            + joint_mirror() + joint_mirror() + _signs(1.0, -1.0, -1.0))
+def observation_mirror(obs_dim: int = OBS_DIM) -> SignedPermutation:
+    """The observation of `mlpcpg.contract` of `obs_dim` values (module docstring)."""
+    mirror = (_signs(1.0, -1.0, 1.0) + _signs(-1.0, 1.0, -1.0) + _signs(1.0, -1.0, 1.0)
+              + joint_mirror() + joint_mirror() + _signs(1.0, -1.0, -1.0))
+    if obs_dim == observation_dim(observe_action_filter=True):
+        return mirror + joint_mirror() + joint_mirror()
+    if obs_dim != OBS_DIM:
+        raise ValueError(f"an observation has {OBS_DIM} or "
+                         f"{observation_dim(observe_action_filter=True)} values, got {obs_dim}")
+    return mirror
 
 
 def action_mirror() -> SignedPermutation:

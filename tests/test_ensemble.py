@@ -13,7 +13,7 @@ from functools import partial
 import pytest
 import torch
 
-from mlpcpg.envs.jueying import OBS_DIM
+from mlpcpg.contract import OBS_DIM
 from mlpcpg.policies.mlp_cpg import MLPCPGActor
 from mlpcpg.policies.phase_mlp import PhaseMLPActor
 from mlpcpg.rl.ensemble import Ensemble, StackedSAC

@@ -10,6 +10,7 @@ from gymnasium.utils.env_checker import check_env
 
 import mlpcpg
 from mlpcpg import robot
+from mlpcpg.contract import FILTERED_TARGET, FILTERED_TARGET_RATE, OBS_DIM
 from mlpcpg.envs.filters import ButterworthFilter
 from mlpcpg.envs.jueying import JueyingEnv
 from mlpcpg.envs.rewards import REWARD_TERMS, WEIGHT_DENOMINATOR, rbf, rbf_each, rbf_scalar
@@ -103,6 +104,57 @@ def test_filter_hold_response_equals_sequential_steps():
     stepped = np.stack([b.step(u) for _ in range(40)])
     assert np.allclose(held, stepped)
     assert np.allclose(a.hold_response(u, 40), [b.step(u) for _ in range(40)])
+
+
+def test_the_observed_action_filter_is_its_state_in_target_units():
+    """With observe_action_filter the observation is the plain one (same seed, same actions)
+    followed by the action filter's readout, newest row [rad] and its change over the last
+    physics step [rad/s], as a filter of our own fed the same targets reads it; at reset, the
+    start pose at rest."""
+    init = InitDistribution.preset("steer")
+    plain, observed = JueyingEnv(init=init), JueyingEnv(init=init, observe_action_filter=True)
+    check_env(observed, skip_render_check=True)
+    assert observed.observation_space.shape == (OBS_DIM + 24,)
+    obs, _ = observed.reset(seed=3)
+    np.testing.assert_array_equal(obs[:OBS_DIM], plain.reset(seed=3)[0])
+    np.testing.assert_allclose(obs[FILTERED_TARGET], obs[9:21])  # the start pose, at rest
+    np.testing.assert_array_equal(obs[FILTERED_TARGET_RATE], np.zeros(12))
+    reference = ButterworthFilter(5.0, 1000.0, 12)
+    reference.reset(obs[9:21].astype(float))
+    rng = np.random.default_rng(0)
+    for _ in range(3):
+        action = rng.uniform(-0.5, 0.5, 12)
+        obs, *_ = observed.step(action)
+        np.testing.assert_array_equal(obs[:OBS_DIM], plain.step(action)[0])
+        targets = reference.hold_response(observed.limits.to_joint_angles(action), 40)
+        newest, before = reference.readout()
+        np.testing.assert_allclose(obs[FILTERED_TARGET], newest, rtol=1e-6)
+        np.testing.assert_allclose(obs[FILTERED_TARGET_RATE], (newest - before) / 0.001,
+                                   rtol=1e-4, atol=1e-4)
+        # the readout leads the PD's last target by about one physics step
+        rate = (targets[-1] - targets[-2]) / 0.001
+        np.testing.assert_allclose(obs[FILTERED_TARGET], targets[-1] + rate * 0.001,
+                                   atol=1e-3)
+    with pytest.raises(ValueError, match="observe_action_filter needs an action filter"):
+        EnvConfig(observe_action_filter=True, action_filter_hz=None)
+    plain.close()
+    observed.close()
+
+
+def test_the_filter_readout_is_its_whole_state():
+    """A filter rebuilt from another's readout alone gives the same outputs from then on,
+    whatever targets came before: the readout is all of the filter's memory."""
+    rng = np.random.default_rng(1)
+    exact = ButterworthFilter(5.0, 1000.0, 3)
+    exact.reset(rng.uniform(-1, 1, 3))
+    for _ in range(3):
+        exact.hold_response(rng.uniform(-1, 1, 3), 40)
+    rebuilt = ButterworthFilter(5.0, 1000.0, 3)
+    rebuilt.reset(np.ones(3))  # at rest at 1: its state is the steady state of a unit input
+    rebuilt.state = rebuilt.state * exact.readout()
+    new = rng.uniform(-1, 1, 3)
+    np.testing.assert_allclose(rebuilt.hold_response(new, 40), exact.hold_response(new, 40),
+                               rtol=1e-12, atol=1e-12)
 
 
 def test_filter_gain_at_dc_and_cutoff():

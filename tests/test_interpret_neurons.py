@@ -6,7 +6,7 @@ import numpy as np
 import torch
 from helpers import neuron_readings
 
-from mlpcpg.envs.jueying import OBS_DIM
+from mlpcpg.contract import OBS_DIM
 from mlpcpg.policies.mlp_cpg import MLPCPGActor
 from mlpcpg.settings.actor_bounds import INITIAL_AMPLITUDE
 

@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 import torch
 
-from mlpcpg.envs.jueying import OBS_DIM
+from mlpcpg.contract import OBS_DIM
 from mlpcpg.policies.base import sample_squashed
 from mlpcpg.policies.mlp_cpg import MLPCPGActor
 from mlpcpg.rl.batch_renorm import EPS, MOMENTUM, BatchRenorm

@@ -5,9 +5,8 @@ import math
 import pytest
 import torch
 
-from mlpcpg.contract import POLICY_DT
+from mlpcpg.contract import OBS_DIM, POLICY_DT
 from mlpcpg.cpg import hopf_step
-from mlpcpg.envs.jueying import OBS_DIM
 from mlpcpg.policies.base import LOG_STD_MAX, LOG_STD_MIN, sample_squashed
 from mlpcpg.policies.build import build_actor
 from mlpcpg.policies.mlp_cpg import MAX_FREQUENCY, MLPCPGActor

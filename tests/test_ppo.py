@@ -13,7 +13,8 @@ from outputs import comparable
 from tensordict import TensorDict
 
 from mlpcpg.checkpoint import load_checkpoint, load_policy
-from mlpcpg.envs.jueying import OBS_DIM, make_env
+from mlpcpg.contract import OBS_DIM
+from mlpcpg.envs.jueying import make_env
 from mlpcpg.envs.vec_env import OBS_GROUP, JueyingVecEnv
 from mlpcpg.rl.ppo.algorithm import successor_positions
 from mlpcpg.rl.ppo.cpg_env import STATE_GROUP, CPGStateEnv

@@ -8,7 +8,7 @@ import pytest
 import torch
 from helpers import GaussianMLPActor
 
-from mlpcpg.envs.jueying import OBS_DIM
+from mlpcpg.contract import OBS_DIM
 from mlpcpg.policies.base import sample_squashed
 from mlpcpg.policies.mlp_cpg import MLPCPGActor
 from mlpcpg.rl.frequency import reference_frequency

@@ -9,7 +9,7 @@ import pytest
 import torch
 from helpers import GaussianMLPActor
 
-from mlpcpg.contract import OBS_DIM
+from mlpcpg.contract import GOAL, OBS_DIM
 from mlpcpg.cpg import hopf_step, wrap_phase
 from mlpcpg.envs.jueying import JueyingEnv
 from mlpcpg.policies.mlp_cpg import MLPCPGActor, trot_phases
@@ -27,10 +27,16 @@ def test_joint_mirror_exchanges_left_and_right_and_negates_the_hip_roll():
     assert joint_mirror()(q).tolist() == [-4, 5, 6, -1, 2, 3, -10, 11, 12, -7, 8, 9]
 
 
-@pytest.mark.parametrize("mirror", [observation_mirror(), action_mirror()])
+@pytest.mark.parametrize("mirror", [observation_mirror(), observation_mirror(OBS_DIM + 24),
+                                    action_mirror()])
 def test_every_mirror_is_an_involution(mirror):
     x = torch.randn(5, len(mirror.index))
     assert torch.equal(mirror(mirror(x)), x)
+
+
+def test_an_observation_of_another_size_has_no_mirror():
+    with pytest.raises(ValueError, match="an observation has 36 or 60 values, got 40"):
+        observation_mirror(40)
 
 
 def test_the_cpg_state_mirror_is_an_involution_that_shifts_the_hip_roll_phases():
@@ -45,17 +51,21 @@ def test_the_cpg_state_mirror_is_an_involution_that_shifts_the_hip_roll_phases()
     assert torch.equal(mirrored[:, 12 + 2], state[:, 12 + fr_knee])
 
 
-def test_a_mirrored_world_steps_as_the_mirror_image_of_the_world():
+@pytest.mark.parametrize("observe_action_filter", [False, True])
+def test_a_mirrored_world_steps_as_the_mirror_image_of_the_world(observe_action_filter):
     """Two robots, one started and driven as the mirror image of the other (joint angles,
-    command and every action mirrored), see mirrored observations and earn equal rewards."""
+    command and every action mirrored), see mirrored observations and earn equal rewards;
+    also where they observe their action filters."""
     rng = np.random.default_rng(3)
     at_rest = InitDistribution.preset("steer")  # the base starts at rest
-    world, mirror_world = JueyingEnv(init=at_rest), JueyingEnv(init=at_rest)
-    obs_mirror, act_mirror = observation_mirror(), action_mirror()
+    world, mirror_world = (JueyingEnv(init=at_rest, observe_action_filter=observe_action_filter)
+                           for _ in range(2))
+    obs_mirror = observation_mirror(world.observation_space.shape[0])
+    act_mirror = action_mirror()
     q0 = world.nominal_q + rng.normal(0.0, 0.1, 12)
     command = np.array([1.0, 0.3, 0.5])
     obs, _ = world.reset(seed=0, options={"joint_angles": q0, "command": command})
-    mirrored_command = obs_mirror(torch.tensor(obs, dtype=torch.float64)).numpy()[-3:]
+    mirrored_command = obs_mirror(torch.tensor(obs, dtype=torch.float64)).numpy()[GOAL]
     np.testing.assert_allclose(mirrored_command, [1.0, -0.3, -0.5], rtol=1e-6)
     mirrored_q0 = joint_mirror()(torch.tensor(q0)).numpy()
     mirror_obs, _ = mirror_world.reset(seed=0, options={"joint_angles": mirrored_q0,

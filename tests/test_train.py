@@ -285,6 +285,10 @@ def test_divergence_stops_with_the_step_and_keeps_the_checkpoint(tmp_path, monke
     ({"filters": "no"}, "train.filters must be true or false, got 'no'"),
     ({"initial_amplitude": 1.4}, "train.initial_amplitude must be a finite number in (0, 1.4)"),
     ({"threads": 0}, "train.threads must be an integer >= 1"),
+    ({"observe_action_filter": True, "action_filter": False},
+     "train.observe_action_filter needs the action filter"),
+    ({"observe_action_filter": True, "filters": False},
+     "train.observe_action_filter needs the action filter"),
 ])
 def test_bad_train_config(kwargs, message):
     with pytest.raises(ValueError, match=re.escape(message)):
@@ -585,6 +589,26 @@ def test_a_policy_is_rebuilt_with_its_architecture_options(tmp_path):
     obs = torch.zeros(1, trained.feedback[0].in_features - 24)  # all but the CPG state
     state = trained.initial_state(1, torch.Generator().manual_seed(0))
     assert torch.equal(actor(obs, state).mean, trained.eval()(obs, state).mean)
+
+
+def test_a_run_observing_its_action_filter_trains_mirrors_and_is_checked_observing_it(
+        tmp_path):
+    """observe_action_filter: the actor and the critics read 60 values, the mirror
+    augmentation mirrors the readout too, and the policy is walk-checked in an env that
+    observes its filter (the checkpoint's settings)."""
+    config = replace(TINY, steps=60, learning_starts=20, log_interval=20, eval_interval=60,
+                     checkpoint_interval=60, observe_action_filter=True,
+                     sac=replace(TINY.sac, mirror_probability=0.5))
+    loop = trainer(config, [tmp_path], progress=False)
+    loop.run()
+    trained = loop.algorithm.actor
+    state = trained.initial_state(1)
+    assert loop.algorithm.agent.critic_features(torch.zeros(1, 60), state).shape[-1] == \
+        60 + trained.state_features(state).shape[-1]
+    actor, _ = load_policy(tmp_path / "policy.pt", "adaptive-curve")
+    assert actor.feedback[0].in_features == 60 + 24 and actor.obs_scale.numel() == 60
+    assert main(["walk-check", "--checkpoint", str(tmp_path / "policy.pt"), "--episodes", "1",
+                 "--out", str(tmp_path / "check.json")]) == 0
 
 
 def test_progress_is_readable_in_the_log_and_in_status(tiny_run, capsys):

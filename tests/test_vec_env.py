@@ -94,6 +94,23 @@ def test_workers_match_single_envs_stepped_by_hand(worker_trace):
     assert sum(int(d.sum()) for _, _, d in trace[1:]) == 2 * N_ENVS  # two resets each
 
 
+def test_an_observed_action_filter_reaches_the_learner_through_the_workers():
+    """The longer observation of an env observing its action filter comes through a worker
+    whole, as the env steps it by hand."""
+    observing = partial(make_env, "forward", episode_seconds=EPISODE_STEPS * 0.04,
+                        observe_action_filter=True)
+    by_hand = observing()
+    first = by_hand.reset(seed=SEED)[0]
+    with JueyingVecEnv(observing, 1, workers=1, seed=SEED) as env:
+        np.testing.assert_array_equal(env.get_observations()[OBS_GROUP][0].numpy(), first)
+        for action in _actions(3, 1):
+            obs = env.step(action)[0][OBS_GROUP]
+            assert obs.shape == (1, 60)
+            np.testing.assert_array_equal(obs[0].numpy(),
+                                          by_hand.step(action[0].double().numpy())[0])
+    by_hand.close()
+
+
 def test_reset_on_saved_random_streams_repeats(worker_trace):
     _, first, again = worker_trace
     assert torch.equal(first, again)

@@ -11,8 +11,9 @@ import torch
 
 from mlpcpg.checkpoint import load_policy
 from mlpcpg.cli import main
+from mlpcpg.contract import OBS_DIM
 from mlpcpg.cpg import wrap_phase
-from mlpcpg.envs.jueying import OBS_DIM, make_env
+from mlpcpg.envs.jueying import make_env
 from mlpcpg.evaluation.walking import heading_hold
 from mlpcpg.policies.build import build_actor
 from mlpcpg.policies.mlp_cpg import MLPCPGActor, trot_phases

@@ -49,6 +49,16 @@ class ButterworthFilter:
         self.state = self.a @ self.state + np.outer(self.b, value)
         return out
 
+    def readout(self) -> np.ndarray:
+        """The filter's state in units of its input, shape (order, channels): each state
+        variable divided by its value at rest under a unit input, so a filter at rest at u
+        reads u in every row. It is the whole state (the future outputs follow from it and the
+        inputs). In scipy's controller form the rows are the last outputs of the filter's
+        all-pole stage, newest first; the filter's output is their moving average with the
+        newest input, b (1, 2, 1) / sum(b) for order 2: the readout leads the output by about
+        one sample."""
+        return self.state / self._steady[:, None]
+
     def hold_response(self, value: np.ndarray, steps: int) -> np.ndarray:
         """Outputs for `steps` samples of the constant input `value`, shape (steps, channels).
 

@@ -11,6 +11,10 @@ Observation (float32, 36 values): base linear velocity in the heading frame [m/s
 angular velocity in the base frame [rad/s] (3), gravity unit vector in the base frame (3),
 joint positions [rad] (12), joint velocities [rad/s] (12), all low-pass filtered at 10 Hz (at
 the 25 Hz policy rate), then the goal (v_x [m/s], v_y [m/s], yaw rate [rad/s]) unfiltered.
+With `observe_action_filter` (not from the paper; 60 values), then the action filter's state
+in target units (`ButterworthFilter.readout`): the filtered target joint angles [rad] (12),
+about one physics step ahead of the targets the PD tracks, and their rate over the last
+physics step [rad/s] (12); at rest, the held target and 0.
 The CPG state is not part of the environment: the policy carries it.
 """
 
@@ -27,7 +31,7 @@ import gymnasium as gym
 import numpy as np
 
 from mlpcpg import robot
-from mlpcpg.contract import N_JOINTS, OBS_DIM, OBS_ROBOT_DIM
+from mlpcpg.contract import N_JOINTS, OBS_ROBOT_DIM, observation_dim
 from mlpcpg.envs.filters import ButterworthFilter
 from mlpcpg.envs.rewards import RewardInputs, compute_reward
 from mlpcpg.envs.scenarios import CubeThrower, Payload
@@ -71,7 +75,8 @@ class JueyingEnv(gym.Env):
         self.nominal_q = robot.nominal_joint_angles()
         self.base_height_target = robot.nominal_base_height()
         self.action_space = gym.spaces.Box(-1.0, 1.0, (N_JOINTS,), np.float32)
-        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (OBS_DIM,), np.float32)
+        self.observation_space = gym.spaces.Box(
+            -np.inf, np.inf, (observation_dim(config.observe_action_filter),), np.float32)
         self.command = np.zeros(3)
         self._build_world()
 
@@ -272,7 +277,11 @@ class JueyingEnv(gym.Env):
         ])
 
     def _observation(self, robot_obs: np.ndarray) -> np.ndarray:
-        return np.concatenate([robot_obs, self.command]).astype(np.float32)
+        parts = [robot_obs, self.command]
+        if self.config.observe_action_filter:
+            last, before = self.action_filter.readout()
+            parts += [last, (last - before) / self.config.physics_dt]
+        return np.concatenate(parts).astype(np.float32)
 
     def _reward_inputs(self, body: BodyState, torque: np.ndarray
                        ) -> tuple[RewardInputs, np.ndarray, np.ndarray]:

@@ -9,7 +9,8 @@ fifth of the caller's 1.4 ms per step of 16 envs). `workers=0` steps all environ
 calling process (same results, for tests and debugging).
 
 Contract (rsl_rl.env.VecEnv, rsl-rl-lib 5.5):
-* observations: a TensorDict with one group, "policy", (N, 36) float32 (see envs/jueying.py);
+* observations: a TensorDict with one group, "policy", (N, 36) float32, or (N, 60) where the
+  env observes its action filter (see envs/jueying.py);
 * `step(actions)`: actions (N, 12) in [-1, 1] (the env's normalised joint targets); returns the
   observations after the step, rewards (N,) float32, dones (N,) long, and extras;
 * auto-reset: an environment whose episode ended (termination or time limit) is reset inside
@@ -40,7 +41,7 @@ from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
 from mlpcpg.child_process import stop_child
-from mlpcpg.contract import OBS_DIM
+from mlpcpg.contract import OBS_DIM_WITH_ACTION_FILTER
 from mlpcpg.envs.jueying import N_JOINTS, JueyingEnv
 from mlpcpg.envs.rewards import REWARD_TERMS
 
@@ -50,11 +51,12 @@ REWARD_KEYS = tuple(f"reward/{name}" for name in REWARD_TERMS)
 #: env wrapper adds (mlpcpg.rl.ppo.cpg_env), named here so the PPO models need not import it.
 OBS_GROUP = "policy"
 STATE_GROUP = "cpg_state"
-#: Columns of a block's step reply (`_step_envs`).
-OBS_COLUMNS = slice(0, OBS_DIM)
-REWARD_COLUMN, TERMINATED_COLUMN, TRUNCATED_COLUMN = OBS_DIM, OBS_DIM + 1, OBS_DIM + 2
-TERM_COLUMNS = slice(OBS_DIM + 3, OBS_DIM + 3 + len(REWARD_KEYS))
-STEP_COLUMNS = TERM_COLUMNS.stop
+#: Columns of a block's step reply (`_step_envs`): the observation last, in room for the
+#: largest one (mlpcpg.contract), its first `obs_dim` columns used.
+REWARD_COLUMN, TERMINATED_COLUMN, TRUNCATED_COLUMN = 0, 1, 2
+TERM_COLUMNS = slice(3, 3 + len(REWARD_KEYS))
+OBS_START = TERM_COLUMNS.stop
+STEP_COLUMNS = OBS_START + OBS_DIM_WITH_ACTION_FILTER
 STEP = "step-shared"  # a request name of its own: servers may have a "step" too
 STEP_MESSAGE = (STEP, None)
 
@@ -71,13 +73,15 @@ def _step_envs(envs: Sequence[JueyingEnv], actions: np.ndarray, time_limit: np.n
                rows: np.ndarray) -> None:
     """Step a block of environments once, resetting those whose episode ended.
 
-    Writes one row per env into `rows` (k, STEP_COLUMNS): the observation (the next episode's
-    first where an episode ended), the reward, terminated and truncated (by the time limit, not
-    terminated) as 0 / 1, and the weighted reward terms."""
+    Writes one row per env into `rows` (k, STEP_COLUMNS): the reward, terminated and truncated
+    (by the time limit, not terminated) as 0 / 1, the weighted reward terms, and the
+    observation (the next episode's first where an episode ended) from OBS_START on."""
     for i, env in enumerate(envs):
         obs, reward, term, trunc, info = env.step(actions[i])
         ended = term or trunc or time_limit[i]
-        rows[i, OBS_COLUMNS] = env.reset()[0] if ended else obs
+        if ended:
+            obs = env.reset()[0]
+        rows[i, OBS_START:OBS_START + obs.shape[0]] = obs
         rows[i, REWARD_COLUMN] = reward
         rows[i, TERMINATED_COLUMN] = term
         rows[i, TRUNCATED_COLUMN] = ended and not term
@@ -255,6 +259,7 @@ class JueyingVecEnv(VecEnv):
         self.max_episode_length = self.cfg.max_episode_steps
         self.episode_length_buf = torch.zeros(num_envs, dtype=torch.long)
         self._obs = torch.from_numpy(np.concatenate([obs for _, obs in replies]))
+        self._obs_columns = slice(OBS_START, OBS_START + self._obs.shape[1])
         self._return = torch.zeros(num_envs, dtype=torch.float64)  # of the running episodes
 
     def get_observations(self) -> TensorDict:
@@ -271,7 +276,7 @@ class JueyingVecEnv(VecEnv):
             block.send_step(actions[start:start + size], time_limit[start:start + size])
             start += size
         rows = torch.from_numpy(np.concatenate([block.recv_step() for block in self._blocks]))
-        self._obs = rows[:, OBS_COLUMNS].float()
+        self._obs = rows[:, self._obs_columns].float()
         rewards = rows[:, REWARD_COLUMN]
         truncated = rows[:, TRUNCATED_COLUMN].bool()
         dones = rows[:, TERMINATED_COLUMN].bool() | truncated

@@ -57,9 +57,9 @@ from mlpcpg.cpg import CPGConstants, hopf_step, wrap_phase
 from mlpcpg.policies.base import (
     LOG_STD_MAX,
     LOG_STD_MIN,
-    OBS_SCALE,
     ActorOutput,
     mlp,
+    observation_scale,
 )
 from mlpcpg.robot import CPG_OFFSET_PER_LEG
 from mlpcpg.settings.actor_bounds import (
@@ -182,7 +182,7 @@ class MLPCPGActor(nn.Module):
             self.register_buffer("phase_bias", phase_bias)
         self.register_buffer("amplitude", torch.tensor(AMPLITUDE_PER_LEG * 4))  # eta
         self.register_buffer("offset", torch.tensor(CPG_OFFSET_PER_LEG * 4))  # o
-        self.register_buffer("obs_scale", OBS_SCALE.clone())
+        self.register_buffer("obs_scale", observation_scale(obs_dim))
         # Every output is bounded as low + (tanh + 1) / 2 (high - low): one tanh and one
         # affine map over all 49 outputs (f, kappa, xi, chi, log sigma).
         bounds = ([(min_frequency, MAX_FREQUENCY)] + [KAPPA_RANGE] * N_OSC

@@ -17,10 +17,10 @@ from mlpcpg.contract import N_JOINTS, POLICY_DT
 from mlpcpg.policies.base import (
     LOG_STD_MAX,
     LOG_STD_MIN,
-    OBS_SCALE,
     ActorOutput,
     bounded,
     mlp,
+    observation_scale,
 )
 from mlpcpg.robot import CPG_OFFSET_PER_LEG
 
@@ -38,7 +38,7 @@ class PhaseMLPActor(nn.Module):
         nn.init.uniform_(self.net[-1].weight, -1e-3, 1e-3)
         nn.init.zeros_(self.net[-1].bias)
         self.register_buffer("offset", torch.tensor(CPG_OFFSET_PER_LEG * 4))
-        self.register_buffer("obs_scale", OBS_SCALE.clone())
+        self.register_buffer("obs_scale", observation_scale(obs_dim))
 
     def cpg_parameters(self) -> list[nn.Parameter]:
         return []

@@ -175,7 +175,8 @@ class StackedSAC(SAC):
             setattr(self, name, getattr(first, name))
         self.actor = Ensemble([agent.actor for agent in agents])
         # the mirror maps of the stacked actor (its template's), as a single run has them
-        self.mirrors = self._transition_mirrors(self.actor) if self.config.uses_mirror else None
+        self.mirrors = (self._transition_mirrors(self.actor, self.obs_dim)
+                        if self.config.uses_mirror else None)
         self.critic = Ensemble([agent.critic for agent in agents])
         self.target_critic = Ensemble([agent.target_critic for agent in agents])
         self.target_critic.requires_grad_(False)

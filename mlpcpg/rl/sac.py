@@ -65,7 +65,8 @@ class SAC(nn.Module):
         self.obs_dim, self.action_dim = obs_dim, action_dim
         self.perturbed_dims = min(perturbed_dims, obs_dim)
         self.command_slice = command_slice or PLANAR_COMMAND
-        self.mirrors = self._transition_mirrors(actor) if config.uses_mirror else None
+        self.mirrors = (self._transition_mirrors(actor, obs_dim) if config.uses_mirror
+                        else None)
         state_feature_dim = self.actor.state_features(self.actor.initial_state(1)).shape[-1]
         self.critic = TwinQ(obs_dim + state_feature_dim + action_dim, config.critic_hidden,
                             norm=CRITIC_NORM[config.learner],
@@ -99,7 +100,7 @@ class SAC(nn.Module):
             self._target = list(self.target_critic.parameters())
 
     @staticmethod
-    def _transition_mirrors(actor: nn.Module) -> dict[str, Callable]:
+    def _transition_mirrors(actor: nn.Module, obs_dim: int) -> dict[str, Callable]:
         """The left-right mirror of each batch field that has one (mlpcpg.symmetry)."""
         state_mirror = getattr(actor, "mirror_state", None)
         if state_mirror is None:
@@ -107,7 +108,7 @@ class SAC(nn.Module):
                              "sac.mirror_loss_weight > 0) needs an actor whose recurrent state "
                              f"has a mirror image (MLP-CPG, the phase-MLP baseline); "
                              f"{type(actor).__name__} has none")
-        obs = observation_mirror()
+        obs = observation_mirror(obs_dim)
         return {"obs": obs, "next_obs": obs, "state": state_mirror, "next_state": state_mirror,
                 "action": action_mirror()}
 

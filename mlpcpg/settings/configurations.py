@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from mlpcpg.contract import OBS_DIM
 from mlpcpg.settings.actor_spec import ActorSpec
 
 
@@ -20,11 +21,12 @@ class PolicyConfiguration:
     fixed_frequency: float | None = None  # [Hz] CPG frequency (None: learned) or clock
     frequency_loss: bool = False
 
-    def spec(self, **cpg_options: Any) -> ActorSpec:
-        """The actor of this configuration. `cpg_options` are MLPCPGActor's keyword options
-        (TrainConfig.actor_options()); the external-phase baseline has none and drops them."""
+    def spec(self, obs_dim: int = OBS_DIM, **cpg_options: Any) -> ActorSpec:
+        """The actor of this configuration, observing `obs_dim` values (mlpcpg.contract).
+        `cpg_options` are MLPCPGActor's keyword options (TrainConfig.actor_options()); the
+        external-phase baseline has none and drops them."""
         return ActorSpec(self.actor_type, self.fixed_frequency, self.frequency_loss,
-                         cpg_options if self.actor_type == "mlp-cpg" else {})
+                         cpg_options if self.actor_type == "mlp-cpg" else {}, obs_dim)
 
 
 CONFIGURATIONS: dict[str, PolicyConfiguration] = {

@@ -76,6 +76,9 @@ class EnvConfig:
     kd: float = 10.0  # [N m s/rad]
     observation_filter_hz: float | None = 10.0  # Butterworth cut-off, runs at the policy rate
     action_filter_hz: float | None = 5.0  # Butterworth cut-off, runs at the physics rate
+    # Not from the paper: append the action filter's output and rate to the observation
+    # (mlpcpg.contract.FILTERED_TARGET), so that actor and critic see the filter's state.
+    observe_action_filter: bool = False
     episode_seconds: float = 10.0  # time limit, reported as truncation
     max_tilt_rad: float = math.radians(60.0)  # early termination: base tilt from upright
     self_collision: bool = True  # leg-leg collisions (trunk-leg pairs are excluded)
@@ -117,5 +120,8 @@ class EnvConfig:
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value > 0):
                 raise ValueError(f"env.{name} must be > 0 or None, got {value!r}")
+        if self.observe_action_filter and self.action_filter_hz is None:
+            raise ValueError("env.observe_action_filter needs an action filter "
+                             "(env.action_filter_hz), got None")
         if not (math.isfinite(self.payload_kg) and self.payload_kg >= 0):
             raise ValueError(f"env.payload_kg must be >= 0, got {self.payload_kg!r}")

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field, fields
 
+from mlpcpg.contract import observation_dim
 from mlpcpg.settings.actor_bounds import (
     CPG_INITS,
     CPG_STARTS,
@@ -110,6 +111,10 @@ class TrainConfig:
     action_filter: bool = option(True, "with filters: the 5 Hz filter of the target joint "
                                  "angles; --no-action-filter leaves it out alone (not from the "
                                  "paper)")
+    observe_action_filter: bool = option(False, "with the action filter: append its output, "
+                                         "the filtered targets [rad] and their rate [rad/s], "
+                                         "to what actor and critic observe (not from the "
+                                         "paper: the filter's state, else hidden)")
     collector: str = option("inline", "inline: collect and learn in turn; process: collect in "
                             "a child process while the learner updates (uses a second core)",
                             choices=COLLECTORS)
@@ -130,6 +135,9 @@ class TrainConfig:
             raise ValueError(f"train.min_frequency must be 0 for configuration "
                              f"{self.configuration} (its frequency is fixed), got "
                              f"{self.min_frequency!r}")
+        if self.observe_action_filter and not (self.filters and self.action_filter):
+            raise ValueError("train.observe_action_filter needs the action filter "
+                             "(train.filters and train.action_filter true)")
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -140,7 +148,8 @@ class TrainConfig:
 
     def actor_spec(self) -> ActorSpec:
         """The actor this run trains: its configuration with the MLP-CPG options."""
-        return CONFIGURATIONS[self.configuration].spec(**self.actor_options())
+        return CONFIGURATIONS[self.configuration].spec(
+            observation_dim(self.observe_action_filter), **self.actor_options())
 
     def env_overrides(self) -> dict:
         """EnvConfig fields this run changes from the defaults in every env it trains or is
@@ -150,6 +159,8 @@ class TrainConfig:
             overrides["observation_filter_hz"] = None
         if not (self.filters and self.action_filter):
             overrides["action_filter_hz"] = None
+        if self.observe_action_filter:
+            overrides["observe_action_filter"] = True
         return overrides
 
     @classmethod

@@ -40,7 +40,7 @@ from functools import partial
 
 import torch
 
-from mlpcpg.contract import N_JOINTS, OBS_DIM
+from mlpcpg.contract import N_JOINTS
 from mlpcpg.divergence import DivergenceError, check_finite_parameters
 from mlpcpg.envs.jueying import make_env
 from mlpcpg.policies.build import build_actor
@@ -79,7 +79,7 @@ class GroupSAC:
         agents = []
         for seed in seeds:
             seed_networks(seed)  # the networks of a single run of this seed
-            agents.append(SAC(make_actor(), OBS_DIM, N_JOINTS, config.sac,
+            agents.append(SAC(make_actor(), self.actor_spec.obs_dim, N_JOINTS, config.sac,
                               frequency_loss=self.actor_spec.frequency_loss).to(self.device))
         self.learner = StackedSAC(agents)
         self._published: list[torch.Tensor] = []  # the CPU copies of a GPU learner's actors
@@ -90,7 +90,8 @@ class GroupSAC:
             self.actors = [make_actor() for _ in agents]
             self.learner.actor.bind(self.actors, self._published)
         self.eval_env = make_env("forward", **config.env_overrides())
-        self.buffers = [ReplayBuffer(config.replay_capacity, OBS_DIM, actor.state_dim, N_JOINTS)
+        obs_dim = self.actor_spec.obs_dim
+        self.buffers = [ReplayBuffer(config.replay_capacity, obs_dim, actor.state_dim, N_JOINTS)
                         for actor in self.actors]
         self.generators = [stream_generator(seed, "learner") for seed in seeds]
         try:

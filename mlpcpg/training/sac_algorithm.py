@@ -20,7 +20,7 @@ from functools import partial
 import numpy as np
 import torch
 
-from mlpcpg.contract import N_JOINTS, OBS_DIM
+from mlpcpg.contract import N_JOINTS
 from mlpcpg.divergence import check_finite, check_finite_parameters
 from mlpcpg.envs.jueying import make_env
 from mlpcpg.policies.build import build_actor
@@ -79,10 +79,10 @@ class SingleSAC:
         make_actor = partial(build_actor, self.actor_spec)
         self.actor = make_actor()
         self.actors = [self.actor]
-        self.agent = SAC(self.actor, OBS_DIM, N_JOINTS, config.sac,
+        self.agent = SAC(self.actor, self.actor_spec.obs_dim, N_JOINTS, config.sac,
                          frequency_loss=self.actor_spec.frequency_loss)
-        self.buffer = ReplayBuffer(config.replay_capacity, OBS_DIM, self.actor.state_dim,
-                                   N_JOINTS)
+        self.buffer = ReplayBuffer(config.replay_capacity, self.actor_spec.obs_dim,
+                                   self.actor.state_dim, N_JOINTS)
         self.generator = stream_generator(config.seed, "learner")  # minibatches, update noise
         self.collector: Collector | ProcessCollector = (
             for_run(self.env, self.actor, config.seed) if config.collector == "inline" else

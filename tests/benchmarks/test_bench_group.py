@@ -21,7 +21,7 @@ import pandas as pd
 import pytest
 import torch
 
-from mlpcpg.envs.jueying import OBS_DIM
+from mlpcpg.contract import OBS_DIM
 from mlpcpg.policies.mlp_cpg import MLPCPGActor
 from mlpcpg.rl.ensemble import StackedSAC
 from mlpcpg.rl.sac import SAC, SACConfig

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import torch
 
-from mlpcpg.envs.jueying import OBS_DIM
+from mlpcpg.contract import OBS_DIM
 from mlpcpg.policies.mlp_cpg import MLPCPGActor
 from mlpcpg.rl.sac import SAC, SACConfig
 

@@ -185,6 +185,12 @@ properties:
         default: true
         description: 'with filters: the 5 Hz filter of the target joint angles; --no-action-filter
           leaves it out alone (not from the paper) (`--action-filter`)'
+      observe_action_filter:
+        type: boolean
+        default: false
+        description: 'with the action filter: append its output, the filtered targets [rad] and their
+          rate [rad/s], to what actor and critic observe (not from the paper: the filter''s state,
+          else hidden) (`--observe-action-filter`)'
       collector:
         type: string
         enum:

@@ -54,7 +54,7 @@ class CPGStateEnv(VecEnv):
         self.generator = generator or torch.Generator().manual_seed(0)
         self.state = self._template.initial_state(self.num_envs, self.generator)
         self.actor: nn.Module | None = None
-        self._observation_mirror = observation_mirror()
+        self._observation_mirror = observation_mirror(actor_spec.obs_dim)
         self._log: dict[str, list[torch.Tensor]] = defaultdict(list)
 
     @property

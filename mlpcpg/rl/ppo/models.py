@@ -30,7 +30,7 @@ from tensordict import TensorDict
 from torch import nn
 
 from mlpcpg.envs.vec_env import OBS_GROUP, STATE_GROUP
-from mlpcpg.policies.base import LOG_STD_MAX, LOG_STD_MIN, OBS_SCALE, ActorOutput
+from mlpcpg.policies.base import LOG_STD_MAX, LOG_STD_MIN, ActorOutput, observation_scale
 from mlpcpg.policies.build import build_actor
 from mlpcpg.settings.actor_spec import ActorSpec
 
@@ -71,7 +71,7 @@ class _NonRecurrent:
         pass
 
     def update_normalization(self, obs: TensorDict) -> None:
-        pass  # fixed input scaling (policies.base.OBS_SCALE), no running statistics
+        pass  # fixed input scaling (policies.base.observation_scale), no running statistics
 
 
 class CPGActorModel(_NonRecurrent, nn.Module):
@@ -154,7 +154,7 @@ class CPGCriticModel(_NonRecurrent, nn.Module):
         # The actor's view of its state uses no parameter: keep the bound method only, so the
         # template's networks do not become part of the critic.
         self.state_features = template.state_features
-        self.register_buffer("obs_scale", OBS_SCALE.clone())
+        self.register_buffer("obs_scale", observation_scale(obs[OBS_GROUP].shape[-1]))
         feature_dim = self.state_features(obs[STATE_GROUP][:1]).shape[-1]
         self.mlp = MLP(obs[OBS_GROUP].shape[-1] + feature_dim, output_dim, hidden_dims,
                        activation)
