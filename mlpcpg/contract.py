@@ -36,6 +36,16 @@ def observation_dim(observe_action_filter: bool) -> int:
     observes its action filter."""
     return OBS_DIM_WITH_ACTION_FILTER if observe_action_filter else OBS_DIM
 
+
+def observes_action_filter(obs_dim: int) -> bool:
+    """Whether an observation of `obs_dim` values holds the action filter's readout; any size
+    but OBS_DIM and OBS_DIM_WITH_ACTION_FILTER is refused."""
+    if obs_dim not in (OBS_DIM, OBS_DIM_WITH_ACTION_FILTER):
+        raise ValueError(f"an observation has {OBS_DIM} or {OBS_DIM_WITH_ACTION_FILTER} values, "
+                         f"got {obs_dim} ({OBS_DIM_WITH_ACTION_FILTER}: with the action filter "
+                         "observed)")
+    return obs_dim == OBS_DIM_WITH_ACTION_FILTER
+
 PHYSICS_DT = 0.001  # [s] 1 kHz physics and PD control
 ACTION_REPEAT = 40  # physics steps per policy step
 POLICY_DT = PHYSICS_DT * ACTION_REPEAT  # [s] 25 Hz policy, and the CPG's Euler step

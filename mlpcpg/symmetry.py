@@ -25,7 +25,7 @@ from functools import cached_property
 
 import torch
 
-from mlpcpg.contract import JOINTS_PER_LEG, LEGS, OBS_DIM, observation_dim
+from mlpcpg.contract import JOINTS_PER_LEG, LEGS, OBS_DIM, observes_action_filter
 
 MIRROR_LEG_NAME = {"FL": "FR", "FR": "FL", "RL": "RR", "RR": "RL"}
 #: Each leg's mirror leg, by index into LEGS.
@@ -85,11 +85,8 @@ def observation_mirror(obs_dim: int = OBS_DIM) -> SignedPermutation:
     """The observation of `mlpcpg.contract` of `obs_dim` values (module docstring)."""
     mirror = (_signs(1.0, -1.0, 1.0) + _signs(-1.0, 1.0, -1.0) + _signs(1.0, -1.0, 1.0)
               + joint_mirror() + joint_mirror() + _signs(1.0, -1.0, -1.0))
-    if obs_dim == observation_dim(observe_action_filter=True):
+    if observes_action_filter(obs_dim):
         return mirror + joint_mirror() + joint_mirror()
-    if obs_dim != OBS_DIM:
-        raise ValueError(f"an observation has {OBS_DIM} or "
-                         f"{observation_dim(observe_action_filter=True)} values, got {obs_dim}")
     return mirror
 
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import torch
 from torch import nn
 
-from mlpcpg.contract import OBS_DIM, OBS_DIM_WITH_ACTION_FILTER
+from mlpcpg.contract import OBS_DIM, observes_action_filter
 
 # sigma in [0.05, 0.5] (pre-tanh units; 0.16 at initialisation). The first author's earlier
 # configurations bound it to [0.2, 0.5], but on this robot white noise of 0.2 alone topples it
@@ -33,12 +33,9 @@ FILTER_READOUT_SCALE = torch.tensor([1.0] * 12 + [0.05] * 12)
 def observation_scale(obs_dim: int) -> torch.Tensor:
     """The input scaling of an observation of `obs_dim` values (mlpcpg.contract): OBS_SCALE,
     then the action filter's readout where the environment observes it."""
-    if obs_dim == OBS_DIM:
-        return OBS_SCALE.clone()
-    if obs_dim == OBS_DIM_WITH_ACTION_FILTER:
+    if observes_action_filter(obs_dim):
         return torch.cat([OBS_SCALE, FILTER_READOUT_SCALE])
-    raise ValueError(f"an observation has {OBS_DIM} or {OBS_DIM_WITH_ACTION_FILTER} values "
-                     f"(with the action filter observed), got obs_dim {obs_dim}")
+    return OBS_SCALE.clone()
 
 
 @dataclass

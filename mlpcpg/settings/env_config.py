@@ -76,8 +76,9 @@ class EnvConfig:
     kd: float = 10.0  # [N m s/rad]
     observation_filter_hz: float | None = 10.0  # Butterworth cut-off, runs at the policy rate
     action_filter_hz: float | None = 5.0  # Butterworth cut-off, runs at the physics rate
-    # Not from the paper: append the action filter's output and rate to the observation
-    # (mlpcpg.contract.FILTERED_TARGET), so that actor and critic see the filter's state.
+    # Not from the paper: append the action filter's state in target units (filtered targets
+    # and their rate, mlpcpg.contract.FILTERED_TARGET) to the observation, so that actor and
+    # critic see it.
     observe_action_filter: bool = False
     episode_seconds: float = 10.0  # time limit, reported as truncation
     max_tilt_rad: float = math.radians(60.0)  # early termination: base tilt from upright

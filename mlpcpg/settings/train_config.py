@@ -111,10 +111,10 @@ class TrainConfig:
     action_filter: bool = option(True, "with filters: the 5 Hz filter of the target joint "
                                  "angles; --no-action-filter leaves it out alone (not from the "
                                  "paper)")
-    observe_action_filter: bool = option(False, "with the action filter: append its output, "
+    observe_action_filter: bool = option(False, "with the action filter: append its state, "
                                          "the filtered targets [rad] and their rate [rad/s], "
                                          "to what actor and critic observe (not from the "
-                                         "paper: the filter's state, else hidden)")
+                                         "paper: else the state is hidden)")
     collector: str = option("inline", "inline: collect and learn in turn; process: collect in "
                             "a child process while the learner updates (uses a second core)",
                             choices=COLLECTORS)

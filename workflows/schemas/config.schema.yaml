@@ -188,9 +188,9 @@ properties:
       observe_action_filter:
         type: boolean
         default: false
-        description: 'with the action filter: append its output, the filtered targets [rad] and their
-          rate [rad/s], to what actor and critic observe (not from the paper: the filter''s state,
-          else hidden) (`--observe-action-filter`)'
+        description: 'with the action filter: append its state, the filtered targets [rad] and their
+          rate [rad/s], to what actor and critic observe (not from the paper: else the state is hidden)
+          (`--observe-action-filter`)'
       collector:
         type: string
         enum:
