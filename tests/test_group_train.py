@@ -107,12 +107,14 @@ def _assert_close_actors(got, want) -> None:
         assert (a - b).norm() <= WEIGHTS_RTOL * b.norm() + 1e-9, name
 
 
-@pytest.mark.parametrize("collector", ["process", "inline"])
-def test_a_run_of_a_group_is_the_run_trained_alone(collector, tmp_path):
+@pytest.mark.parametrize(("collector", "decay_start"),
+                         [("process", None), ("inline", None), ("inline", 0.5)])
+def test_a_run_of_a_group_is_the_run_trained_alone(collector, decay_start, tmp_path):
     """A run of a group draws its random numbers as the single run does with the same
-    collector, wherever it sits in the group: the same run, up to the rounding of the batched
-    kernels (SHORT_HORIZON)."""
-    config = replace(SHORT_HORIZON, collector=collector)
+    collector, wherever it sits in the group, and decays its learning rates as the single run
+    does: the same run, up to the rounding of the batched kernels (SHORT_HORIZON)."""
+    config = replace(SHORT_HORIZON, collector=collector,
+                     sac=replace(SHORT_HORIZON.sac, learning_rate_decay_start=decay_start))
     train_group(config, (2, 0), run_folders(tmp_path / "seed{seed}", (2, 0)), progress=False)
     train(config, tmp_path / "alone", progress=False)
     _assert_same_metrics(tmp_path / "seed0" / "metrics.csv", tmp_path / "alone" / "metrics.csv")

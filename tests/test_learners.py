@@ -9,6 +9,7 @@ import pandas as pd
 import pytest
 import torch
 
+from mlpcpg.checkpoint import load_checkpoint
 from mlpcpg.contract import OBS_DIM
 from mlpcpg.policies.base import sample_squashed
 from mlpcpg.policies.mlp_cpg import MLPCPGActor
@@ -189,6 +190,30 @@ def test_the_critics_learn_at_their_own_rate():
     assert _agent("sac").critic_opt.param_groups[0]["lr"] == SACConfig().learning_rate
 
 
+def test_the_learning_rates_decay_linearly_to_zero_over_the_end_of_the_budget():
+    """From `learning_rate_decay_start` of the steps the factor falls linearly to 0 at the last
+    step; without it the rates stay constant."""
+    decaying = SACConfig(learning_rate_decay_start=0.5)
+    assert [decaying.learning_rate_scale(step, 100) for step in (0, 50, 60, 75, 100)] == \
+        pytest.approx([1.0, 1.0, 0.8, 0.5, 0.0])
+    assert SACConfig().learning_rate_scale(100, 100) == 1.0
+    for impossible in (0.0, 1.0):
+        with pytest.raises(ValueError,
+                           match=r"sac\.learning_rate_decay_start must be .* in \(0, 1\)"):
+            SACConfig(learning_rate_decay_start=impossible)
+
+
+def test_scaling_the_learning_rates_scales_each_optimiser_group_from_its_configured_rate():
+    agent = _agent("crossq", learning_rate=4e-4, cpg_learning_rate=2e-4,
+                   critic_learning_rate=1e-3)
+    agent.scale_learning_rates(0.5)
+    agent.scale_learning_rates(0.25)  # from the configured rates, not the current ones
+    assert [group["lr"] for group in agent.actor_opt.param_groups] == \
+        pytest.approx([1e-4, 5e-5])
+    assert agent.critic_opt.param_groups[0]["lr"] == pytest.approx(2.5e-4)
+    assert agent.alpha_opt.param_groups[0]["lr"] == pytest.approx(1e-4)
+
+
 def test_learner_settings_are_checked():
     with pytest.raises(ValueError, match=r"sac\.learner must be one of"):
         SACConfig(learner="redq")
@@ -210,10 +235,10 @@ def test_a_resumed_run_of_each_learner_is_the_uninterrupted_run(learner, tmp_pat
                                                                  monkeypatch):
     """Bit for bit (one process, one capability): killed after its first checkpoint (at an
     episode boundary past step 60) and resumed, against the run uninterrupted; the
-    batch-renormalization statistics travel with the checkpoint, and the policy delay is
-    counted from the step."""
+    batch-renormalization statistics travel with the checkpoint, and the policy delay and the
+    learning-rate decay (from step 120, after the resume) are counted from the step."""
     sac = replace(TINY.sac, learner=learner, policy_delay=2, renorm_warmup=30,
-                  updates_per_step=2)
+                  updates_per_step=2, learning_rate_decay_start=0.5)
     config = replace(TINY, sac=sac)
     train(config, tmp_path / "whole", progress=False)
     checkpoint = TrainingLoop._checkpoint
@@ -236,3 +261,5 @@ def test_a_resumed_run_of_each_learner_is_the_uninterrupted_run(learner, tmp_pat
     metrics = pd.read_csv(tmp_path / "whole" / "metrics.csv")
     assert metrics["step"].tolist() == [40, 80, 120, 160, 200, 240]
     assert metrics["loss/critic"].iloc[1:].notna().all()
+    final = load_checkpoint(tmp_path / "whole" / "checkpoint.pt")
+    assert final["optimizers"]["critic_opt"]["param_groups"][0]["lr"] == 0.0  # decayed

@@ -95,9 +95,24 @@ class SAC(nn.Module):
         self.critic_opt = self.ADAMW(self.critic.parameters(), **{**kw, "lr": critic_lr})
         self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=config.learning_rate,
                                           betas=betas)
+        self._configured_lrs = [[group["lr"] for group in opt.param_groups]
+                                for opt in self.optimisers]
         if self.target_critic is not None:
             self._online = list(self.critic.parameters())
             self._target = list(self.target_critic.parameters())
+
+    @property
+    def optimisers(self) -> tuple[torch.optim.Optimizer, ...]:
+        """Actor, critic and temperature optimisers, in that order."""
+        return self.actor_opt, self.critic_opt, self.alpha_opt
+
+    def scale_learning_rates(self, scale: float) -> None:
+        """Set every optimiser group's learning rate to `scale` times its configured one
+        (SACConfig.learning_rate_scale); the configured rates are the config's, so a resumed
+        run's rates do not depend on what its checkpoint stored."""
+        for opt, configured in zip(self.optimisers, self._configured_lrs, strict=True):
+            for group, lr in zip(opt.param_groups, configured, strict=True):
+                group["lr"] = lr * scale
 
     @staticmethod
     def _transition_mirrors(actor: nn.Module, obs_dim: int) -> dict[str, Callable]:

@@ -83,9 +83,25 @@ class SACConfig:
                                 "normalization before batch renormalization starts", ge=0)
     critic_dropout: float = option(0.01, "droq: dropout probability of the critics' hidden "
                                    "layers in training", ge=0, lt=1)
+    # not from the paper: anneal the learning rates over the end of the budget, so that the
+    # final policy is not wherever a constant-rate learner's last oscillation left it (the
+    # final policies of two of three CrossQ seeds had lost the turning they had at 70k).
+    learning_rate_decay_start: float | None = option(
+        None, "fraction of the run's steps after which the learning rates of actor, critics "
+        "and temperature fall linearly to 0 at the last step (none: constant; not from the "
+        "paper)", gt=0, lt=1)
 
     def __post_init__(self) -> None:
         validate(self, "sac")
+
+    def learning_rate_scale(self, step: int, total_steps: int) -> float:
+        """The factor on every configured learning rate at environment step `step` of a run
+        of `total_steps`: 1 up to `learning_rate_decay_start` of the steps, then falling
+        linearly to 0 at `total_steps`."""
+        if self.learning_rate_decay_start is None:
+            return 1.0
+        remaining = (total_steps - step) / (total_steps * (1 - self.learning_rate_decay_start))
+        return min(1.0, max(0.0, remaining))
 
     @property
     def target_critics(self) -> bool:

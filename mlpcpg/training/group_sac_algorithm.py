@@ -136,6 +136,8 @@ class GroupSAC:
 
     def _learn(self, states: Sequence[RunState]) -> None:
         sac = self.config.sac
+        self.learner.scale_learning_rates(sac.learning_rate_scale(states[0].step,
+                                                                  self.config.steps))
         for _ in range(sac.updates_per_step):
             batches = [buffer.sample(sac.batch_size, generator)
                        for buffer, generator in zip(self.buffers, self.generators, strict=True)]

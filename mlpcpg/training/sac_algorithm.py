@@ -125,6 +125,7 @@ class SingleSAC:
         """The updates of this step; the actor's at every `policy_delay`-th update, counted
         from the step (so a resumed run delays as the uninterrupted one)."""
         sac = self.config.sac
+        self.agent.scale_learning_rates(sac.learning_rate_scale(state.step, self.config.steps))
         for k in range(sac.updates_per_step):
             batch = self.buffer.sample(sac.batch_size, self.generator)
             metrics = self.agent.update(

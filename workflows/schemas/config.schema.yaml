@@ -379,6 +379,16 @@ properties:
             exclusiveMaximum: 1
             default: 0.01
             description: 'droq: dropout probability of the critics'' hidden layers in training (`--critic-dropout`)'
+          learning_rate_decay_start:
+            type:
+            - number
+            - 'null'
+            exclusiveMinimum: 0
+            exclusiveMaximum: 1
+            default: null
+            description: 'fraction of the run''s steps after which the learning rates of actor, critics
+              and temperature fall linearly to 0 at the last step (none: constant; not from the paper)
+              (`--learning-rate-decay-start`)'
       ppo:
         description: 'PPO settings (with algo ppo): every PPOConfig field (mlpcpg/settings/ppo_config.py),
           as the `mlpcpg train --ppo-<field-name>` option.
