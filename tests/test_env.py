@@ -13,7 +13,15 @@ from mlpcpg import robot
 from mlpcpg.contract import FILTERED_TARGET, FILTERED_TARGET_RATE, OBS_DIM
 from mlpcpg.envs.filters import ButterworthFilter
 from mlpcpg.envs.jueying import JueyingEnv
-from mlpcpg.envs.rewards import REWARD_TERMS, WEIGHT_DENOMINATOR, rbf, rbf_each, rbf_scalar
+from mlpcpg.envs.rewards import (
+    ACTION_RATE_KEY,
+    REWARD_TERMS,
+    WEIGHT_DENOMINATOR,
+    action_rate,
+    rbf,
+    rbf_each,
+    rbf_scalar,
+)
 from mlpcpg.settings.env_config import EnvConfig, InitDistribution
 
 NOMINAL_ACTION = np.tanh(np.tile(robot.CPG_OFFSET_PER_LEG, 4))
@@ -182,11 +190,45 @@ def test_reward_terms_weights_and_info(forward_env):
     forward_env.reset(seed=1)
     _, reward, _, _, info = forward_env.step(NOMINAL_ACTION)
     terms = {k: v for k, v in info.items() if k.startswith("reward/")}
-    assert set(terms) == {f"reward/{name}" for name in REWARD_TERMS}
+    assert set(terms) == {f"reward/{name}" for name in REWARD_TERMS} | {ACTION_RATE_KEY}
+    assert terms[ACTION_RATE_KEY] == 0.0  # unweighted: the paper's reward
     assert math.isclose(sum(terms.values()), reward)
     assert 0.0 <= reward <= 1.0
     assert info["foot_contact"].shape == (4,) and info["joint_torque"].shape == (12,)
     assert info["base_position"].shape == (3,)
+
+
+def test_the_action_rate_penalty_on_hand_made_actions():
+    previous, action = np.full(12, 0.3), np.full(12, 0.5)
+    action[0] = -0.5  # one joint moves by 0.8, eleven by 0.2
+    assert math.isclose(action_rate(action, previous, 2.0), -2.0 * (0.64 + 11 * 0.04) / 12)
+    assert action_rate(action, None, 2.0) == 0.0
+    assert action_rate(action, previous, 0.0) == 0.0
+
+
+def test_the_env_adds_the_action_rate_penalty_of_its_clipped_actions():
+    """The penalty of the change since the last step (none at an episode's first), computed on
+    the actions as applied (clipped to [-1, 1]), added to the Table V sum."""
+    env = JueyingEnv(EnvConfig(init=InitDistribution.preset("forward"), action_rate_weight=0.5))
+    try:
+        env.reset(seed=1)
+        first, second = NOMINAL_ACTION, NOMINAL_ACTION.copy()
+        second[1] = 1.7  # applied as 1.0
+        rates, rewards = [], []
+        for action in (first, second):
+            _, reward, _, _, info = env.step(action)
+            rates.append(info[ACTION_RATE_KEY])
+            rewards.append(reward - sum(v for k, v in info.items()
+                                        if k.startswith("reward/") and k != ACTION_RATE_KEY))
+        assert rates[0] == 0.0
+        assert math.isclose(rates[1], -0.5 * (1.0 - NOMINAL_ACTION[1]) ** 2 / 12)
+        np.testing.assert_allclose(rewards, rates, atol=1e-12)
+        env.reset(seed=1)
+        assert env.step(second)[4][ACTION_RATE_KEY] == 0.0  # a new episode starts afresh
+    finally:
+        env.close()
+    with pytest.raises(ValueError, match=r"env\.action_rate_weight must be a finite number >= 0"):
+        EnvConfig(action_rate_weight=-1.0)
 
 
 def test_body_contact_terminates(forward_env):

@@ -611,6 +611,20 @@ def test_a_run_observing_its_action_filter_trains_mirrors_and_is_checked_observi
                  "--out", str(tmp_path / "check.json")]) == 0
 
 
+def test_a_run_with_an_action_rate_penalty_trains_on_it_and_logs_it(tiny_run, tmp_path):
+    """action_rate_weight reaches the env the run collects in: its term is logged (negative:
+    an untrained policy's targets move) beside Table V's; without it the term is 0."""
+    config = replace(TINY, steps=40, learning_starts=20, log_interval=20, eval_interval=40,
+                     checkpoint_interval=40, action_rate_weight=0.5)
+    assert config.env_overrides() == {"action_rate_weight": 0.5}
+    trainer(config, [tmp_path], progress=False, tensorboard=False).run()
+    metrics = pd.read_csv(tmp_path / "metrics.csv")
+    assert (metrics["reward/action_rate"] < 0).all()
+    assert (pd.read_csv(tiny_run / "metrics.csv")["reward/action_rate"] == 0).all()
+    with pytest.raises(ValueError, match=r"train\.action_rate_weight must be"):
+        TrainConfig(steps=7, action_rate_weight=-0.1)
+
+
 def test_progress_is_readable_in_the_log_and_in_status(tiny_run, capsys):
     progress = json.loads((tiny_run / "progress.json").read_text())
     assert (progress["step"], progress["steps"], progress["eval_step"]) == (240, 240, 240)

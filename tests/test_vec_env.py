@@ -8,6 +8,7 @@ import torch
 from rsl_rl.env import VecEnv
 
 from mlpcpg.envs.jueying import make_env
+from mlpcpg.envs.rewards import ACTION_RATE_KEY, REWARD_TERMS
 from mlpcpg.envs.vec_env import OBS_GROUP, REWARD_KEYS, JueyingVecEnv
 
 EPISODE_STEPS = 5
@@ -21,7 +22,10 @@ def _actions(steps: int, n: int = N_ENVS) -> torch.Tensor:
 
 
 def test_contract_shapes_auto_reset_and_time_outs():
-    with JueyingVecEnv(SHORT, N_ENVS, workers=0, seed=SEED) as env:
+    """The VecEnv contract, with the action-rate penalty weighted so that every reward term
+    travels."""
+    with JueyingVecEnv(partial(SHORT, action_rate_weight=0.1), N_ENVS, workers=0,
+                       seed=SEED) as env:
         assert isinstance(env, VecEnv)
         assert (env.num_envs, env.num_actions, env.max_episode_length) == (3, 12, EPISODE_STEPS)
         obs = env.get_observations()
@@ -34,8 +38,9 @@ def test_contract_shapes_auto_reset_and_time_outs():
             total += rewards
             assert extras["time_outs"].shape == (3,) and extras["time_outs"].dtype == torch.bool
             terms = torch.stack([extras["log"][key] for key in REWARD_KEYS])
-            assert terms.shape == (15, 3)
+            assert terms.shape == (len(REWARD_TERMS) + 1, 3)
             assert torch.allclose(terms.sum(0), rewards, atol=1e-5)  # reward = sum of terms
+            assert ((extras["log"][ACTION_RATE_KEY] < 0) == (t > 1)).all()  # none at the start
             if t < EPISODE_STEPS:
                 assert not dones.any() and env.episode_length_buf.tolist() == [t] * 3
         # the 10 s limit, here 5 steps: every episode ended by time-out and was reset

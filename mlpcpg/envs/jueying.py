@@ -33,7 +33,7 @@ import numpy as np
 from mlpcpg import robot
 from mlpcpg.contract import N_JOINTS, OBS_ROBOT_DIM, observation_dim
 from mlpcpg.envs.filters import ButterworthFilter
-from mlpcpg.envs.rewards import RewardInputs, compute_reward
+from mlpcpg.envs.rewards import ACTION_RATE_KEY, RewardInputs, action_rate, compute_reward
 from mlpcpg.envs.scenarios import CubeThrower, Payload
 from mlpcpg.envs.simulator import pybullet as p
 from mlpcpg.envs.terrain import make_terrain
@@ -169,6 +169,7 @@ class JueyingEnv(gym.Env):
         self.cubes.reset(rng)
         self.steps = 0
         self.sim_time = 0.0
+        self.previous_action: np.ndarray | None = None  # normalised, for the action-rate term
         if self.action_filter is not None:
             self.action_filter.reset(q0)
         body = self._read_base_and_joints()
@@ -198,7 +199,8 @@ class JueyingEnv(gym.Env):
             raise ValueError(f"action must have shape ({N_JOINTS},), got {action.shape}")
         if not np.all(np.isfinite(action)):
             raise ValueError(f"action contains NaN or inf: {action}")
-        target = self.limits.to_joint_angles(np.clip(action, -1.0, 1.0))
+        action = np.clip(action, -1.0, 1.0)
+        target = self.limits.to_joint_angles(action)
         n = self.config.action_repeat
         targets = (self.action_filter.hold_response(target, n) if self.action_filter is not None
                    else np.broadcast_to(target, (n, N_JOINTS)))
@@ -210,6 +212,10 @@ class JueyingEnv(gym.Env):
         obs_robot = self.obs_filter.step(raw) if self.obs_filter is not None else raw
         state, contacts, lower_leg_contacts = self._reward_inputs(body, torque)
         reward, terms = compute_reward(state)
+        terms[ACTION_RATE_KEY] = action_rate(action, self.previous_action,
+                                             self.config.action_rate_weight)
+        reward += terms[ACTION_RATE_KEY]
+        self.previous_action = action
         tilt = math.acos(float(np.clip(-state.gravity_base[2], -1.0, 1.0)))
         terminated = bool(state.body_ground_contact or tilt > self.config.max_tilt_rad)
         truncated = self.steps >= self.config.max_episode_steps

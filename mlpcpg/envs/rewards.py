@@ -11,6 +11,11 @@ Choices the paper leaves open (docs/spec.md lists every such choice), made here:
   it, v_f the horizontal speed of the foot [m/s], and the desired swing height h_hat_f is
   `SWING_HEIGHT` = 0.10 m (not given by the paper).
 * Base height target h_hat_b: the trunk height of the nominal standing posture (robot.py).
+
+Beside Table V, one term not from the paper, 0 unless a run sets its weight
+(`EnvConfig.action_rate_weight`): `action_rate`, a penalty on the change of the joint targets
+from one policy step to the next (issue 33, item 4: a smoothness incentive for a policy whose
+targets step so far that the PD saturates); with it the reward lies in [-4 w, 1].
 """
 
 from __future__ import annotations
@@ -147,6 +152,21 @@ REWARD_TERMS: dict[str, tuple[RewardTerm, float]] = {
 WEIGHT_DENOMINATOR = 31.0
 _WEIGHTED_TERMS = [(f"reward/{name}", fn, weight / WEIGHT_DENOMINATOR)
                    for name, (fn, weight) in REWARD_TERMS.items()]
+
+
+#: The key of the action-rate term (not from the paper) among the reward terms an env reports.
+ACTION_RATE_KEY = "reward/action_rate"
+
+
+def action_rate(action: np.ndarray, previous_action: np.ndarray | None, weight: float) -> float:
+    """-weight * mean over the joints of (a_j - a'_j)^2, `action` and `previous_action` the
+    normalised joint targets in [-1, 1] of this and the last policy step (legged_gym's
+    action_rate term sums over the joints; the mean keeps the weight's meaning apart from the
+    joint count). 0 at an episode's first step (no previous action) and for weight 0."""
+    if previous_action is None or weight == 0.0:
+        return 0.0
+    change = np.subtract(action, previous_action, dtype=float)
+    return -weight * float(np.vdot(change, change)) / change.size
 
 
 def compute_reward(s: RewardInputs) -> tuple[float, dict[str, float]]:

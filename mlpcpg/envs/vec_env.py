@@ -18,8 +18,9 @@ Contract (rsl_rl.env.VecEnv, rsl-rl-lib 5.5):
 * extras["time_outs"] (N,) bool: the episode ended by the time limit and not by a termination
   (rsl-rl bootstraps these with the value of the state);
 * extras["log"]: each reward term of Table V (`reward/<name>`, weighted as summed into the
-  reward) per env, (N,), and for the episodes that ended this step their return and length
-  [steps] (`train/episode_return`, `train/episode_length`); rsl-rl's logger averages each key.
+  reward) and the action-rate term (0 unless the env weights it) per env, (N,), and for the
+  episodes that ended this step their return and length [steps] (`train/episode_return`,
+  `train/episode_length`); rsl-rl's logger averages each key.
 
 The time limit is taken from `episode_length_buf` (steps of the running episode), so the
 runner's `init_at_random_ep_len` shortens the first episodes as rsl-rl intends; with the buffer
@@ -43,10 +44,10 @@ from tensordict import TensorDict
 from mlpcpg.child_process import stop_child
 from mlpcpg.contract import OBS_DIM_WITH_ACTION_FILTER
 from mlpcpg.envs.jueying import N_JOINTS, JueyingEnv
-from mlpcpg.envs.rewards import REWARD_TERMS
+from mlpcpg.envs.rewards import ACTION_RATE_KEY, REWARD_TERMS
 
 #: The extras["log"] keys of the reward terms, in the order the workers send them.
-REWARD_KEYS = tuple(f"reward/{name}" for name in REWARD_TERMS)
+REWARD_KEYS = (*(f"reward/{name}" for name in REWARD_TERMS), ACTION_RATE_KEY)
 #: The observation groups of a step: the env's observations, and the CPG state that PPO's
 #: env wrapper adds (mlpcpg.rl.ppo.cpg_env), named here so the PPO models need not import it.
 OBS_GROUP = "policy"

@@ -80,6 +80,10 @@ class EnvConfig:
     # and their rate, mlpcpg.contract.FILTERED_TARGET) to the observation, so that actor and
     # critic see it.
     observe_action_filter: bool = False
+    # Not from the paper (issue 33, item 4): weight of the action-rate penalty added to the
+    # Table V reward, -w * mean_j (change of the normalised joint target since the last policy
+    # step)^2 (mlpcpg.envs.rewards.action_rate); 0 is the paper's reward.
+    action_rate_weight: float = 0.0
     episode_seconds: float = 10.0  # time limit, reported as truncation
     max_tilt_rad: float = math.radians(60.0)  # early termination: base tilt from upright
     self_collision: bool = True  # leg-leg collisions (trunk-leg pairs are excluded)
@@ -124,5 +128,8 @@ class EnvConfig:
         if self.observe_action_filter and self.action_filter_hz is None:
             raise ValueError("env.observe_action_filter needs an action filter "
                              "(env.action_filter_hz), got None")
+        if not (math.isfinite(self.action_rate_weight) and self.action_rate_weight >= 0):
+            raise ValueError(f"env.action_rate_weight must be a finite number >= 0, got "
+                             f"{self.action_rate_weight!r}")
         if not (math.isfinite(self.payload_kg) and self.payload_kg >= 0):
             raise ValueError(f"env.payload_kg must be >= 0, got {self.payload_kg!r}")

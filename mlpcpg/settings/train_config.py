@@ -115,6 +115,10 @@ class TrainConfig:
                                          "the filtered targets [rad] and their rate [rad/s], "
                                          "to what actor and critic observe (not from the "
                                          "paper: else the state is hidden)")
+    action_rate_weight: float = option(0.0, "weight w of an action-rate penalty on the reward, "
+                                       "-w * mean over the joints of the squared change of the "
+                                       "normalised joint target per policy step (0: the "
+                                       "paper's reward; a penalty is not from the paper)", ge=0)
     collector: str = option("inline", "inline: collect and learn in turn; process: collect in "
                             "a child process while the learner updates (uses a second core)",
                             choices=COLLECTORS)
@@ -153,7 +157,7 @@ class TrainConfig:
 
     def env_overrides(self) -> dict:
         """EnvConfig fields this run changes from the defaults in every env it trains or is
-        evaluated in (the filters)."""
+        evaluated in (the filters, the action-rate penalty)."""
         overrides = {}
         if not (self.filters and self.observation_filter):
             overrides["observation_filter_hz"] = None
@@ -161,6 +165,8 @@ class TrainConfig:
             overrides["action_filter_hz"] = None
         if self.observe_action_filter:
             overrides["observe_action_filter"] = True
+        if self.action_rate_weight:
+            overrides["action_rate_weight"] = self.action_rate_weight
         return overrides
 
     @classmethod

@@ -191,6 +191,13 @@ properties:
         description: 'with the action filter: append its state, the filtered targets [rad] and their
           rate [rad/s], to what actor and critic observe (not from the paper: else the state is hidden)
           (`--observe-action-filter`)'
+      action_rate_weight:
+        type: number
+        minimum: 0
+        default: 0.0
+        description: 'weight w of an action-rate penalty on the reward, -w * mean over the joints
+          of the squared change of the normalised joint target per policy step (0: the paper''s reward;
+          a penalty is not from the paper) (`--action-rate-weight`)'
       collector:
         type: string
         enum:
