@@ -11,6 +11,7 @@ from helpers import GaussianMLPActor
 from mlpcpg.contract import OBS_DIM
 from mlpcpg.policies.base import sample_squashed
 from mlpcpg.policies.mlp_cpg import MLPCPGActor
+from mlpcpg.policies.phase_mlp import PhaseMLPActor
 from mlpcpg.rl.frequency import reference_frequency
 from mlpcpg.rl.optim import FusedAdamW
 from mlpcpg.rl.replay import ReplayBuffer
@@ -151,6 +152,33 @@ def test_frequency_loss_pulls_f_toward_reference():
         metrics = sac.update(batch)
     assert metrics["loss/frequency"].item() < 0.2 * start
     assert abs(metrics["frequency_mean"].item() - f_ref) < 0.3
+
+
+def test_the_pre_squash_penalty_pulls_a_saturated_output_off_its_bound():
+    """softlearning's pre-tanh regularisation: W times the sum of the squared raw outputs,
+    averaged over the batch, a fixed f left out. At a large weight it dominates the actor's
+    gradient on a saturated f, so Adam's first step moves that output's bias by the learning
+    rate toward 0."""
+    torch.manual_seed(0)
+    actor = MLPCPGActor(OBS_DIM)
+    with torch.no_grad():
+        actor.feedback[-1].bias[0] = 4.0  # f = 1.5 (1 + tanh 4) = 2.9990 Hz: at its bound
+    sac = SAC(actor, OBS_DIM, 12, SACConfig(pre_squash_weight=100.0, learning_rate=1e-3))
+    batch = _locomotion_batch(actor)
+    out = actor(batch["obs"], batch["state"])
+    assert torch.isclose(sac._pre_squash_loss(out), out.pre_squash.pow(2).sum(-1).mean())
+    metrics = sac.update(batch)
+    assert metrics["saturation/frequency"] == 1.0 and "loss/pre_squash" in metrics
+    assert actor.feedback[-1].bias[0].item() == pytest.approx(4.0 - 1e-3, abs=1e-6)
+    fixed = SAC(MLPCPGActor(OBS_DIM, fixed_frequency=3.0), OBS_DIM, 12,
+                SACConfig(pre_squash_weight=1.0))
+    out = fixed.actor(batch["obs"], batch["state"])
+    assert torch.isclose(fixed._pre_squash_loss(out),
+                         out.pre_squash[:, 1:].pow(2).sum(-1).mean())
+    assert "loss/pre_squash" not in SAC(MLPCPGActor(OBS_DIM), OBS_DIM, 12,
+                                        SACConfig()).update(batch)
+    with pytest.raises(ValueError, match=r"sac\.pre_squash_weight > 0 needs an actor"):
+        SAC(PhaseMLPActor(OBS_DIM), OBS_DIM, 12, SACConfig(pre_squash_weight=1e-3))
 
 
 def test_temperature_falls_when_entropy_exceeds_target():

@@ -44,9 +44,9 @@ class ActorOutput:
 
     mean: pre-tanh action mean, (B, 12). log_std: (B, 12). next_state: recurrent state after
     this step, (B, state_dim). frequency: step frequency f [Hz], (B, 1). setpoint: the output
-    the smoothness regularisers act on (chi for MLP-CPG), (B, 12). squashed: the bounded
-    outputs before their affine map, in (-1, 1) where +-1 is a bound (B, outputs), or None for
-    an actor without bounded feedback terms.
+    the smoothness regularisers act on (chi for MLP-CPG), (B, 12). pre_squash: the network's
+    raw outputs before the tanh that bounds them (B, outputs), a tanh of +-1 being a bound, or
+    None for an actor without bounded feedback terms.
     """
 
     mean: torch.Tensor
@@ -54,7 +54,7 @@ class ActorOutput:
     next_state: torch.Tensor
     frequency: torch.Tensor
     setpoint: torch.Tensor
-    squashed: torch.Tensor | None = None
+    pre_squash: torch.Tensor | None = None
 
 
 def mlp(in_dim: int, out_dim: int, hidden: int = 256, layers: int = 2) -> nn.Sequential:

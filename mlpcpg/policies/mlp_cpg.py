@@ -220,15 +220,16 @@ class MLPCPGActor(nn.Module):
         return torch.cat([r, wrap_phase(theta + self.mirror_phase_shift)], dim=-1)
 
     def feedback_terms(self, obs: torch.Tensor, state: torch.Tensor) -> dict[str, torch.Tensor]:
-        """The MLP's bounded outputs f [Hz], kappa, xi [rad/s], chi and log sigma."""
+        """The MLP's bounded outputs f [Hz], kappa, xi [rad/s], chi and log sigma, and its raw
+        outputs before their tanh (`pre_squash`)."""
         x = torch.cat([obs * self.obs_scale, self.state_features(state)], dim=-1)
-        squashed = torch.tanh(self.feedback(x))
-        out = torch.addcmul(self.output_centre, self.output_half_range, squashed)
+        pre_squash = self.feedback(x)
+        out = torch.addcmul(self.output_centre, self.output_half_range, torch.tanh(pre_squash))
         terms = dict(zip([name for name, _ in OUTPUT_GROUPS],
                          out.split([size for _, size in OUTPUT_GROUPS], dim=-1), strict=True))
         if self.fixed_frequency is not None:
             terms["frequency"] = torch.full_like(terms["frequency"], self.fixed_frequency)
-        terms["squashed"] = squashed  # in (-1, 1): +-1 is a bound
+        terms["pre_squash"] = pre_squash
         return terms
 
     def forward(self, obs: torch.Tensor, state: torch.Tensor) -> ActorOutput:
@@ -241,5 +242,5 @@ class MLPCPGActor(nn.Module):
         return ActorOutput(
             mean=psi, log_std=fb["log_std"],
             next_state=torch.cat([r_new, wrap_phase(theta_new)], dim=-1),
-            frequency=fb["frequency"], setpoint=fb["chi"], squashed=fb["squashed"],
+            frequency=fb["frequency"], setpoint=fb["chi"], pre_squash=fb["pre_squash"],
         )

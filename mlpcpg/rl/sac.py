@@ -67,6 +67,9 @@ class SAC(nn.Module):
         self.command_slice = command_slice or PLANAR_COMMAND
         self.mirrors = (self._transition_mirrors(actor, obs_dim) if config.uses_mirror
                         else None)
+        if config.pre_squash_weight > 0 and not hasattr(actor, "OUTPUT_GROUPS"):
+            raise ValueError(f"sac.pre_squash_weight > 0 needs an actor with bounded feedback "
+                             f"terms (MLP-CPG); {type(actor).__name__} has none")
         state_feature_dim = self.actor.state_features(self.actor.initial_state(1)).shape[-1]
         self.critic = TwinQ(obs_dim + state_feature_dim + action_dim, config.critic_hidden,
                             norm=CRITIC_NORM[config.learner],
@@ -235,6 +238,10 @@ class SAC(nn.Module):
             actor_loss = sac_loss + cfg.temporal_weight * temporal + cfg.spatial_weight * spatial
             if self.frequency_loss:
                 actor_loss = actor_loss + cfg.frequency_weight * frequency_loss
+            if cfg.pre_squash_weight > 0:
+                pre_squash_loss = self._pre_squash_loss(out)
+                actor_loss = actor_loss + cfg.pre_squash_weight * pre_squash_loss
+                stepped["loss/pre_squash"] = pre_squash_loss.detach()
             if cfg.mirror_loss_weight > 0:
                 mirror_loss = self._mirror_loss(obs, state, out.mean)
                 actor_loss = actor_loss + cfg.mirror_loss_weight * mirror_loss
@@ -256,6 +263,7 @@ class SAC(nn.Module):
 
         metrics = {
             **self._saturation(out), "loss/mirror": stepped.get("loss/mirror"),
+            "loss/pre_squash": stepped.get("loss/pre_squash"),
             "loss/critic": critic_loss.detach(), "loss/actor": stepped.get("loss/actor"),
             "loss/temporal": temporal.detach(), "loss/spatial": spatial.detach(),
             "loss/frequency": frequency_loss.detach(),
@@ -266,20 +274,32 @@ class SAC(nn.Module):
         }
         return {key: value for key, value in metrics.items() if value is not None}
 
+    def _learned_output_groups(self, per_output: torch.Tensor) -> list[tuple[str, torch.Tensor]]:
+        """(name, slice) of `per_output` (..., outputs) for each of the actor's OUTPUT_GROUPS
+        that the actor learns (a fixed frequency is not learned)."""
+        groups = self.actor.OUTPUT_GROUPS
+        parts = per_output.split([size for _, size in groups], dim=-1)
+        return [(name, part) for (name, _), part in zip(groups, parts, strict=True)
+                if name != "frequency" or self.actor.fixed_frequency is None]
+
+    def _pre_squash_loss(self, out: ActorOutput) -> torch.Tensor:
+        """The sum over the learned outputs of their squared raw value before the tanh,
+        averaged over the batch (softlearning's policy regularisation of the pre-tanh mean and
+        log std)."""
+        squares = self._learned_output_groups(out.pre_squash.pow(2))
+        return torch.cat([part for _, part in squares], dim=-1).sum(-1).mean(-1)
+
     def _saturation(self, out: ActorOutput) -> dict[str, torch.Tensor]:
         """Per output group (the actor's OUTPUT_GROUPS), the fraction of the batch's outputs
         within SATURATION_MARGIN of their range from a bound, and the mean and largest CPG
         amplitude r after the step; empty for an actor without bounded outputs (a fixed frequency
         is not an output)."""
-        if out.squashed is None:
+        if out.pre_squash is None:
             return {}
         with torch.no_grad():
-            saturated = (out.squashed.abs() > 1.0 - 2.0 * SATURATION_MARGIN).float()
-            groups = self.actor.OUTPUT_GROUPS
-            parts = saturated.split([size for _, size in groups], dim=-1)
+            saturated = (torch.tanh(out.pre_squash).abs() > 1.0 - 2.0 * SATURATION_MARGIN).float()
             r = out.next_state[..., : self.actor.state_dim // 2]
-            learned = [(name, part) for (name, _), part in zip(groups, parts, strict=True)
-                       if name != "frequency" or self.actor.fixed_frequency is None]
+            learned = self._learned_output_groups(saturated)
             over_batch = (-2, -1)  # each run's mean over its batch and outputs
             return {**{f"saturation/{name}": part.mean(over_batch) for name, part in learned},
                     "cpg/amplitude_mean": r.mean(over_batch),

@@ -83,6 +83,14 @@ class SACConfig:
                                 "normalization before batch renormalization starts", ge=0)
     critic_dropout: float = option(0.01, "droq: dropout probability of the critics' hidden "
                                    "layers in training", ge=0, lt=1)
+    # not from the paper: SAC's reference implementation (Haarnoja et al. 2018, softlearning)
+    # penalises the actor's pre-tanh mean and log std with weight 1e-3, which keeps tanh-bounded
+    # outputs off their bounds, where their gradient vanishes and a bound holds them for good
+    # (Adaptive Free's f stays at a bound of its range from the first 10k steps).
+    pre_squash_weight: float = option(0.0, "weight W of a penalty W * sum of the squared raw "
+                                      "outputs before their tanh, on the MLP-CPG feedback "
+                                      "terms (a fixed f excepted); not from the paper (SAC's "
+                                      "reference code: 1e-3)", ge=0)
     # not from the paper: anneal the learning rates over the end of the budget, so that the
     # final policy is not wherever a constant-rate learner's last oscillation left it (the
     # final policies of two of three CrossQ seeds had lost the turning they had at 70k).

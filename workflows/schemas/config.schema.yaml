@@ -386,6 +386,13 @@ properties:
             exclusiveMaximum: 1
             default: 0.01
             description: 'droq: dropout probability of the critics'' hidden layers in training (`--critic-dropout`)'
+          pre_squash_weight:
+            type: number
+            minimum: 0
+            default: 0.0
+            description: 'weight W of a penalty W * sum of the squared raw outputs before their tanh,
+              on the MLP-CPG feedback terms (a fixed f excepted); not from the paper (SAC''s reference
+              code: 1e-3) (`--pre-squash-weight`)'
           learning_rate_decay_start:
             type:
             - number
