@@ -85,8 +85,8 @@ class SACConfig:
                                    "layers in training", ge=0, lt=1)
     # not from the paper: SAC's reference implementation (Haarnoja et al. 2018, softlearning)
     # penalises the actor's pre-tanh mean and log std with weight 1e-3, which keeps tanh-bounded
-    # outputs off their bounds, where their gradient vanishes and a bound holds them for good
-    # (Adaptive Free's f stays at a bound of its range from the first 10k steps).
+    # outputs off their bounds unless the critic holds them there (Adaptive Free's f sits at a
+    # bound of its range from the first 10k steps, results/reference/README.md).
     pre_squash_weight: float = option(0.0, "weight W of a penalty W * sum of the squared raw "
                                       "outputs before their tanh, on the MLP-CPG feedback "
                                       "terms (a fixed f excepted); not from the paper (SAC's "
