@@ -231,6 +231,40 @@ def test_the_env_adds_the_action_rate_penalty_of_its_clipped_actions():
         EnvConfig(action_rate_weight=-1.0)
 
 
+def test_a_push_adds_its_speed_to_the_trunk_horizontally_on_its_period():
+    """Pushes land before the physics of every period-th step (none at the first), each adding
+    push_speed [m/s] to the trunk's velocity in a horizontal direction, its angular velocity
+    untouched; the same seed pushes the same way."""
+    config = EnvConfig(init=InitDistribution.preset("forward"), push_interval_s=0.08,
+                       push_speed=0.7)
+    assert config.push_period_steps == 2
+    env = JueyingEnv(config)
+    try:
+        env.reset(seed=3)
+        for _ in range(5):  # the step calls at 2 and 4 steps done push
+            env.step(NOMINAL_ACTION)
+        assert env.pusher.pushed == 2
+        before = [np.array(v) for v in pybullet.getBaseVelocity(env.robot, env.client)]
+        env.pusher.maybe_push(6)
+        after = [np.array(v) for v in pybullet.getBaseVelocity(env.robot, env.client)]
+        shove = after[0] - before[0]
+        assert math.isclose(np.hypot(*shove[:2]), 0.7, rel_tol=1e-9) and shove[2] == 0.0
+        np.testing.assert_array_equal(after[1], before[1])
+        env.pusher.maybe_push(7)  # off the period: nothing
+        assert env.pusher.pushed == 3
+        runs = []
+        for _ in range(2):
+            env.reset(seed=3)
+            runs.append(np.array([env.step(NOMINAL_ACTION)[0] for _ in range(6)]))
+        np.testing.assert_array_equal(runs[0], runs[1])
+    finally:
+        env.close()
+    with pytest.raises(ValueError, match=r"env\.push_interval_s must be at least one policy"):
+        EnvConfig(push_interval_s=0.01)
+    with pytest.raises(ValueError, match=r"env\.push_speed must be a finite number > 0"):
+        EnvConfig(push_speed=0.0)
+
+
 def test_body_contact_terminates(forward_env):
     forward_env.reset(seed=0)
     upside_down = pybullet.getQuaternionFromEuler([math.pi, 0, 0])

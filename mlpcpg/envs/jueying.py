@@ -34,7 +34,7 @@ from mlpcpg import robot
 from mlpcpg.contract import N_JOINTS, OBS_ROBOT_DIM, observation_dim
 from mlpcpg.envs.filters import ButterworthFilter
 from mlpcpg.envs.rewards import ACTION_RATE_KEY, RewardInputs, action_rate, compute_reward
-from mlpcpg.envs.scenarios import CubeThrower, Payload
+from mlpcpg.envs.scenarios import BasePusher, CubeThrower, Payload
 from mlpcpg.envs.simulator import pybullet as p
 from mlpcpg.envs.terrain import make_terrain
 from mlpcpg.settings.env_config import EnvConfig, InitDistribution
@@ -123,6 +123,7 @@ class JueyingEnv(gym.Env):
         if self.payload is not None:
             self.total_mass += cfg.payload_kg
         self.cubes = CubeThrower(cid, self.robot, cfg.cube_interval_s)
+        self.pusher = BasePusher(cid, self.robot, cfg.push_period_steps, cfg.push_speed)
         self.obs_filter = (
             ButterworthFilter(cfg.observation_filter_hz, 1 / cfg.policy_dt, OBS_ROBOT_DIM)
             if cfg.observation_filter_hz else None
@@ -167,6 +168,7 @@ class JueyingEnv(gym.Env):
         else:
             self.set_command(command)
         self.cubes.reset(rng)
+        self.pusher.reset(rng)
         self.steps = 0
         self.sim_time = 0.0
         self.previous_action: np.ndarray | None = None  # normalised, for the action-rate term
@@ -201,6 +203,7 @@ class JueyingEnv(gym.Env):
             raise ValueError(f"action contains NaN or inf: {action}")
         action = np.clip(action, -1.0, 1.0)
         target = self.limits.to_joint_angles(action)
+        self.pusher.maybe_push(self.steps)
         n = self.config.action_repeat
         targets = (self.action_filter.hold_response(target, n) if self.action_filter is not None
                    else np.broadcast_to(target, (n, N_JOINTS)))

@@ -1,4 +1,5 @@
-"""Robustness-test disturbances of section IV-E: thrown cubes and a fixed payload."""
+"""Disturbances: the robustness tests of section IV-E (thrown cubes, a fixed payload) and the
+pushes of training (not from the paper)."""
 
 from __future__ import annotations
 
@@ -62,6 +63,36 @@ class CubeThrower:
         p.resetBaseVelocity(cube, velocity.tolist(), physicsClientId=cid)
         self.cubes.append((cube, sim_time))
         self.thrown += 1
+
+
+class BasePusher:
+    """Every `period_steps` policy steps, shoves the trunk: adds `speed` [m/s] to its linear
+    velocity in a random horizontal direction (world frame), drawn from the episode's random
+    generator. Not from the paper: a training lever for robustness (issue 33, item 4;
+    legged_gym's push_robots sets the horizontal base velocity at random instead of adding to
+    it). Disabled when `period_steps` is None.
+    """
+
+    def __init__(self, client: int, robot: int, period_steps: int | None, speed: float):
+        self.client, self.robot, self.period_steps, self.speed = client, robot, period_steps, speed
+        self.pushed = 0
+        self._rng = np.random.default_rng(0)
+
+    def reset(self, rng: np.random.Generator) -> None:
+        self.pushed, self._rng = 0, rng
+
+    def maybe_push(self, steps: int) -> None:
+        """Push if `steps`, the policy steps of the episode so far, is a positive multiple of
+        the period (called before the physics of the next step)."""
+        if not self.period_steps or steps == 0 or steps % self.period_steps:
+            return
+        cid = self.client
+        angle = self._rng.uniform(0, 2 * math.pi)
+        linear, angular = p.getBaseVelocity(self.robot, physicsClientId=cid)
+        shove = self.speed * np.array([math.cos(angle), math.sin(angle), 0.0])
+        p.resetBaseVelocity(self.robot, (np.array(linear) + shove).tolist(), angular,
+                            physicsClientId=cid)
+        self.pushed += 1
 
 
 class Payload:

@@ -90,6 +90,11 @@ class EnvConfig:
     terrain: str = "flat"  # one of TERRAINS
     terrain_seed: int = 0  # seed of the random bump and block heights
     cube_interval_s: float | None = None  # throw a 5 kg cube at the body every N s
+    # Not from the paper (issue 33, item 4): every N s (rounded to whole policy steps), add
+    # push_speed [m/s] to the trunk's velocity in a random horizontal direction
+    # (mlpcpg.envs.scenarios.BasePusher).
+    push_interval_s: float | None = None
+    push_speed: float = 0.5  # [m/s]
     payload_kg: float = 0.0  # extra mass fixed on top of the trunk
     foot_friction: float = 1.0
     init: InitDistribution = field(default_factory=InitDistribution)
@@ -104,6 +109,13 @@ class EnvConfig:
     @property
     def max_episode_steps(self) -> int:
         return round(self.episode_seconds / self.policy_dt)
+
+    @property
+    def push_period_steps(self) -> int | None:
+        """Policy steps between pushes (push_interval_s rounded), None without pushes."""
+        if self.push_interval_s is None:
+            return None
+        return round(self.push_interval_s / self.policy_dt)
 
     def __post_init__(self) -> None:
         if self.terrain not in TERRAINS:
@@ -121,7 +133,8 @@ class EnvConfig:
                 f"mlpcpg.contract.POLICY_DT = {POLICY_DT} s, which the CPG integrates once per "
                 f"env step; got {self.physics_dt} s x {self.action_repeat} = "
                 f"{self.physics_dt * self.action_repeat:g} s (change POLICY_DT to change both)")
-        for name in ("observation_filter_hz", "action_filter_hz", "cube_interval_s"):
+        for name in ("observation_filter_hz", "action_filter_hz", "cube_interval_s",
+                     "push_interval_s"):
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value > 0):
                 raise ValueError(f"env.{name} must be > 0 or None, got {value!r}")
@@ -131,5 +144,11 @@ class EnvConfig:
         if not (math.isfinite(self.action_rate_weight) and self.action_rate_weight >= 0):
             raise ValueError(f"env.action_rate_weight must be a finite number >= 0, got "
                              f"{self.action_rate_weight!r}")
+        if self.push_interval_s is not None and self.push_interval_s < self.policy_dt:
+            raise ValueError(f"env.push_interval_s must be at least one policy step "
+                             f"({self.policy_dt} s), got {self.push_interval_s!r}")
+        if not (math.isfinite(self.push_speed) and self.push_speed > 0):
+            raise ValueError(f"env.push_speed must be a finite number > 0, got "
+                             f"{self.push_speed!r}")
         if not (math.isfinite(self.payload_kg) and self.payload_kg >= 0):
             raise ValueError(f"env.payload_kg must be >= 0, got {self.payload_kg!r}")

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field, fields
 
-from mlpcpg.contract import observation_dim
+from mlpcpg.contract import POLICY_DT, observation_dim
 from mlpcpg.settings.actor_bounds import (
     CPG_INITS,
     CPG_STARTS,
@@ -119,6 +119,13 @@ class TrainConfig:
                                        "-w * mean over the joints of the squared change of the "
                                        "normalised joint target per policy step (0: the "
                                        "paper's reward; a penalty is not from the paper)", ge=0)
+    push_interval: float = option(0.0, "shove the trunk in the training episodes every this "
+                                  "long, rounded to whole policy steps (0: never; the "
+                                  "evaluations are never pushed; not from the paper)", ge=0,
+                                  unit="s")
+    push_speed: float = option(0.5, "with push_interval: the horizontal velocity a push adds "
+                               "to the trunk, in a random direction (not from the paper)",
+                               gt=0, unit="m/s")
     collector: str = option("inline", "inline: collect and learn in turn; process: collect in "
                             "a child process while the learner updates (uses a second core)",
                             choices=COLLECTORS)
@@ -139,6 +146,9 @@ class TrainConfig:
             raise ValueError(f"train.min_frequency must be 0 for configuration "
                              f"{self.configuration} (its frequency is fixed), got "
                              f"{self.min_frequency!r}")
+        if 0 < self.push_interval < POLICY_DT:
+            raise ValueError(f"train.push_interval must be 0 or at least one policy step "
+                             f"({POLICY_DT} s), got {self.push_interval!r}")
         if self.observe_action_filter and not (self.filters and self.action_filter):
             raise ValueError("train.observe_action_filter needs the action filter "
                              "(train.filters and train.action_filter true)")
@@ -168,6 +178,14 @@ class TrainConfig:
         if self.action_rate_weight:
             overrides["action_rate_weight"] = self.action_rate_weight
         return overrides
+
+    def training_env_overrides(self) -> dict:
+        """EnvConfig fields of the envs this run collects its experience in: those of every env
+        (`env_overrides`) and the pushes, which the evaluations leave out."""
+        if not self.push_interval:
+            return self.env_overrides()
+        return {**self.env_overrides(), "push_interval_s": self.push_interval,
+                "push_speed": self.push_speed}
 
     @classmethod
     def from_dict(cls, data: dict) -> TrainConfig:

@@ -96,7 +96,7 @@ class GroupSAC:
         self.generators = [stream_generator(seed, "learner") for seed in seeds]
         try:
             self.collector = GroupCollector(
-                partial(make_env, config.task, **config.env_overrides()),
+                partial(make_env, config.task, **config.training_env_overrides()),
                 self.actors, self.seeds, config.env_workers,
                 concurrent=config.collector == "process")
         except BaseException:

@@ -55,7 +55,7 @@ class PPO:
         seed_networks(config.seed)  # also rsl-rl's action sampling
         self.actor_spec = config.actor_spec()
         self.generator = stream_generator(config.seed, "cpg_start")
-        make_physics = partial(make_env, config.task, **config.env_overrides())
+        make_physics = partial(make_env, config.task, **config.training_env_overrides())
         physics = JueyingVecEnv(make_physics, ppo.num_envs, ppo.workers,
                                 seed=stream_seed(config.seed, "env"))
         self.env = CPGStateEnv(physics, self.actor_spec, self.generator)

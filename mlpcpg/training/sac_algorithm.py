@@ -73,7 +73,7 @@ class SingleSAC:
         torch.set_flush_denormal(True)
         seed_networks(config.seed)
         self.actor_spec = config.actor_spec()
-        self.env = (make_env(config.task, **config.env_overrides())
+        self.env = (make_env(config.task, **config.training_env_overrides())
                     if config.collector == "inline" else None)
         self.eval_env = make_env("forward", **config.env_overrides())
         make_actor = partial(build_actor, self.actor_spec)
@@ -86,7 +86,7 @@ class SingleSAC:
         self.generator = stream_generator(config.seed, "learner")  # minibatches, update noise
         self.collector: Collector | ProcessCollector = (
             for_run(self.env, self.actor, config.seed) if config.collector == "inline" else
-            ProcessCollector(partial(make_env, config.task, **config.env_overrides()),
+            ProcessCollector(partial(make_env, config.task, **config.training_env_overrides()),
                              make_actor, self.actor, config.seed))
         self.updated = False
 

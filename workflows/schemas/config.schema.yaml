@@ -198,6 +198,18 @@ properties:
         description: 'weight w of an action-rate penalty on the reward, -w * mean over the joints
           of the squared change of the normalised joint target per policy step (0: the paper''s reward;
           a penalty is not from the paper) (`--action-rate-weight`)'
+      push_interval:
+        type: number
+        minimum: 0
+        default: 0.0
+        description: '[s] shove the trunk in the training episodes every this long, rounded to whole
+          policy steps (0: never; the evaluations are never pushed; not from the paper) (`--push-interval`)'
+      push_speed:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.5
+        description: '[m/s] with push_interval: the horizontal velocity a push adds to the trunk,
+          in a random direction (not from the paper) (`--push-speed`)'
       collector:
         type: string
         enum:
