@@ -10,9 +10,17 @@ from gymnasium.utils.env_checker import check_env
 
 import mlpcpg
 from mlpcpg import robot
-from mlpcpg.contract import FILTERED_TARGET, FILTERED_TARGET_RATE, OBS_DIM
+from mlpcpg.contract import (
+    FILTERED_TARGET,
+    FILTERED_TARGET_RATE,
+    GRAVITY,
+    JOINT_VELOCITIES,
+    OBS_DIM,
+    OBS_ROBOT_DIM,
+)
 from mlpcpg.envs.filters import ButterworthFilter
 from mlpcpg.envs.jueying import JueyingEnv
+from mlpcpg.envs.observation_noise import half_widths
 from mlpcpg.envs.rewards import (
     ACTION_RATE_KEY,
     REWARD_TERMS,
@@ -263,6 +271,33 @@ def test_a_push_adds_its_speed_to_the_trunk_horizontally_on_its_period():
         EnvConfig(push_interval_s=0.01)
     with pytest.raises(ValueError, match=r"env\.push_speed must be a finite number > 0"):
         EnvConfig(push_speed=0.0)
+
+
+def test_observation_noise_is_uniform_within_its_half_widths_on_the_robot_part_only():
+    """The same episode with and without sensor noise: the physics is the same, the robot's
+    observation differs by at most level x legged_gym's half-width per quantity (and by a
+    good part of it somewhere), the command not at all."""
+    level = 2.0
+    widths = half_widths(level)
+    assert widths[JOINT_VELOCITIES][0] == 3.0 and widths[GRAVITY][0] == 0.1
+    envs = [JueyingEnv(EnvConfig(init=InitDistribution.preset("forward"), observation_noise=w,
+                                 observation_filter_hz=None))  # the noise as added
+            for w in (0.0, level)]
+    try:
+        readings = [[env.reset(seed=5)[0]] for env in envs]
+        for _ in range(4):
+            for env, reading in zip(envs, readings, strict=True):
+                reading.append(env.step(NOMINAL_ACTION)[0])
+        exact, noisy = (np.array(r, dtype=float) for r in readings)
+        difference = np.abs(noisy - exact)
+        assert np.all(difference[:, :OBS_ROBOT_DIM] <= widths + 1e-6)
+        assert np.all(difference[:, :OBS_ROBOT_DIM].max(axis=0) > 0.2 * widths)
+        np.testing.assert_array_equal(noisy[:, OBS_ROBOT_DIM:], exact[:, OBS_ROBOT_DIM:])
+    finally:
+        for env in envs:
+            env.close()
+    with pytest.raises(ValueError, match=r"env\.observation_noise must be a finite number >= 0"):
+        EnvConfig(observation_noise=-0.1)
 
 
 def test_body_contact_terminates(forward_env):

@@ -625,24 +625,29 @@ def test_a_run_with_an_action_rate_penalty_trains_on_it_and_logs_it(tiny_run, tm
         TrainConfig(steps=7, action_rate_weight=-0.1)
 
 
-def test_pushes_reach_the_envs_a_run_collects_in_and_not_its_evaluations(tmp_path):
-    """push_interval and push_speed go to the training env only: the in-training evaluation
-    (and every later evaluation of the policy, through env_overrides) runs undisturbed."""
-    config = replace(TINY, push_interval=2.0, push_speed=0.3)
-    assert config.training_env_overrides() == {**config.env_overrides(),
-                                               "push_interval_s": 2.0, "push_speed": 0.3}
-    assert "push_interval_s" not in config.env_overrides()
+def test_pushes_and_noise_reach_the_envs_a_run_collects_in_and_not_its_evaluations(tmp_path):
+    """push_interval, push_speed and observation_noise go to the training env only: the
+    in-training evaluation (and every later evaluation of the policy, through env_overrides)
+    runs undisturbed and exact."""
+    config = replace(TINY, push_interval=2.0, push_speed=0.3, observation_noise=0.5)
+    assert config.training_env_overrides() == {**config.env_overrides(), "push_interval_s": 2.0,
+                                               "push_speed": 0.3, "observation_noise": 0.5}
+    assert not {"push_interval_s", "observation_noise"} & set(config.env_overrides())
     assert TINY.training_env_overrides() == TINY.env_overrides()
     loop = trainer(config, [tmp_path], progress=False, tensorboard=False)
     try:
         assert loop.algorithm.env.pusher.period_steps == 50
         assert loop.algorithm.eval_env.pusher.period_steps is None
+        assert loop.algorithm.env.observation_noise.widths is not None
+        assert loop.algorithm.eval_env.observation_noise.widths is None
     finally:
         loop.algorithm.close()
     with pytest.raises(ValueError, match=r"train\.push_interval must be 0 or at least one"):
         TrainConfig(steps=7, push_interval=0.01)
     with pytest.raises(ValueError, match=r"train\.push_speed must be"):
         TrainConfig(steps=7, push_speed=0.0)
+    with pytest.raises(ValueError, match=r"train\.observation_noise must be"):
+        TrainConfig(steps=7, observation_noise=-1.0)
 
 
 def test_progress_is_readable_in_the_log_and_in_status(tiny_run, capsys):

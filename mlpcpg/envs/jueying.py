@@ -33,6 +33,7 @@ import numpy as np
 from mlpcpg import robot
 from mlpcpg.contract import N_JOINTS, OBS_ROBOT_DIM, observation_dim
 from mlpcpg.envs.filters import ButterworthFilter
+from mlpcpg.envs.observation_noise import ObservationNoise
 from mlpcpg.envs.rewards import ACTION_RATE_KEY, RewardInputs, action_rate, compute_reward
 from mlpcpg.envs.scenarios import BasePusher, CubeThrower, Payload
 from mlpcpg.envs.simulator import pybullet as p
@@ -124,6 +125,7 @@ class JueyingEnv(gym.Env):
             self.total_mass += cfg.payload_kg
         self.cubes = CubeThrower(cid, self.robot, cfg.cube_interval_s)
         self.pusher = BasePusher(cid, self.robot, cfg.push_period_steps, cfg.push_speed)
+        self.observation_noise = ObservationNoise(cfg.observation_noise)
         self.obs_filter = (
             ButterworthFilter(cfg.observation_filter_hz, 1 / cfg.policy_dt, OBS_ROBOT_DIM)
             if cfg.observation_filter_hz else None
@@ -175,7 +177,7 @@ class JueyingEnv(gym.Env):
         if self.action_filter is not None:
             self.action_filter.reset(q0)
         body = self._read_base_and_joints()
-        raw = self._robot_observation(body)
+        raw = self.observation_noise.apply(self._robot_observation(body), self.np_random)
         if self.obs_filter is not None:
             self.obs_filter.reset(raw)
         obs = self._observation(raw)
@@ -211,7 +213,7 @@ class JueyingEnv(gym.Env):
         torque = torques[-1]
         self.steps += 1
         body = self._read_base_and_joints()
-        raw = self._robot_observation(body)
+        raw = self.observation_noise.apply(self._robot_observation(body), self.np_random)
         obs_robot = self.obs_filter.step(raw) if self.obs_filter is not None else raw
         state, contacts, lower_leg_contacts = self._reward_inputs(body, torque)
         reward, terms = compute_reward(state)

@@ -95,6 +95,9 @@ class EnvConfig:
     # (mlpcpg.envs.scenarios.BasePusher).
     push_interval_s: float | None = None
     push_speed: float = 0.5  # [m/s]
+    # Not from the paper (issue 33, item 4): uniform sensor noise on the robot's observation,
+    # this level times legged_gym's half-widths (mlpcpg.envs.observation_noise); 0: none.
+    observation_noise: float = 0.0
     payload_kg: float = 0.0  # extra mass fixed on top of the trunk
     foot_friction: float = 1.0
     init: InitDistribution = field(default_factory=InitDistribution)
@@ -150,5 +153,8 @@ class EnvConfig:
         if not (math.isfinite(self.push_speed) and self.push_speed > 0):
             raise ValueError(f"env.push_speed must be a finite number > 0, got "
                              f"{self.push_speed!r}")
+        if not (math.isfinite(self.observation_noise) and self.observation_noise >= 0):
+            raise ValueError(f"env.observation_noise must be a finite number >= 0, got "
+                             f"{self.observation_noise!r}")
         if not (math.isfinite(self.payload_kg) and self.payload_kg >= 0):
             raise ValueError(f"env.payload_kg must be >= 0, got {self.payload_kg!r}")

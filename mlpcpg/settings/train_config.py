@@ -126,6 +126,11 @@ class TrainConfig:
     push_speed: float = option(0.5, "with push_interval: the horizontal velocity a push adds "
                                "to the trunk, in a random direction (not from the paper)",
                                gt=0, unit="m/s")
+    observation_noise: float = option(0.0, "sensor noise level of the training episodes: "
+                                      "uniform noise on the robot's observation, this times "
+                                      "legged_gym's half-widths (0.1 m/s, 0.2 rad/s, 0.05, "
+                                      "0.01 rad, 1.5 rad/s); 0: none; the evaluations are "
+                                      "exact (not from the paper)", ge=0)
     collector: str = option("inline", "inline: collect and learn in turn; process: collect in "
                             "a child process while the learner updates (uses a second core)",
                             choices=COLLECTORS)
@@ -181,11 +186,13 @@ class TrainConfig:
 
     def training_env_overrides(self) -> dict:
         """EnvConfig fields of the envs this run collects its experience in: those of every env
-        (`env_overrides`) and the pushes, which the evaluations leave out."""
-        if not self.push_interval:
-            return self.env_overrides()
-        return {**self.env_overrides(), "push_interval_s": self.push_interval,
-                "push_speed": self.push_speed}
+        (`env_overrides`) and the pushes and sensor noise, which the evaluations leave out."""
+        overrides = self.env_overrides()
+        if self.push_interval:
+            overrides |= {"push_interval_s": self.push_interval, "push_speed": self.push_speed}
+        if self.observation_noise:
+            overrides["observation_noise"] = self.observation_noise
+        return overrides
 
     @classmethod
     def from_dict(cls, data: dict) -> TrainConfig:

@@ -210,6 +210,13 @@ properties:
         default: 0.5
         description: '[m/s] with push_interval: the horizontal velocity a push adds to the trunk,
           in a random direction (not from the paper) (`--push-speed`)'
+      observation_noise:
+        type: number
+        minimum: 0
+        default: 0.0
+        description: 'sensor noise level of the training episodes: uniform noise on the robot''s observation,
+          this times legged_gym''s half-widths (0.1 m/s, 0.2 rad/s, 0.05, 0.01 rad, 1.5 rad/s); 0:
+          none; the evaluations are exact (not from the paper) (`--observation-noise`)'
       collector:
         type: string
         enum:
