@@ -6,6 +6,7 @@ end to end is marked slow (`pytest -m slow tests/test_pipeline.py`).
 
 from __future__ import annotations
 
+import json
 import re
 import subprocess
 import sys
@@ -22,6 +23,7 @@ SCHEMA = ROOT / "workflows" / "schemas" / "config.schema.yaml"
 DEFAULT = ROOT / "workflows" / "config" / "default.yaml"
 SMOKE = ROOT / "workflows" / "config" / "smoke.yaml"
 PAPER = ROOT / "workflows" / "config" / "paper.yaml"
+CROSSQ = ROOT / "workflows" / "config" / "crossq.yaml"
 
 pytest.importorskip("snakemake")
 
@@ -62,7 +64,8 @@ def expected_jobs(config: dict, grouped: bool = False) -> dict[str, int]:
             "aggregate": 1, "walk_check_table": 1, "figure": 8, "all": 1}
 
 
-@pytest.mark.parametrize("configfile", [None, SMOKE, PAPER], ids=["default", "smoke", "paper"])
+@pytest.mark.parametrize("configfile", [None, SMOKE, PAPER, CROSSQ],
+                         ids=["default", "smoke", "paper", "crossq"])
 def test_dry_run_lists_every_rule(tmp_path, configfile):
     args = ["-n"] + ([] if configfile is None else ["--configfile", str(configfile)])
     result = snakemake(tmp_path, *args)
@@ -197,6 +200,21 @@ def test_the_paper_config_meets_the_experiment_design():
         (0.5, 4.0, 10.0)
     assert (evaluate["robustness_speed"], evaluate["robustness_seconds"]) == (1.0, 10.0)
     assert evaluate["trials"] >= 10
+
+
+def test_the_crossq_config_trains_what_the_learner_campaign_trained():
+    """crossq.yaml over default.yaml is the run the campaign's candidate made by campaign.sh
+    (its run.json), machine facts and the run's seed aside."""
+    from mlpcpg.settings.train_config import TrainConfig
+    from mlpcpg.training.run_folder import changed_settings
+
+    config = merged(yaml.safe_load(DEFAULT.read_text()), yaml.safe_load(CROSSQ.read_text()))
+    run = ROOT / "results/reference/learners/crossq-lr5e-4-critic1e-3-decay-0.5-seed0/run.json"
+    campaign = json.loads(run.read_text())["config"]
+    pipeline = TrainConfig.from_dict({"configuration": "adaptive-curve", "seed": 0,
+                                      "task": config["task"], **config["train"]})
+    assert pipeline.sac.learner == "crossq"
+    assert changed_settings(campaign, pipeline.to_dict()) == []
 
 
 def test_the_default_config_marks_each_departure_that_paper_yaml_restores():
