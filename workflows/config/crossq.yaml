@@ -4,9 +4,10 @@
 # CrossQ (Bhatt et al. 2024: batch-renormalised critics, no target critics, Adam beta1 0.5,
 # the actor updated at every third critic update) at the rates the learner campaign found
 # (results/reference/learners/README.md), 120k steps with the rates decayed over the second
-# half. With these settings adaptive-curve walks at 60-70k steps on seeds 0, 1 and 2 (constant
-# rates) and the decayed runs' final policies turn on command; the other configurations are
-# not yet trained with it. Every run trains what the campaign's
+# half. Adaptive-curve walks at 60-70k steps on seeds 0, 1 and 2 (constant rates); with the
+# decay the final policy of seed 0 passes every walk check and that of seed 2 does not (it
+# falls 2-3 times in 20 and turns +0.28 / -0.36 rad/s at +-0.5): a candidate, not yet the
+# recipe. The other configurations are not yet trained with it. Every run trains what the campaign's
 # `learners/crossq-lr5e-4-critic1e-3-decay-0.5-seed0` trained (tests/test_pipeline.py).
 train:
   steps: 120000
