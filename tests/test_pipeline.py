@@ -133,6 +133,31 @@ def test_nested_and_list_config_overrides_work_as_a_configfile_does(tmp_path):
     assert bad.returncode != 0 and "'many' is not of type 'integer'" in bad.stdout + bad.stderr
 
 
+@pytest.mark.parametrize("policy", ["final", "best"])
+def test_every_check_after_training_uses_the_delivered_policy(tmp_path, policy):
+    """config policy: the evaluations, walk checks, videos and snapshots all read the run's
+    final actor (policy.pt) or all its best in-training evaluation's (best_policy.pt), which
+    training then has as an output."""
+    result = snakemake(tmp_path, "-n", "-p", "--config", f"policy={policy}")
+    assert result.returncode == 0, result.stderr
+    name = {"final": "policy.pt", "best": "best_policy.pt"}[policy]
+    checks = re.findall(r"mlpcpg (evaluate|walk-check|video|snapshots) --checkpoint (\S+)",
+                        result.stdout)
+    assert {command for command, _ in checks} == {"evaluate", "walk-check", "video", "snapshots"}
+    assert all(Path(path).name == name for _, path in checks), checks
+    assert ("results/runs/adaptive-curve/seed0/best_policy.pt" in result.stdout) == \
+        (policy == "best")
+
+
+def test_the_best_policy_needs_an_in_training_evaluation(tmp_path):
+    result = snakemake(tmp_path, "-n", "--config", "policy=best",
+                       "train={steps: 1000, eval_interval: 2000}")
+    assert result.returncode != 0 and "Job stats" not in result.stdout
+    assert ("config policy=best needs an in-training evaluation, which writes best_policy.pt: "
+            "train.eval_interval (2000) must be at most train.steps (1000), or policy=final"
+            ) in result.stdout + result.stderr
+
+
 def test_values_are_typed_by_the_schema():
     from mlpcpg.pipeline_schema import typed
 
@@ -204,17 +229,18 @@ def test_the_paper_config_meets_the_experiment_design():
 
 def test_the_crossq_config_trains_what_the_learner_campaign_trained():
     """crossq.yaml over default.yaml is the run the campaign's candidate made by campaign.sh
-    (its run.json), machine facts and the run's seed aside."""
+    (its run.json), machine facts and the run's seed aside, and delivers its best policy."""
     from mlpcpg.settings.train_config import TrainConfig
     from mlpcpg.training.run_folder import changed_settings
 
     config = merged(yaml.safe_load(DEFAULT.read_text()), yaml.safe_load(CROSSQ.read_text()))
-    run = ROOT / "results/reference/learners/crossq-lr5e-4-critic1e-3-decay-0.5-seed0/run.json"
+    run = ROOT / "results/reference/learners/crossq-lr5e-4-critic1e-3-seed0/run.json"
     campaign = json.loads(run.read_text())["config"]
     pipeline = TrainConfig.from_dict({"configuration": "adaptive-curve", "seed": 0,
                                       "task": config["task"], **config["train"]})
     assert pipeline.sac.learner == "crossq"
     assert changed_settings(campaign, pipeline.to_dict()) == []
+    assert config["policy"] == "best"
 
 
 def test_the_default_config_marks_each_departure_that_paper_yaml_restores():
@@ -304,10 +330,11 @@ def test_dag_draws_every_figure_and_snapshot_scene(tmp_path):
          "greater than or equal to the"),
         ({"train": {"sac": {"next_cpg_state": "fresh"}}}, "['train']['sac']['next_cpg_state']",
          "is not one of"),
+        ({"policy": "latest"}, "['policy']", "is not one of ['final', 'best']"),
     ],
     ids=["unknown-key", "wrong-type", "unknown-configuration", "zero-budget", "unknown-cpg-init",
          "unknown-collector", "unknown-phase-features", "zero-xi-bound", "discount-one",
-         "unknown-next-cpg-state"],
+         "unknown-next-cpg-state", "unknown-policy"],
 )
 def test_invalid_config_is_rejected_naming_the_field(tmp_path, bad, field, message):
     config = write_config(tmp_path / "bad.yaml", bad)

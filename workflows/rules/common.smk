@@ -49,13 +49,20 @@ def check_config():
     from mlpcpg.settings.train_config import TrainConfig
 
     try:
-        for name in config["configurations"]:
-            TrainConfig.from_dict({**config["train"], "configuration": name,
-                                   "task": config["task"]})
+        runs = [TrainConfig.from_dict({**config["train"], "configuration": name,
+                                       "task": config["task"]})
+                for name in config["configurations"]]
         EvalSettings(**config["evaluate"])
         VideoSettings(**config["videos"])
     except ValueError as e:
         raise ValueError(f"config: {e}") from None
+    train = runs[0]  # the budget and evaluation settings are every configuration's
+    if config["policy"] == "best" and train.eval_interval > train.steps:
+        raise ValueError(
+            f"config policy=best needs an in-training evaluation, which writes best_policy.pt: "
+            f"train.eval_interval ({train.eval_interval}) must be at most train.steps "
+            f"({train.steps}), or policy=final"
+        )
     shot = config["snapshots"]
     if shot["configuration"] not in config["configurations"]:
         raise ValueError(
@@ -165,8 +172,9 @@ def table_outputs():
 
 
 def snapshot_policy():
+    """The delivered actor (config policy) of the run the snapshots show (config snapshots)."""
     shot = config["snapshots"]
-    return f"results/runs/{shot['configuration']}/seed{shot['run_seed']}/policy.pt"
+    return DELIVERED_POLICY.format(configuration=shot["configuration"], seed=shot["run_seed"])
 
 
 def figure_inputs(wildcards):

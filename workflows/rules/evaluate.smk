@@ -4,7 +4,7 @@ rule evaluate:
     config evaluate.robustness_scenes; success: no fall and progress_fraction of the
     commanded distance), learned CPG parameters (tables: columns.py TABLES)."""
     input:
-        policy="results/runs/{configuration}/seed{seed}/policy.pt",
+        policy=DELIVERED_POLICY,
     output:
         **eval_outputs("results/eval/{configuration}/seed{seed}"),
     params:

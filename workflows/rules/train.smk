@@ -4,6 +4,10 @@ RUN_FILES = {
     "metrics": "results/runs/{configuration}/seed{seed}/metrics.csv",
     "run_info": "results/runs/{configuration}/seed{seed}/run.json",
 }
+if config["policy"] == "best":
+    RUN_FILES["best_policy"] = "results/runs/{configuration}/seed{seed}/best_policy.pt"
+# The actor of each run that every check after training uses (config policy).
+DELIVERED_POLICY = RUN_FILES["best_policy" if config["policy"] == "best" else "policy"]
 
 
 if not grouped_training():

@@ -3,7 +3,7 @@ rule video:
     scenes), each an animated GIF with a JSON sidecar: provenance, whether and when the robot
     fell. One job per policy: the scenes share its start-up."""
     input:
-        policy=RUN_FILES["policy"],
+        policy=DELIVERED_POLICY,
     output:
         gifs=[
             report(

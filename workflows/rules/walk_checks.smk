@@ -2,7 +2,7 @@ rule walk_check:
     """The walk checks of one trained policy in every mode (mlpcpg.evaluation.walk_checks):
     plain, heading hold, and yaw-rate commands of +0.5 and -0.5 rad/s, one JSON each."""
     input:
-        policy=RUN_FILES["policy"],
+        policy=DELIVERED_POLICY,
     output:
         checks=expand(
             "results/walk_checks/{{configuration}}/seed{{seed}}/{mode}.json",

@@ -543,6 +543,19 @@ properties:
             default: 0.0
             description: weight of the actor's mirror symmetry loss, summed over the joints as SAC's
               (not from the paper) (`--ppo-mirror-loss-weight`)
+  policy:
+    description: 'Which actor of each run the evaluations, walk checks, snapshots and videos use:
+      `final`, the actor when training ends (policy.pt), or `best`, the actor of the run''s best in-training
+      evaluation (best_policy.pt: the highest walk rate plus, with train.eval_yaw_rate, turning tracked
+      rate, then distance; its episodes are drawn from the selection seeds, disjoint from every check''s,
+      mlpcpg/seeds.py). `best` needs an in-training evaluation (train.eval_interval at most train.steps).
+
+      '
+    type: string
+    enum:
+    - final
+    - best
+    default: final
   evaluate:
     description: 'Section IV evaluation protocol, one `mlpcpg evaluate --<key-with-dashes>` option
       per key (mlpcpg.settings.evaluation_settings.EvalSettings; defaults are the documented protocol).
