@@ -4,7 +4,8 @@
 around the settings, their descriptions); where it says `x-properties-from: NAME`, the object's
 properties are generated here from the `option` fields of the dataclasses behind NAME
 (`mlpcpg.settings.options.schema_properties`: type, bounds, allowed values, default, help text), and
-`x-enum-from: configurations` is the list of known configurations. Regenerate the committed
+`x-enum-from: configurations` is the list of known configurations, and `x-without-defaults`
+drops every default below it. Regenerate the committed
 schema after changing a setting:
 
     python -m mlpcpg.pipeline_schema --write
@@ -70,6 +71,8 @@ def _expand(node: Any) -> Any:
         return node
     out: dict[str, Any] = {}
     for key, value in node.items():
+        if key == "x-without-defaults":
+            continue  # applied below, once the properties are expanded
         if key == "x-properties-from":
             written = _expand(node.get("properties", {}))
             out["properties"] = {**generated_properties(value), **written}
@@ -81,7 +84,17 @@ def _expand(node: Any) -> Any:
             continue  # merged above, after the generated ones
         else:
             out[key] = _expand(value)
-    return out
+    return _without_defaults(out) if node.get("x-without-defaults") else out
+
+
+def _without_defaults(node: Any) -> Any:
+    """`node` with no `default` at any depth: a block merged over another (the train settings
+    of one configuration) must hold only what its config file says."""
+    if isinstance(node, list):
+        return [_without_defaults(item) for item in node]
+    if not isinstance(node, dict):
+        return node
+    return {key: _without_defaults(value) for key, value in node.items() if key != "default"}
 
 
 def typed(value: Any, node: dict) -> Any:

@@ -149,13 +149,44 @@ def test_every_check_after_training_uses_the_delivered_policy(tmp_path, policy):
         (policy == "best")
 
 
+def test_one_configuration_gets_its_own_train_settings(tmp_path):
+    """train_by_configuration: adaptive-free's entry reaches adaptive-free's runs only, its
+    sac block merged key by key over train.sac; the others keep the train block."""
+    override = {"train_by_configuration": {"adaptive-free": {
+        "min_frequency": 1.0, "sac": {"pre_squash_weight": 0.001}}}}
+    result = snakemake(tmp_path, "-n", "-p", "--configfile",
+                       str(write_config(tmp_path / "af.yaml", override)))
+    assert result.returncode == 0, result.stderr
+    commands = [line for line in result.stdout.splitlines() if "mlpcpg train " in line]
+    assert len(commands) == 10
+    for command in commands:
+        own = "--configuration adaptive-free " in command
+        assert (" --min-frequency 1.0 " in command) == own, command
+        assert (" --pre-squash-weight 0.001 " in command) == own, command
+        assert " --temporal-weight 0.1 " in command  # the train block's, kept
+    schema = yaml.safe_load(SCHEMA.read_text())["properties"]
+    entry = schema["train_by_configuration"]["additionalProperties"]["properties"]
+    assert set(entry) - {"sac"} == set(schema["train"]["properties"]) - {"sac", "ppo"}
+    assert "default" not in json.dumps(entry)  # a default would overwrite the train block
+
+
+def test_a_configuration_may_not_set_what_the_workflow_reads_for_all(tmp_path):
+    bad = {"train_by_configuration": {"adaptive-free": {"steps": 1000,
+                                                        "sac": {"learner": "droq"}}}}
+    result = snakemake(tmp_path, "-n", "--configfile", str(write_config(tmp_path / "b.yaml", bad)))
+    assert result.returncode != 0 and "Job stats" not in result.stdout
+    assert ("config train_by_configuration.adaptive-free sets steps, sac.learner: the workflow "
+            "reads these for every configuration, so set them in train"
+            ) in result.stdout + result.stderr
+
+
 def test_the_best_policy_needs_an_in_training_evaluation(tmp_path):
     result = snakemake(tmp_path, "-n", "--config", "policy=best",
                        "train={steps: 1000, eval_interval: 2000}")
     assert result.returncode != 0 and "Job stats" not in result.stdout
     assert ("config policy=best needs an in-training evaluation, which writes best_policy.pt: "
-            "train.eval_interval (2000) must be at most train.steps (1000), or policy=final"
-            ) in result.stdout + result.stderr
+            "train.eval_interval (2000; fixed-1.5hz) must be at most train.steps (1000), or "
+            "policy=final") in result.stdout + result.stderr
 
 
 def test_values_are_typed_by_the_schema():
@@ -227,17 +258,23 @@ def test_the_paper_config_meets_the_experiment_design():
     assert evaluate["trials"] >= 10
 
 
-def test_the_crossq_config_trains_what_the_learner_campaign_trained():
-    """crossq.yaml over default.yaml is the run the campaign's candidate made by campaign.sh
-    (its run.json), machine facts and the run's seed aside, and delivers its best policy."""
+@pytest.mark.parametrize(("configuration", "campaign_run"), [
+    ("adaptive-curve", "crossq-lr5e-4-critic1e-3-seed0"),
+    ("adaptive-free", "adaptive-free-min-frequency-1-pre-squash-1e-3-crossq-lr5e-4-critic1e-3-seed0"),
+])
+def test_the_crossq_config_trains_what_the_learner_campaign_trained(configuration, campaign_run):
+    """crossq.yaml over default.yaml is the run the campaign made by campaign.sh (its
+    run.json), machine facts and the run's seed aside, for adaptive-curve and, with its entry
+    of train_by_configuration, adaptive-free; and it delivers the best policy."""
     from mlpcpg.settings.train_config import TrainConfig
     from mlpcpg.training.run_folder import changed_settings
 
     config = merged(yaml.safe_load(DEFAULT.read_text()), yaml.safe_load(CROSSQ.read_text()))
-    run = ROOT / "results/reference/learners/crossq-lr5e-4-critic1e-3-seed0/run.json"
+    train = merged(config["train"], config["train_by_configuration"].get(configuration, {}))
+    run = ROOT / "results/reference/learners" / campaign_run / "run.json"
     campaign = json.loads(run.read_text())["config"]
-    pipeline = TrainConfig.from_dict({"configuration": "adaptive-curve", "seed": 0,
-                                      "task": config["task"], **config["train"]})
+    pipeline = TrainConfig.from_dict({"configuration": configuration, "seed": 0,
+                                      "task": config["task"], **train})
     assert pipeline.sac.learner == "crossq"
     assert changed_settings(campaign, pipeline.to_dict()) == []
     assert config["policy"] == "best"
@@ -331,10 +368,14 @@ def test_dag_draws_every_figure_and_snapshot_scene(tmp_path):
         ({"train": {"sac": {"next_cpg_state": "fresh"}}}, "['train']['sac']['next_cpg_state']",
          "is not one of"),
         ({"policy": "latest"}, "['policy']", "is not one of ['final', 'best']"),
+        ({"train_by_configuration": {"adaptive-fre": {}}}, "adaptive-fre", "is not one of"),
+        ({"train_by_configuration": {"adaptive-free": {"min_frequncy": 1.0}}}, "min_frequncy",
+         "Additional properties are not allowed"),
     ],
     ids=["unknown-key", "wrong-type", "unknown-configuration", "zero-budget", "unknown-cpg-init",
          "unknown-collector", "unknown-phase-features", "zero-xi-bound", "discount-one",
-         "unknown-next-cpg-state", "unknown-policy"],
+         "unknown-next-cpg-state", "unknown-policy", "unknown-configuration-entry",
+         "unknown-key-of-a-configuration"],
 )
 def test_invalid_config_is_rejected_naming_the_field(tmp_path, bad, field, message):
     config = write_config(tmp_path / "bad.yaml", bad)

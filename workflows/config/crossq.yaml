@@ -22,3 +22,11 @@ train:
     adam_beta1: 0.5  # not from the paper (0.9): CrossQ's
     policy_delay: 3  # not from the paper (1): CrossQ's
     renorm_warmup: 1000  # critic updates of plain batch normalization before renormalization
+train_by_configuration:
+  adaptive-free:  # issue 33's fix for its still oscillators (not from the paper): f floored
+                  # at 1 Hz and the pre-tanh outputs held off their bounds; with it seed 0's f
+                  # stays off both bounds and its step frequency rises with speed
+                  # (results/reference/README.md); seed 1 is being measured
+    min_frequency: 1.0
+    sac:
+      pre_squash_weight: 0.001

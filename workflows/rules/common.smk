@@ -40,6 +40,19 @@ SNAPSHOT_SCENARIOS = tuple(SCENARIOS)
 FIGURES = {entry.stem: (number, entry.needs) for number, entry in FIGURE_CATALOG.items()}
 
 
+#: Train-block keys the workflow reads for every configuration (job threads, grouping, the
+#: expected wall time), which train_by_configuration may not set for one.
+SHARED_TRAIN_KEYS = ("steps", "algo", "collector", "sac.learner", "sac.updates_per_step")
+
+
+def train_block(configuration):
+    """The train block of one configuration's runs: `train`, with the configuration's entry of
+    `train_by_configuration` merged over it (its `sac` block key by key)."""
+    own = config["train_by_configuration"].get(configuration, {})
+    return {**config["train"], **own,
+            "sac": {**config["train"]["sac"], **own.get("sac", {})}}
+
+
 def check_config():
     """What the JSON schema cannot express: the checks of the dataclasses the jobs build
     (non-finite numbers, cross-field rules), run at parse time so that a bad value fails
@@ -48,21 +61,28 @@ def check_config():
     from mlpcpg.settings.video_settings import VideoSettings
     from mlpcpg.settings.train_config import TrainConfig
 
+    for name, own in config["train_by_configuration"].items():
+        keys = {key for key in own if key != "sac"} | {f"sac.{key}" for key in own.get("sac", {})}
+        if shared := [key for key in SHARED_TRAIN_KEYS if key in keys]:
+            raise ValueError(
+                f"config train_by_configuration.{name} sets {', '.join(shared)}: the workflow "
+                f"reads these for every configuration, so set them in train"
+            )
     try:
-        runs = [TrainConfig.from_dict({**config["train"], "configuration": name,
+        runs = [TrainConfig.from_dict({**train_block(name), "configuration": name,
                                        "task": config["task"]})
                 for name in config["configurations"]]
         EvalSettings(**config["evaluate"])
         VideoSettings(**config["videos"])
     except ValueError as e:
         raise ValueError(f"config: {e}") from None
-    train = runs[0]  # the budget and evaluation settings are every configuration's
-    if config["policy"] == "best" and train.eval_interval > train.steps:
-        raise ValueError(
-            f"config policy=best needs an in-training evaluation, which writes best_policy.pt: "
-            f"train.eval_interval ({train.eval_interval}) must be at most train.steps "
-            f"({train.steps}), or policy=final"
-        )
+    for run in runs:
+        if config["policy"] == "best" and run.eval_interval > run.steps:
+            raise ValueError(
+                f"config policy=best needs an in-training evaluation, which writes "
+                f"best_policy.pt: train.eval_interval ({run.eval_interval}; {run.configuration}) "
+                f"must be at most train.steps ({run.steps}), or policy=final"
+            )
     shot = config["snapshots"]
     if shot["configuration"] not in config["configurations"]:
         raise ValueError(
@@ -97,14 +117,14 @@ def cli_options(settings, prefix=""):
                     if value is not None and value != {})
 
 
-def train_options():
-    """Every key of the config's train block, as the `mlpcpg train` option of its name: the
-    SAC settings (train.sac) as flat as the command line has them (`--learning-rate`), the PPO
-    settings (train.ppo) as `--ppo-<name>` and only for a PPO run; a retired key (which the
-    schema allows only at the value that changes nothing) as none."""
+def train_options(configuration):
+    """Every key of the configuration's train block (train_block), as the `mlpcpg train`
+    option of its name: the SAC settings (train.sac) as flat as the command line has them
+    (`--learning-rate`), the PPO settings (train.ppo) as `--ppo-<name>` and only for a PPO run;
+    a retired key (which the schema allows only at the value that changes nothing) as none."""
     from mlpcpg.settings.train_config import RETIRED_KEYS
 
-    train = config["train"]
+    train = train_block(configuration)
     run = {key: value for key, value in train.items()
            if key not in ("sac", "ppo", *RETIRED_KEYS["train"])}  # retired: at NEUTRAL only
     return cli_options({**run, **train["sac"],

@@ -23,7 +23,7 @@ if not grouped_training():
         params:
             out=lambda wildcards, output: os.path.dirname(output.policy),
             task=config["task"],
-            options=train_options(),
+            options=lambda wildcards: train_options(wildcards.configuration),
             # collector or PPO worker processes take some of the job's cores; torch the rest
             learner_threads=lambda wildcards, threads: max(1, threads - helper_processes()),
         log:
@@ -56,7 +56,7 @@ else:
             out=lambda wildcards: f"results/runs/{wildcards.configuration}/seed{{seed}}",
             seeds=" ".join(map(str, config["seeds"])),
             task=config["task"],
-            options=train_options(),
+            options=lambda wildcards: train_options(wildcards.configuration),
             env_workers=helper_processes(),
             learner_threads=lambda wildcards, threads: max(1, threads - helper_processes()),
         log:

@@ -76,6 +76,28 @@ properties:
         additionalProperties: false
         default: {}
         x-properties-from: train.ppo
+  train_by_configuration:
+    description: >
+      Train settings of single configurations, merged over `train` for that configuration's
+      runs only, nested as there (`adaptive-free: {min_frequency: 1.0, sac:
+      {pre_squash_weight: 0.001}}`). The keys the workflow reads for every configuration
+      (steps, algo, collector, ppo, sac.learner, sac.updates_per_step) stay in `train`, and a
+      configuration that is not trained may have an entry (an overlay may name configurations
+      a run leaves out).
+    type: object
+    default: {}
+    propertyNames:
+      x-enum-from: configurations
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      x-without-defaults: true
+      x-properties-from: train
+      properties:
+        sac:
+          type: object
+          additionalProperties: false
+          x-properties-from: train.sac
   policy:
     description: >
       Which actor of each run the evaluations, walk checks, snapshots and videos use: `final`,

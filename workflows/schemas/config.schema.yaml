@@ -543,6 +543,312 @@ properties:
             default: 0.0
             description: weight of the actor's mirror symmetry loss, summed over the joints as SAC's
               (not from the paper) (`--ppo-mirror-loss-weight`)
+  train_by_configuration:
+    description: 'Train settings of single configurations, merged over `train` for that configuration''s
+      runs only, nested as there (`adaptive-free: {min_frequency: 1.0, sac: {pre_squash_weight: 0.001}}`).
+      The keys the workflow reads for every configuration (steps, algo, collector, ppo, sac.learner,
+      sac.updates_per_step) stay in `train`, and a configuration that is not trained may have an entry
+      (an overlay may name configurations a run leaves out).
+
+      '
+    type: object
+    default: {}
+    propertyNames:
+      enum:
+      - fixed-1.5hz
+      - fixed-3hz
+      - adaptive-curve
+      - adaptive-free
+      - baseline-phase-mlp
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      properties:
+        steps:
+          type: integer
+          minimum: 1
+          description: environment steps (25 Hz) (`--steps`)
+        learning_starts:
+          type: integer
+          minimum: 0
+          description: steps collected with the initial policy before the first update (`--learning-starts`)
+        replay_capacity:
+          type: integer
+          minimum: 1
+          description: replay buffer size [transitions] (`--replay-capacity`)
+        log_interval:
+          type: integer
+          minimum: 1
+          description: steps between metrics.csv rows (`--log-interval`)
+        eval_interval:
+          type: integer
+          minimum: 1
+          description: steps between deterministic evaluations (`--eval-interval`)
+        eval_episodes:
+          type: integer
+          minimum: 1
+          description: episodes per evaluation (`--eval-episodes`)
+        eval_yaw_rate:
+          type: number
+          minimum: 0
+          description: '[rad/s] yaw-rate command of the in-training turning evaluation: eval_episodes
+            more episodes at +this and at -this each, and best_policy.pt chosen by walk rate plus
+            tracked rate; 0: none (not from the paper) (`--eval-yaw-rate`)'
+        checkpoint_interval:
+          type: integer
+          minimum: 1
+          description: steps between checkpoints (`--checkpoint-interval`)
+        checkpoint_seconds:
+          type: number
+          exclusiveMinimum: 0
+          description: '[s] also checkpoint once this much wall time has passed since the last checkpoint
+            (a machine fact: may change on resume) (`--checkpoint-seconds`)'
+        cpg_init:
+          type: string
+          enum:
+          - zero
+          - mirror-trot
+          description: 'MLP-CPG initial coupling and phase bias: zero, or mirror-trot, a trot prior
+            with the right hip rolls half a cycle on, its own mirror image (not from the paper) (`--cpg-init`)'
+        xi_bound:
+          type: number
+          exclusiveMinimum: 0
+          description: '[rad/s] bound of the MLP-CPG phase feedback xi (`--xi-bound`)'
+        cpg_start:
+          type: string
+          enum:
+          - paper
+          - locked
+          description: 'initial CPG state of an episode: paper (random phase per oscillator, section
+            III-H) or locked (trot pattern with one random common phase; not from the paper) (`--cpg-start`)'
+        initial_amplitude:
+          type: number
+          exclusiveMinimum: 0.0
+          exclusiveMaximum: 1.4
+          description: hip pitch and knee CPG amplitude of the untrained actor (not from the paper)
+            (`--initial-amplitude`)
+        learn_coupling:
+          type: boolean
+          description: train the MLP-CPG coupling and phase bias (the paper); --no-learn-coupling
+            holds them at cpg_init (`--learn-coupling`)
+        min_frequency:
+          type: number
+          minimum: 0
+          exclusiveMaximum: 1.5
+          description: '[Hz] floor of the learned MLP-CPG frequency f (0: the paper''s [0, 3] Hz;
+            a floor is not from the paper; configurations with a fixed frequency take 0 only) (`--min-frequency`)'
+        filters:
+          type: boolean
+          description: the Butterworth observation and action filters of Fig. 4; --no-filters trains
+            and checks without them (not from the paper) (`--filters`)
+        observation_filter:
+          type: boolean
+          description: 'with filters: the 10 Hz observation filter; --no-observation-filter leaves
+            it out alone (not from the paper) (`--observation-filter`)'
+        action_filter:
+          type: boolean
+          description: 'with filters: the 5 Hz filter of the target joint angles; --no-action-filter
+            leaves it out alone (not from the paper) (`--action-filter`)'
+        observe_action_filter:
+          type: boolean
+          description: 'with the action filter: append its state, the filtered targets [rad] and their
+            rate [rad/s], to what actor and critic observe (not from the paper: else the state is
+            hidden) (`--observe-action-filter`)'
+        action_rate_weight:
+          type: number
+          minimum: 0
+          description: 'weight w of an action-rate penalty on the reward, -w * mean over the joints
+            of the squared change of the normalised joint target per policy step (0: the paper''s
+            reward; a penalty is not from the paper) (`--action-rate-weight`)'
+        push_interval:
+          type: number
+          minimum: 0
+          description: '[s] shove the trunk in the training episodes every this long, rounded to whole
+            policy steps (0: never; the evaluations are never pushed; not from the paper) (`--push-interval`)'
+        push_speed:
+          type: number
+          exclusiveMinimum: 0
+          description: '[m/s] with push_interval: the horizontal velocity a push adds to the trunk,
+            in a random direction (not from the paper) (`--push-speed`)'
+        observation_noise:
+          type: number
+          minimum: 0
+          description: 'sensor noise level of the training episodes: uniform noise on the robot''s
+            observation, this times legged_gym''s half-widths (0.1 m/s, 0.2 rad/s, 0.05, 0.01 rad,
+            1.5 rad/s); 0: none; the evaluations are exact (not from the paper) (`--observation-noise`)'
+        collector:
+          type: string
+          enum:
+          - inline
+          - process
+          description: 'inline: collect and learn in turn; process: collect in a child process while
+            the learner updates (uses a second core) (`--collector`)'
+        device:
+          type: string
+          enum:
+          - cpu
+          - cuda
+          description: 'torch device of the learner of a group of runs (mlpcpg train --seeds): cpu,
+            or cuda (a GPU rounds otherwise than the CPU) (`--device`)'
+        algo:
+          type: string
+          enum:
+          - sac
+          - ppo
+          description: 'trainer: sac (the paper''s SAC, Table III) or ppo (rsl-rl-lib''s PPO over
+            vectorised envs; not from the paper) (`--algo`)'
+        command_resample_s:
+          enum:
+          - 0.0
+          description: 'retired (a run with another value is made at commit 0f32215): only 0.0, which
+            changes nothing'
+        yaw_rate_kernel:
+          enum:
+          - -1.87
+          description: 'retired (a run with another value is made at commit 0f32215): only -1.87,
+            which changes nothing'
+        phase_features:
+          enum:
+          - wrapped
+          description: 'retired (a run with another value is made at commit 0f32215): only ''wrapped'',
+            which changes nothing'
+        sac:
+          type: object
+          additionalProperties: false
+          properties:
+            discount:
+              type: number
+              exclusiveMinimum: 0
+              exclusiveMaximum: 1
+              description: discount gamma (`--discount`)
+            target_smoothing:
+              type: number
+              exclusiveMinimum: 0
+              exclusiveMaximum: 1
+              description: 'Polyak coefficient of the target critics: target <- 0.999 target + 0.001
+                online (`--target-smoothing`)'
+            learning_rate:
+              type: number
+              exclusiveMinimum: 0
+              description: Adam(W) learning rate of actor, critics (unless critic_learning_rate) and
+                temperature (`--learning-rate`)
+            critic_learning_rate:
+              type:
+              - number
+              - 'null'
+              exclusiveMinimum: 0
+              description: 'Adam(W) learning rate of the critics (none: learning_rate; not from the
+                paper) (`--critic-learning-rate`)'
+            cpg_learning_rate:
+              type: number
+              exclusiveMinimum: 0
+              description: learning rate of the coupling and phase bias (open) (`--cpg-learning-rate`)
+            weight_decay:
+              type: number
+              minimum: 0
+              description: decoupled (AdamW) weight decay; the paper says only 'weight decay' (mlpcpg/rl/optim.py)
+                (`--weight-decay`)
+            batch_size:
+              type: integer
+              minimum: 1
+              description: minibatch size (`--batch-size`)
+            updates_per_step:
+              type: integer
+              minimum: 1
+              description: gradient updates per environment step (the paper's 'gradient update steps
+                4') (`--updates-per-step`)
+            temporal_weight:
+              type: number
+              minimum: 0
+              description: lambda_T of eq. 4 (`--temporal-weight`)
+            spatial_weight:
+              type: number
+              minimum: 0
+              description: lambda_S of eq. 4 (`--spatial-weight`)
+            spatial_noise_std:
+              type: number
+              minimum: 0
+              description: delta of eq. 4, std of the perturbation of the robot observation (open)
+                (`--spatial-noise-std`)
+            frequency_weight:
+              type: number
+              minimum: 0
+              description: lambda_f of eq. 5 (configurations with the frequency loss only) (`--frequency-weight`)
+            initial_temperature:
+              type: number
+              exclusiveMinimum: 0
+              description: initial entropy temperature alpha (open) (`--initial-temperature`)
+            target_entropy:
+              type:
+              - number
+              - 'null'
+              description: 'target entropy (open; none: -action_dim) (`--target-entropy`)'
+            critic_hidden:
+              type: integer
+              minimum: 1
+              description: width of the critics' two hidden layers (`--critic-hidden`)
+            next_cpg_state:
+              type: string
+              enum:
+              - stored
+              - recomputed
+              description: 'next CPG state for the critics: stored (made by the acting policy, the
+                paper) or recomputed (by the current actor) (`--next-cpg-state`)'
+            mirror_probability:
+              type: number
+              minimum: 0
+              maximum: 1
+              description: probability that a sampled transition is replaced by its left-right mirror
+                image (not from the paper) (`--mirror-probability`)
+            mirror_loss_weight:
+              type: number
+              minimum: 0
+              description: weight of the actor's mirror symmetry loss |mu(mirror s, mirror c) - mirror
+                mu(s, c)|^2 (not from the paper) (`--mirror-loss-weight`)
+            learner:
+              type: string
+              enum:
+              - sac
+              - crossq
+              - droq
+              description: 'the learner: sac (the paper), crossq (batch-renormalised critics without
+                target critics) or droq (critics with dropout and layer normalisation); not from the
+                paper but sac (`--learner`)'
+            adam_beta1:
+              type: number
+              exclusiveMinimum: 0
+              exclusiveMaximum: 1
+              description: 'beta1 of Adam(W) for actor, critics and temperature (CrossQ: 0.5) (`--adam-beta1`)'
+            policy_delay:
+              type: integer
+              minimum: 1
+              description: 'actor and temperature updated at every k-th critic update (CrossQ: 3;
+                DroQ: updates_per_step, one actor step per env step) (`--policy-delay`)'
+            renorm_warmup:
+              type: integer
+              minimum: 0
+              description: 'crossq: critic batches normalised as plain batch normalization before
+                batch renormalization starts (`--renorm-warmup`)'
+            critic_dropout:
+              type: number
+              minimum: 0
+              exclusiveMaximum: 1
+              description: 'droq: dropout probability of the critics'' hidden layers in training (`--critic-dropout`)'
+            pre_squash_weight:
+              type: number
+              minimum: 0
+              description: 'weight W of a penalty W * sum of the squared raw outputs before their
+                tanh, on the MLP-CPG feedback terms (a fixed f excepted); not from the paper (SAC''s
+                reference code: 1e-3) (`--pre-squash-weight`)'
+            learning_rate_decay_start:
+              type:
+              - number
+              - 'null'
+              exclusiveMinimum: 0
+              exclusiveMaximum: 1
+              description: 'fraction of the run''s steps after which the learning rates of actor,
+                critics and temperature fall linearly to 0 at the last step (none: constant; not from
+                the paper) (`--learning-rate-decay-start`)'
   policy:
     description: 'Which actor of each run the evaluations, walk checks, snapshots and videos use:
       `final`, the actor when training ends (policy.pt), or `best`, the actor of the run''s best in-training
