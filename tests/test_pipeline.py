@@ -260,7 +260,8 @@ def test_the_paper_config_meets_the_experiment_design():
 
 @pytest.mark.parametrize(("configuration", "campaign_run"), [
     ("adaptive-curve", "crossq-lr5e-4-critic1e-3-seed0"),
-    ("adaptive-free", "adaptive-free-min-frequency-1-pre-squash-1e-3-crossq-lr5e-4-critic1e-3-seed0"),
+    ("adaptive-free",
+     "adaptive-free-min-frequency-1-pre-squash-1e-3-crossq-lr5e-4-critic1e-3-seed0"),
 ])
 def test_the_crossq_config_trains_what_the_learner_campaign_trained(configuration, campaign_run):
     """crossq.yaml over default.yaml is the run the campaign made by campaign.sh (its
