@@ -15,10 +15,11 @@ from mlpcpg.contract import (
     FILTERED_TARGET_RATE,
     GRAVITY,
     JOINT_VELOCITIES,
+    N_JOINTS,
     OBS_DIM,
     OBS_ROBOT_DIM,
 )
-from mlpcpg.envs.filters import ButterworthFilter
+from mlpcpg.envs.filters import ButterworthFilter, ramped_cutoff
 from mlpcpg.envs.jueying import JueyingEnv
 from mlpcpg.envs.observation_noise import half_widths
 from mlpcpg.envs.rewards import (
@@ -184,6 +185,35 @@ def test_filter_gain_at_dc_and_cutoff():
     assert math.isclose(np.abs(out[2000:]).max(), 1 / math.sqrt(2), abs_tol=0.01)
     with pytest.raises(ValueError, match="Nyquist"):
         ButterworthFilter(13.0, 25.0, 1)
+
+
+def test_the_action_filter_ramp_moves_its_cutoff_geometrically_at_each_reset():
+    """20 -> 5 Hz over 4 policy steps: 10 Hz halfway (20 * (5/20)^0.5), 5 Hz from the end on;
+    the env sets it when an episode starts, from its policy steps across episodes."""
+    assert [ramped_cutoff(20.0, 5.0, 4, step) for step in (0, 2, 4, 9)] == [20.0, 10.0, 5.0, 5.0]
+    env = JueyingEnv(EnvConfig(action_filter_start_hz=20.0, action_filter_ramp_steps=4))
+    try:
+        env.reset(seed=0)
+        assert env.action_filter.cutoff_hz == 20.0
+        for _ in range(2):
+            env.step(np.zeros(N_JOINTS))
+        assert env.action_filter.cutoff_hz == 20.0  # an episode keeps its filter
+        env.reset()
+        assert env.lifetime_steps == 2 and env.action_filter.cutoff_hz == 10.0
+        for _ in range(3):
+            env.step(np.zeros(N_JOINTS))
+        env.reset()
+        assert env.action_filter.cutoff_hz == 5.0
+        reference = ButterworthFilter(5.0, 1000.0, N_JOINTS)  # the paper's filter, as built
+        np.testing.assert_array_equal(env.action_filter.a, reference.a)
+    finally:
+        env.close()
+    with pytest.raises(ValueError, match=r"env.action_filter_start_hz needs an action filter"):
+        EnvConfig(action_filter_hz=None, action_filter_start_hz=20.0, action_filter_ramp_steps=4)
+    with pytest.raises(ValueError, match=r"env.action_filter_start_hz must be in \(0, 500\)"):
+        EnvConfig(action_filter_start_hz=600.0, action_filter_ramp_steps=4)
+    with pytest.raises(ValueError, match=r"env.action_filter_ramp_steps must be an int >= 1"):
+        EnvConfig(action_filter_start_hz=20.0)
 
 
 def test_reward_terms_weights_and_info(forward_env):

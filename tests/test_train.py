@@ -25,6 +25,7 @@ from outputs import comparable
 from mlpcpg.checkpoint import CheckpointError, load_checkpoint, load_policy, save_checkpoint
 from mlpcpg.cli import main
 from mlpcpg.divergence import DivergenceError
+from mlpcpg.envs.filters import ramped_cutoff
 from mlpcpg.evaluation.columns import MOTION_SOURCES, WALK_FREQUENCIES
 from mlpcpg.evaluation.statistics import format_rate, wilson_interval
 from mlpcpg.evaluation.walk_checks import GAIT_TITLE, WALK_CHECK_MODES, walk_check_markdown
@@ -648,6 +649,38 @@ def test_pushes_and_noise_reach_the_envs_a_run_collects_in_and_not_its_evaluatio
         TrainConfig(steps=7, push_speed=0.0)
     with pytest.raises(ValueError, match=r"train\.observation_noise must be"):
         TrainConfig(steps=7, observation_noise=-1.0)
+
+
+def test_the_action_filter_ramp_trains_alone_and_keeps_its_clock_across_a_resume(tmp_path):
+    """action_filter_start goes to the training env only (evaluations filter at the paper's 5
+    Hz); the env's policy steps, the ramp's clock, travel with the collector's random state,
+    so a run resumed from a checkpoint filters its next episode as the uninterrupted run."""
+    config = replace(TINY, action_filter_start=20.0, action_filter_ramp=100)
+    assert config.training_env_overrides() == {**config.env_overrides(),
+                                               "action_filter_start_hz": 20.0,
+                                               "action_filter_ramp_steps": 100}
+    loop = trainer(config, [tmp_path], progress=False, tensorboard=False)
+    try:
+        collector, env = loop.algorithm.collector, loop.algorithm.env
+        assert env.action_filter.cutoff_hz == 20.0
+        assert loop.algorithm.eval_env.action_filter.cutoff_hz == 5.0
+        while collector.step().episode is None:
+            pass
+        saved = collector.rng_state()
+        steps = saved["env_lifetime_steps"]
+        assert steps == env.lifetime_steps > 0
+        env.lifetime_steps = 0  # as in a process that restarts from the checkpoint
+        collector.set_rng_state(saved)
+        collector.step()  # the next episode's start
+        assert env.action_filter.cutoff_hz == ramped_cutoff(20.0, 5.0, 100, steps) < 20.0
+    finally:
+        loop.algorithm.close()
+    with pytest.raises(ValueError, match=r"train\.action_filter_start needs the action filter"):
+        TrainConfig(steps=7, filters=False, action_filter_start=20.0, action_filter_ramp=10)
+    with pytest.raises(ValueError, match=r"train\.action_filter_ramp must be >= 1"):
+        TrainConfig(steps=7, action_filter_start=20.0)
+    with pytest.raises(ValueError, match=r"by SAC runs only \(algo sac\), got algo 'ppo'"):
+        TrainConfig(steps=7, algo="ppo", action_filter_start=20.0, action_filter_ramp=10)
 
 
 def test_progress_is_readable_in_the_log_and_in_status(tiny_run, capsys):

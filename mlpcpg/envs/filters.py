@@ -30,6 +30,7 @@ class ButterworthFilter:
             raise ValueError(
                 f"cutoff_hz must be in (0, {sample_rate_hz / 2}) (Nyquist), got {cutoff_hz}"
             )
+        self.cutoff_hz = cutoff_hz
         b, a = signal.butter(order, cutoff_hz, fs=sample_rate_hz)
         a_mat, b_mat, c_mat, d_mat = signal.tf2ss(b, a)
         self.a, self.b = a_mat, b_mat[:, 0]
@@ -80,3 +81,11 @@ class ButterworthFilter:
         out = free @ self.state + np.outer(forced, value)
         self.state = state_free @ self.state + np.outer(state_forced, value)
         return out
+
+
+def ramped_cutoff(start_hz: float, final_hz: float, ramp_steps: int, step: int) -> float:
+    """[Hz] A cut-off that moves geometrically from `start_hz` at step 0 to `final_hz` at
+    `ramp_steps` and stays there: start_hz * (final_hz / start_hz) ** min(step / ramp_steps, 1)
+    (halfway, 20 -> 5 Hz passes 10 Hz)."""
+    progress = min(step / ramp_steps, 1.0)
+    return float(start_hz * (final_hz / start_hz) ** progress)

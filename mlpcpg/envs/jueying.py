@@ -2,7 +2,8 @@
 
 Control (Fig. 4): the action is the normalised target joint angle in [-1, 1] (the tanh output
 of the policy), rescaled to the joint ranges of Table I, low-pass filtered at 5 Hz (at the
-1 kHz physics rate) and tracked by a joint PD law at 1 kHz,
+1 kHz physics rate; with `action_filter_start_hz`, not from the paper, at a cut-off that each
+episode's start moves from that value toward 5 Hz) and tracked by a joint PD law at 1 kHz,
     tau = Kp (q_hat - q) + Kd (0 - qdot),   Kp = 300 N m/rad, Kd = 10 N m s/rad,
 clipped to the peak torques; joint speed is capped at 19 rad/s by the solver. One action is held
 for 40 physics steps (25 Hz policy).
@@ -32,7 +33,7 @@ import numpy as np
 
 from mlpcpg import robot
 from mlpcpg.contract import N_JOINTS, OBS_ROBOT_DIM, observation_dim
-from mlpcpg.envs.filters import ButterworthFilter
+from mlpcpg.envs.filters import ButterworthFilter, ramped_cutoff
 from mlpcpg.envs.observation_noise import ObservationNoise
 from mlpcpg.envs.rewards import ACTION_RATE_KEY, RewardInputs, action_rate, compute_reward
 from mlpcpg.envs.scenarios import BasePusher, CubeThrower, Payload
@@ -130,10 +131,22 @@ class JueyingEnv(gym.Env):
             ButterworthFilter(cfg.observation_filter_hz, 1 / cfg.policy_dt, OBS_ROBOT_DIM)
             if cfg.observation_filter_hz else None
         )
+        # policy steps since the env was built, across episodes: the clock of the action
+        # filter's ramp (restored with the env's random state when a run resumes)
+        self.lifetime_steps = 0
         self.action_filter = (
-            ButterworthFilter(cfg.action_filter_hz, 1 / cfg.physics_dt, N_JOINTS)
+            ButterworthFilter(self._action_filter_cutoff(), 1 / cfg.physics_dt, N_JOINTS)
             if cfg.action_filter_hz else None
         )
+
+    def _action_filter_cutoff(self) -> float:
+        """[Hz] The action filter's cut-off for an episode starting now: action_filter_hz, or
+        on its ramp from action_filter_start_hz (EnvConfig)."""
+        cfg = self.config
+        if cfg.action_filter_start_hz is None:
+            return cfg.action_filter_hz
+        return ramped_cutoff(cfg.action_filter_start_hz, cfg.action_filter_hz,
+                             cfg.action_filter_ramp_steps, self.lifetime_steps)
 
     def close(self) -> None:
         if getattr(self, "client", None) is not None and p.isConnected(self.client):
@@ -175,6 +188,10 @@ class JueyingEnv(gym.Env):
         self.sim_time = 0.0
         self.previous_action: np.ndarray | None = None  # normalised, for the action-rate term
         if self.action_filter is not None:
+            cutoff = self._action_filter_cutoff()
+            if cutoff != self.action_filter.cutoff_hz:
+                self.action_filter = ButterworthFilter(cutoff, 1 / self.config.physics_dt,
+                                                       N_JOINTS)
             self.action_filter.reset(q0)
         body = self._read_base_and_joints()
         raw = self.observation_noise.apply(self._robot_observation(body), self.np_random)
@@ -212,6 +229,7 @@ class JueyingEnv(gym.Env):
         energy, torques = self._run_pd(targets)
         torque = torques[-1]
         self.steps += 1
+        self.lifetime_steps += 1
         body = self._read_base_and_joints()
         raw = self.observation_noise.apply(self._robot_observation(body), self.np_random)
         obs_robot = self.obs_filter.step(raw) if self.obs_filter is not None else raw

@@ -145,6 +145,7 @@ class Collector:
     def rng_state(self) -> dict[str, Any]:
         """The collector's random streams, saved at an episode boundary."""
         return {"env": self.env.np_random.bit_generator.state,
+                "env_lifetime_steps": self.env.unwrapped.lifetime_steps,
                 "cpg_start": self.generator.get_state(),
                 "action_noise": self.noise_generator.get_state()}
 
@@ -152,6 +153,8 @@ class Collector:
         """Restore a state saved at an episode boundary; the next step starts an episode."""
         self.env.reset(seed=0)  # creates np_random; its state is replaced next
         self.env.np_random.bit_generator.state = state["env"]
+        # the clock of the action filter's ramp (checkpoints before it: only runs without one)
+        self.env.unwrapped.lifetime_steps = state.get("env_lifetime_steps", 0)
         self.generator.set_state(state["cpg_start"])
         self.noise_generator.set_state(state["action_noise"])
         self._reset_seed, self._obs = None, None

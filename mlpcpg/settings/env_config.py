@@ -76,6 +76,12 @@ class EnvConfig:
     kd: float = 10.0  # [N m s/rad]
     observation_filter_hz: float | None = 10.0  # Butterworth cut-off, runs at the policy rate
     action_filter_hz: float | None = 5.0  # Butterworth cut-off, runs at the physics rate
+    # Not from the paper (issue 33, item 3): the action filter's cut-off starts at this [Hz]
+    # and moves geometrically to action_filter_hz over the env's first action_filter_ramp_steps
+    # policy steps (counted across episodes), set at each reset
+    # (mlpcpg.envs.filters.ramped_cutoff); None: action_filter_hz throughout.
+    action_filter_start_hz: float | None = None
+    action_filter_ramp_steps: int = 0
     # Not from the paper: append the action filter's state in target units (filtered targets
     # and their rate, mlpcpg.contract.FILTERED_TARGET) to the observation, so that actor and
     # critic see it.
@@ -141,6 +147,21 @@ class EnvConfig:
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value > 0):
                 raise ValueError(f"env.{name} must be > 0 or None, got {value!r}")
+        if self.action_filter_start_hz is not None:
+            nyquist = 0.5 / self.physics_dt
+            if self.action_filter_hz is None:
+                raise ValueError("env.action_filter_start_hz needs an action filter "
+                                 "(env.action_filter_hz), got None")
+            if not (math.isfinite(self.action_filter_start_hz)
+                    and 0 < self.action_filter_start_hz < nyquist):
+                raise ValueError(f"env.action_filter_start_hz must be in (0, {nyquist:g}) Hz "
+                                 f"(the physics rate's Nyquist), got "
+                                 f"{self.action_filter_start_hz!r}")
+            if not (isinstance(self.action_filter_ramp_steps, int)
+                    and self.action_filter_ramp_steps >= 1):
+                raise ValueError(f"env.action_filter_ramp_steps must be an int >= 1 with "
+                                 f"env.action_filter_start_hz, got "
+                                 f"{self.action_filter_ramp_steps!r}")
         if self.observe_action_filter and self.action_filter_hz is None:
             raise ValueError("env.observe_action_filter needs an action filter "
                              "(env.action_filter_hz), got None")

@@ -111,6 +111,15 @@ class TrainConfig:
     action_filter: bool = option(True, "with filters: the 5 Hz filter of the target joint "
                                  "angles; --no-action-filter leaves it out alone (not from the "
                                  "paper)")
+    action_filter_start: float = option(0.0, "with the action filter: its cut-off in the first "
+                                        "training episode, moving geometrically to the "
+                                        "paper's 5 Hz over action_filter_ramp environment "
+                                        "steps (0: 5 Hz throughout; the evaluations filter at "
+                                        "5 Hz; a ramp is not from the paper)", ge=0, lt=500,
+                                        unit="Hz")
+    action_filter_ramp: int = option(0, "with action_filter_start: environment steps over "
+                                     "which the cut-off reaches 5 Hz (set at each training "
+                                     "episode's start)", ge=0)
     observe_action_filter: bool = option(False, "with the action filter: append its state, "
                                          "the filtered targets [rad] and their rate [rad/s], "
                                          "to what actor and critic observe (not from the "
@@ -154,6 +163,16 @@ class TrainConfig:
         if 0 < self.push_interval < POLICY_DT:
             raise ValueError(f"train.push_interval must be 0 or at least one policy step "
                              f"({POLICY_DT} s), got {self.push_interval!r}")
+        if self.action_filter_start:
+            if not (self.filters and self.action_filter):
+                raise ValueError("train.action_filter_start needs the action filter "
+                                 "(train.filters and train.action_filter true)")
+            if self.action_filter_ramp < 1:
+                raise ValueError(f"train.action_filter_ramp must be >= 1 environment step with "
+                                 f"train.action_filter_start, got {self.action_filter_ramp!r}")
+            if self.algo != "sac":
+                raise ValueError(f"train.action_filter_start: a ramp is kept across a resume "
+                                 f"by SAC runs only (algo sac), got algo {self.algo!r}")
         if self.observe_action_filter and not (self.filters and self.action_filter):
             raise ValueError("train.observe_action_filter needs the action filter "
                              "(train.filters and train.action_filter true)")
@@ -186,8 +205,12 @@ class TrainConfig:
 
     def training_env_overrides(self) -> dict:
         """EnvConfig fields of the envs this run collects its experience in: those of every env
-        (`env_overrides`) and the pushes and sensor noise, which the evaluations leave out."""
+        (`env_overrides`) and the action filter's ramp, the pushes and the sensor noise, which
+        the evaluations leave out."""
         overrides = self.env_overrides()
+        if self.action_filter_start:
+            overrides |= {"action_filter_start_hz": self.action_filter_start,
+                          "action_filter_ramp_steps": self.action_filter_ramp}
         if self.push_interval:
             overrides |= {"push_interval_s": self.push_interval, "push_speed": self.push_speed}
         if self.observation_noise:

@@ -67,6 +67,9 @@ class GroupSAC:
     def __init__(self, config: TrainConfig, seeds: Sequence[int]):
         if config.algo != "sac":
             raise ValueError(f"a group of runs trains train.algo = sac, got {config.algo!r}")
+        if config.action_filter_start:
+            raise ValueError("train.action_filter_start: a group of runs does not keep the "
+                             "ramp's clock across a resume; train such runs one per process")
         if config.device == "cuda" and not torch.cuda.is_available():
             raise ValueError("train.device cuda: torch finds no GPU here")
         self.config, self.seeds = config, list(seeds)

@@ -185,6 +185,20 @@ properties:
         default: true
         description: 'with filters: the 5 Hz filter of the target joint angles; --no-action-filter
           leaves it out alone (not from the paper) (`--action-filter`)'
+      action_filter_start:
+        type: number
+        minimum: 0
+        exclusiveMaximum: 500
+        default: 0.0
+        description: '[Hz] with the action filter: its cut-off in the first training episode, moving
+          geometrically to the paper''s 5 Hz over action_filter_ramp environment steps (0: 5 Hz throughout;
+          the evaluations filter at 5 Hz; a ramp is not from the paper) (`--action-filter-start`)'
+      action_filter_ramp:
+        type: integer
+        minimum: 0
+        default: 0
+        description: 'with action_filter_start: environment steps over which the cut-off reaches 5
+          Hz (set at each training episode''s start) (`--action-filter-ramp`)'
       observe_action_filter:
         type: boolean
         default: false
@@ -649,6 +663,18 @@ properties:
           type: boolean
           description: 'with filters: the 5 Hz filter of the target joint angles; --no-action-filter
             leaves it out alone (not from the paper) (`--action-filter`)'
+        action_filter_start:
+          type: number
+          minimum: 0
+          exclusiveMaximum: 500
+          description: '[Hz] with the action filter: its cut-off in the first training episode, moving
+            geometrically to the paper''s 5 Hz over action_filter_ramp environment steps (0: 5 Hz
+            throughout; the evaluations filter at 5 Hz; a ramp is not from the paper) (`--action-filter-start`)'
+        action_filter_ramp:
+          type: integer
+          minimum: 0
+          description: 'with action_filter_start: environment steps over which the cut-off reaches
+            5 Hz (set at each training episode''s start) (`--action-filter-ramp`)'
         observe_action_filter:
           type: boolean
           description: 'with the action filter: append its state, the filtered targets [rad] and their
