@@ -24,9 +24,9 @@ train:
     renorm_warmup: 1000  # critic updates of plain batch normalization before renormalization
 train_by_configuration:
   adaptive-free:  # issue 33's fix for its still oscillators (not from the paper): f floored
-                  # at 1 Hz and the pre-tanh outputs held off their bounds; with it seed 0's f
-                  # stays off both bounds and its step frequency rises with speed
-                  # (results/reference/README.md); seed 1 is being measured
+                  # at 1 Hz and the pre-tanh outputs held off their bounds; with it f stays off
+                  # its floor on seeds 0 and 1, and the step frequency rises with speed on seed
+                  # 0 only (flat on seed 1; results/reference/README.md)
     min_frequency: 1.0
     sac:
       pre_squash_weight: 0.001
