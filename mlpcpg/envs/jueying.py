@@ -134,10 +134,12 @@ class JueyingEnv(gym.Env):
         # policy steps since the env was built, across episodes: the clock of the action
         # filter's ramp (restored with the env's random state when a run resumes)
         self.lifetime_steps = 0
-        self.action_filter = (
-            ButterworthFilter(self._action_filter_cutoff(), 1 / cfg.physics_dt, N_JOINTS)
-            if cfg.action_filter_hz else None
-        )
+        self.action_filter = self._action_filter() if cfg.action_filter_hz else None
+
+    def _action_filter(self) -> ButterworthFilter:
+        """The action filter (at the physics rate) for an episode starting now."""
+        return ButterworthFilter(self._action_filter_cutoff(), 1 / self.config.physics_dt,
+                                 N_JOINTS)
 
     def _action_filter_cutoff(self) -> float:
         """[Hz] The action filter's cut-off for an episode starting now: action_filter_hz, or
@@ -188,10 +190,8 @@ class JueyingEnv(gym.Env):
         self.sim_time = 0.0
         self.previous_action: np.ndarray | None = None  # normalised, for the action-rate term
         if self.action_filter is not None:
-            cutoff = self._action_filter_cutoff()
-            if cutoff != self.action_filter.cutoff_hz:
-                self.action_filter = ButterworthFilter(cutoff, 1 / self.config.physics_dt,
-                                                       N_JOINTS)
+            if self._action_filter_cutoff() != self.action_filter.cutoff_hz:  # on its ramp
+                self.action_filter = self._action_filter()
             self.action_filter.reset(q0)
         body = self._read_base_and_joints()
         raw = self.observation_noise.apply(self._robot_observation(body), self.np_random)

@@ -47,10 +47,15 @@ SHARED_TRAIN_KEYS = ("steps", "algo", "collector", "sac.learner", "sac.updates_p
 
 def train_block(configuration):
     """The train block of one configuration's runs: `train`, with the configuration's entry of
-    `train_by_configuration` merged over it (its `sac` block key by key)."""
-    own = config["train_by_configuration"].get(configuration, {})
-    return {**config["train"], **own,
-            "sac": {**config["train"]["sac"], **own.get("sac", {})}}
+    `train_by_configuration` merged over it as Snakemake merges a --configfile (nested blocks
+    key by key)."""
+    from copy import deepcopy
+
+    from snakemake.utils import update_config
+
+    block = deepcopy(config["train"])
+    update_config(block, config["train_by_configuration"].get(configuration, {}))
+    return block
 
 
 def check_config():
