@@ -1,6 +1,7 @@
 """Helpers only the tests use: a plain Gaussian MLP actor (to check SAC on a generic task),
 the readings of one MLP-CPG step, neuron by neuron, the distance of points to a path, an
-untrained policy file and the frames of a rollout GIF."""
+untrained policy file, the frames of a rollout GIF and the SAC settings of the tiny training
+runs."""
 
 from __future__ import annotations
 
@@ -18,9 +19,16 @@ from mlpcpg.policies.base import ActorOutput, bounded, mlp
 from mlpcpg.policies.build import build_actor
 from mlpcpg.policies.mlp_cpg import N_OSC, MLPCPGActor
 from mlpcpg.settings.configurations import CONFIGURATIONS
+from mlpcpg.settings.sac_config import SACConfig
 from mlpcpg.settings.train_config import TrainConfig
 
 LOG_STD_BOUNDS = (-5.0, 1.0)
+# The tiny training runs of the tests check files, determinism and resume, not learning: one
+# update of 32 transitions per step keeps them cheap (the defaults, 4 updates of 128, made
+# the learner most of the default suite's time) and exercises the same code.
+TINY_RUN_SAC = SACConfig(batch_size=32, updates_per_step=1)
+TINY_RUN_SAC_FLAGS = ["--batch-size", str(TINY_RUN_SAC.batch_size),
+                      "--updates-per-step", str(TINY_RUN_SAC.updates_per_step)]
 
 
 class GaussianMLPActor(nn.Module):

@@ -57,7 +57,7 @@ def test_the_child_acts_with_the_weights_published_after_the_previous_step():
         while _step(child).episode is None:
             pass
         state = child.rng_state()
-        assert set(state) == {"env", "cpg_start", "action_noise"}
+        assert set(state) == {"env", "env_lifetime_steps", "cpg_start", "action_noise"}
         collect = [_step(child) for _ in range(3)]
         child.set_rng_state(state)
         replay = [_step(child) for _ in range(3)]

@@ -15,6 +15,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import torch
+from helpers import TINY_RUN_SAC, TINY_RUN_SAC_FLAGS
 
 from mlpcpg.checkpoint import load_checkpoint, load_policy, save_checkpoint
 from mlpcpg.cli import main
@@ -25,7 +26,7 @@ from mlpcpg.training.run_folder import NEXT_CHECKPOINT, settle_checkpoints
 pytestmark = pytest.mark.numerics
 GROUP_TINY = TrainConfig(steps=160, learning_starts=40, log_interval=40, eval_interval=80,
                          eval_episodes=1, checkpoint_interval=40, replay_capacity=1000,
-                         collector="process")
+                         collector="process", sac=TINY_RUN_SAC)
 SEEDS = (0, 1)
 
 
@@ -127,13 +128,14 @@ def test_sigkill_then_resume_matches_the_uninterrupted_group(group_run, tmp_path
             "--seeds", *map(str, SEEDS), "--out", str(tmp_path / "seed{seed}"),
             "--steps", "160", "--learning-starts", "40", "--log-interval", "40",
             "--eval-interval", "80", "--eval-episodes", "1", "--checkpoint-interval", "40",
-            "--replay-capacity", "1000", "--collector", "process", "--no-progress"]
+            "--replay-capacity", "1000", "--collector", "process", "--no-progress",
+            *TINY_RUN_SAC_FLAGS]
     proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     first = tmp_path / "seed0" / "checkpoint.pt"
     deadline = time.time() + 120
     while not first.exists() and time.time() < deadline:
         time.sleep(0.05)
-    time.sleep(random.uniform(0.0, 3.0))  # an arbitrary moment after the first checkpoint
+    time.sleep(random.uniform(0.0, 1.5))  # an arbitrary moment after the first checkpoint
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     assert not (tmp_path / "seed0" / "run.json").exists(), "the group finished before the kill"

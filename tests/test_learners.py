@@ -8,6 +8,7 @@ from dataclasses import replace
 import pandas as pd
 import pytest
 import torch
+from helpers import TINY_RUN_SAC
 
 from mlpcpg.checkpoint import load_checkpoint
 from mlpcpg.contract import OBS_DIM
@@ -222,7 +223,8 @@ def test_learner_settings_are_checked():
 
 
 TINY = TrainConfig(steps=240, learning_starts=60, log_interval=40, eval_interval=120,
-                   eval_episodes=1, checkpoint_interval=60, replay_capacity=1000)
+                   eval_episodes=1, checkpoint_interval=60, replay_capacity=1000,
+                   sac=TINY_RUN_SAC)
 
 
 class _Killed(Exception):

@@ -20,6 +20,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 import torch
+from helpers import TINY_RUN_SAC, TINY_RUN_SAC_FLAGS
 from outputs import comparable
 
 from mlpcpg.checkpoint import CheckpointError, load_checkpoint, load_policy, save_checkpoint
@@ -46,7 +47,8 @@ from mlpcpg.training.run_folder import changed_settings, selection_score
 from mlpcpg.training.run_state import RunState
 
 TINY = TrainConfig(steps=240, learning_starts=80, log_interval=40, eval_interval=120,
-                   eval_episodes=1, checkpoint_interval=60, replay_capacity=1000)
+                   eval_episodes=1, checkpoint_interval=60, replay_capacity=1000,
+                   sac=TINY_RUN_SAC)
 
 
 @pytest.fixture(scope="module")
@@ -172,12 +174,12 @@ def test_sigkill_then_resume_matches_uninterrupted_run(collector, request, tmp_p
             "--steps", "240", "--out", str(out), "--learning-starts", "80",
             "--log-interval", "40", "--eval-interval", "120", "--eval-episodes", "1",
             "--checkpoint-interval", "60", "--replay-capacity", "1000", "--no-progress",
-            "--collector", collector]
+            "--collector", collector, *TINY_RUN_SAC_FLAGS]
     proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 120
     while not (out / "checkpoint.pt").exists() and time.time() < deadline:
         time.sleep(0.05)
-    time.sleep(random.uniform(0.0, 2.0))  # an arbitrary moment after the first checkpoint
+    time.sleep(random.uniform(0.0, 1.0))  # an arbitrary moment after the first checkpoint
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     step_at_kill = load_checkpoint(out / "checkpoint.pt")["progress"]["step"]
