@@ -30,6 +30,7 @@ from mlpcpg.envs.rewards import (
     rbf,
     rbf_each,
     rbf_scalar,
+    weighted_terms,
 )
 from mlpcpg.settings.env_config import EnvConfig, InitDistribution
 
@@ -267,6 +268,38 @@ def test_the_env_adds_the_action_rate_penalty_of_its_clipped_actions():
         env.close()
     with pytest.raises(ValueError, match=r"env\.action_rate_weight must be a finite number >= 0"):
         EnvConfig(action_rate_weight=-1.0)
+
+
+def test_a_reweighted_swing_stance_term_changes_that_term_alone():
+    """Swing-height shaping: the swing & stance numerator 6 instead of Table V's 2 triples
+    that term on the same step and leaves every other term and the denominator 31 as they
+    are."""
+    assert EnvConfig().swing_stance_weight == REWARD_TERMS["swing_stance"][1] == 2
+    assert weighted_terms() == weighted_terms({"swing_stance": 2})
+    shaped = dict((key, weight) for key, _, weight in weighted_terms({"swing_stance": 6}))
+    assert shaped["reward/swing_stance"] == 6 / 31 and shaped["reward/forward_velocity"] == 8 / 31
+    infos = []
+    for weight in (2.0, 6.0):
+        env = JueyingEnv(EnvConfig(init=InitDistribution.preset("forward"),
+                                   swing_stance_weight=weight))
+        try:
+            env.reset(seed=1)
+            for _ in range(5):
+                _, reward, _, _, info = env.step(NOMINAL_ACTION)
+            infos.append(info)
+            assert math.isclose(reward, sum(v for k, v in info.items() if k.startswith("reward/")))
+        finally:
+            env.close()
+    paper, shaped_info = infos
+    assert paper["reward/swing_stance"] > 0
+    assert math.isclose(shaped_info["reward/swing_stance"], 3 * paper["reward/swing_stance"])
+    for key in paper:
+        if key.startswith("reward/") and key != "reward/swing_stance":
+            assert shaped_info[key] == paper[key], key
+    with pytest.raises(ValueError, match=r"unknown reward terms \['swing'\]; the terms are"):
+        weighted_terms({"swing": 1.0})
+    with pytest.raises(ValueError, match=r"env\.swing_stance_weight must be a finite number >= 0"):
+        EnvConfig(swing_stance_weight=math.nan)
 
 
 def test_a_push_adds_its_speed_to_the_trunk_horizontally_on_its_period():

@@ -628,6 +628,17 @@ def test_a_run_with_an_action_rate_penalty_trains_on_it_and_logs_it(tiny_run, tm
         TrainConfig(steps=7, action_rate_weight=-0.1)
 
 
+def test_a_reweighted_swing_stance_term_reaches_every_env_of_the_run():
+    """swing_stance_weight (swing-height shaping) is an override of the envs the run trains
+    and is evaluated in, none at the paper's numerator 2."""
+    assert TrainConfig().env_overrides() == {}
+    config = TrainConfig(swing_stance_weight=6.0)
+    assert config.env_overrides() == {"swing_stance_weight": 6.0}
+    assert config.training_env_overrides() == {"swing_stance_weight": 6.0}
+    with pytest.raises(ValueError, match=r"train\.swing_stance_weight must be"):
+        TrainConfig(steps=7, swing_stance_weight=-1.0)
+
+
 def test_pushes_and_noise_reach_the_envs_a_run_collects_in_and_not_its_evaluations(tmp_path):
     """push_interval, push_speed and observation_noise go to the training env only: the
     in-training evaluation (and every later evaluation of the policy, through env_overrides)

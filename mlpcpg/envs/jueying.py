@@ -35,7 +35,13 @@ from mlpcpg import robot
 from mlpcpg.contract import N_JOINTS, OBS_ROBOT_DIM, observation_dim
 from mlpcpg.envs.filters import ButterworthFilter, ramped_cutoff
 from mlpcpg.envs.observation_noise import ObservationNoise
-from mlpcpg.envs.rewards import ACTION_RATE_KEY, RewardInputs, action_rate, compute_reward
+from mlpcpg.envs.rewards import (
+    ACTION_RATE_KEY,
+    RewardInputs,
+    action_rate,
+    compute_reward,
+    weighted_terms,
+)
 from mlpcpg.envs.scenarios import BasePusher, CubeThrower, Payload
 from mlpcpg.envs.simulator import pybullet as p
 from mlpcpg.envs.terrain import make_terrain
@@ -80,6 +86,7 @@ class JueyingEnv(gym.Env):
         self.observation_space = gym.spaces.Box(
             -np.inf, np.inf, (observation_dim(config.observe_action_filter),), np.float32)
         self.command = np.zeros(3)
+        self.reward_terms = weighted_terms({"swing_stance": config.swing_stance_weight})
         self._build_world()
 
     # ------------------------------------------------------------------ world
@@ -234,7 +241,7 @@ class JueyingEnv(gym.Env):
         raw = self.observation_noise.apply(self._robot_observation(body), self.np_random)
         obs_robot = self.obs_filter.step(raw) if self.obs_filter is not None else raw
         state, contacts, lower_leg_contacts = self._reward_inputs(body, torque)
-        reward, terms = compute_reward(state)
+        reward, terms = compute_reward(state, self.reward_terms)
         terms[ACTION_RATE_KEY] = action_rate(action, self.previous_action,
                                              self.config.action_rate_weight)
         reward += terms[ACTION_RATE_KEY]

@@ -16,12 +16,17 @@ Beside Table V, one term not from the paper, 0 unless a run sets its weight
 (`EnvConfig.action_rate_weight`): `action_rate`, a penalty on the change of the joint targets
 from one policy step to the next (issue 33, item 4: a smoothness incentive for a policy whose
 targets step so far that the PD saturates); with it the reward lies in [-4 w, 1].
+
+A run may also reweight a Table V term (`weighted_terms`; `EnvConfig.swing_stance_weight`,
+issue 33, item 4: swing-height shaping, not from the paper): the numerator changes, the
+denominator stays 31, so the reward then lies in [0, (31 - 2 + w) / 31] for a swing & stance
+numerator w.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -150,8 +155,23 @@ REWARD_TERMS: dict[str, tuple[RewardTerm, float]] = {
     "foot_placement": (foot_placement, 1),
 }
 WEIGHT_DENOMINATOR = 31.0
-_WEIGHTED_TERMS = [(f"reward/{name}", fn, weight / WEIGHT_DENOMINATOR)
-                   for name, (fn, weight) in REWARD_TERMS.items()]
+#: (logged key, function, weight) of one reward term.
+WeightedTerm = tuple[str, RewardTerm, float]
+
+
+def weighted_terms(numerators: Mapping[str, float] | None = None) -> tuple[WeightedTerm, ...]:
+    """Every Table V term with its weight, its numerator over 31; `numerators` replaces the
+    numerators of the terms it names (a run's reshaping of the reward, not from the paper)."""
+    numerators = dict(numerators or {})
+    unknown = sorted(set(numerators) - set(REWARD_TERMS))
+    if unknown:
+        raise ValueError(f"unknown reward terms {unknown}; the terms are {list(REWARD_TERMS)}")
+    return tuple((f"reward/{name}", fn, numerators.get(name, weight) / WEIGHT_DENOMINATOR)
+                 for name, (fn, weight) in REWARD_TERMS.items())
+
+
+#: Table V as the paper weights it.
+TABLE_V_TERMS = weighted_terms()
 
 
 #: The key of the action-rate term (not from the paper) among the reward terms an env reports.
@@ -169,7 +189,9 @@ def action_rate(action: np.ndarray, previous_action: np.ndarray | None, weight: 
     return -weight * float(np.vdot(change, change)) / change.size
 
 
-def compute_reward(s: RewardInputs) -> tuple[float, dict[str, float]]:
-    """Weighted sum of Table V and the weighted value of every term (`reward/<name>`)."""
-    terms = {key: weight * fn(s) for key, fn, weight in _WEIGHTED_TERMS}
+def compute_reward(s: RewardInputs, weighted: tuple[WeightedTerm, ...] = TABLE_V_TERMS
+                   ) -> tuple[float, dict[str, float]]:
+    """Weighted sum of the terms (Table V unless `weighted` reweights it) and the weighted
+    value of every term (`reward/<name>`)."""
+    terms = {key: weight * fn(s) for key, fn, weight in weighted}
     return float(sum(terms.values())), terms

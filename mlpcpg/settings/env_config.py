@@ -90,6 +90,10 @@ class EnvConfig:
     # Table V reward, -w * mean_j (change of the normalised joint target since the last policy
     # step)^2 (mlpcpg.envs.rewards.action_rate); 0 is the paper's reward.
     action_rate_weight: float = 0.0
+    # Table V's numerator (over 31) of the swing & stance term (mlpcpg.envs.rewards.swing_stance:
+    # swing feet at 0.10 m, stance feet still); the paper's 2. Another value is swing-height
+    # shaping (issue 33, item 4; not from the paper).
+    swing_stance_weight: float = 2.0
     episode_seconds: float = 10.0  # time limit, reported as truncation
     max_tilt_rad: float = math.radians(60.0)  # early termination: base tilt from upright
     self_collision: bool = True  # leg-leg collisions (trunk-leg pairs are excluded)
@@ -168,6 +172,9 @@ class EnvConfig:
         if not (math.isfinite(self.action_rate_weight) and self.action_rate_weight >= 0):
             raise ValueError(f"env.action_rate_weight must be a finite number >= 0, got "
                              f"{self.action_rate_weight!r}")
+        if not (math.isfinite(self.swing_stance_weight) and self.swing_stance_weight >= 0):
+            raise ValueError(f"env.swing_stance_weight must be a finite number >= 0, got "
+                             f"{self.swing_stance_weight!r}")
         if self.push_interval_s is not None and self.push_interval_s < self.policy_dt:
             raise ValueError(f"env.push_interval_s must be at least one policy step "
                              f"({self.policy_dt} s), got {self.push_interval_s!r}")

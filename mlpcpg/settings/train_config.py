@@ -24,7 +24,7 @@ from mlpcpg.settings.actor_bounds import (
 )
 from mlpcpg.settings.actor_spec import ActorSpec
 from mlpcpg.settings.configurations import CONFIGURATIONS
-from mlpcpg.settings.env_config import TASKS
+from mlpcpg.settings.env_config import TASKS, EnvConfig
 from mlpcpg.settings.options import option, validate
 from mlpcpg.settings.ppo_config import PPOConfig
 from mlpcpg.settings.sac_config import SACConfig
@@ -128,6 +128,10 @@ class TrainConfig:
                                        "-w * mean over the joints of the squared change of the "
                                        "normalised joint target per policy step (0: the "
                                        "paper's reward; a penalty is not from the paper)", ge=0)
+    swing_stance_weight: float = option(2.0, "numerator over 31 of Table V's swing & stance "
+                                        "term, which rewards swing feet at 0.10 m and still "
+                                        "stance feet (2: the paper's; another value is "
+                                        "swing-height shaping, not from the paper)", ge=0)
     push_interval: float = option(0.0, "shove the trunk in the training episodes every this "
                                   "long, rounded to whole policy steps (0: never; the "
                                   "evaluations are never pushed; not from the paper)", ge=0,
@@ -191,7 +195,7 @@ class TrainConfig:
 
     def env_overrides(self) -> dict:
         """EnvConfig fields this run changes from the defaults in every env it trains or is
-        evaluated in (the filters, the action-rate penalty)."""
+        evaluated in (the filters, the action-rate penalty, a reweighted swing & stance term)."""
         overrides = {}
         if not (self.filters and self.observation_filter):
             overrides["observation_filter_hz"] = None
@@ -201,6 +205,8 @@ class TrainConfig:
             overrides["observe_action_filter"] = True
         if self.action_rate_weight:
             overrides["action_rate_weight"] = self.action_rate_weight
+        if self.swing_stance_weight != EnvConfig.swing_stance_weight:
+            overrides["swing_stance_weight"] = self.swing_stance_weight
         return overrides
 
     def training_env_overrides(self) -> dict:

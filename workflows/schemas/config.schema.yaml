@@ -212,6 +212,13 @@ properties:
         description: 'weight w of an action-rate penalty on the reward, -w * mean over the joints
           of the squared change of the normalised joint target per policy step (0: the paper''s reward;
           a penalty is not from the paper) (`--action-rate-weight`)'
+      swing_stance_weight:
+        type: number
+        minimum: 0
+        default: 2.0
+        description: 'numerator over 31 of Table V''s swing & stance term, which rewards swing feet
+          at 0.10 m and still stance feet (2: the paper''s; another value is swing-height shaping,
+          not from the paper) (`--swing-stance-weight`)'
       push_interval:
         type: number
         minimum: 0
@@ -686,6 +693,12 @@ properties:
           description: 'weight w of an action-rate penalty on the reward, -w * mean over the joints
             of the squared change of the normalised joint target per policy step (0: the paper''s
             reward; a penalty is not from the paper) (`--action-rate-weight`)'
+        swing_stance_weight:
+          type: number
+          minimum: 0
+          description: 'numerator over 31 of Table V''s swing & stance term, which rewards swing feet
+            at 0.10 m and still stance feet (2: the paper''s; another value is swing-height shaping,
+            not from the paper) (`--swing-stance-weight`)'
         push_interval:
           type: number
           minimum: 0
