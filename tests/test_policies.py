@@ -1,6 +1,7 @@
 """MLP-CPG and baseline actors: shapes, bounds, the stateless gradient path, tanh log-prob."""
 
 import math
+from dataclasses import replace
 
 import pytest
 import torch
@@ -125,6 +126,31 @@ def test_min_frequency_floors_the_learned_frequency_and_keeps_its_start():
         TrainConfig(configuration="fixed-3hz", min_frequency=1.0)
     spec = TrainConfig(configuration="adaptive-free", min_frequency=1.0).actor_spec()
     assert build_actor(spec).min_frequency == 1.0
+
+
+def test_max_frequency_caps_the_learned_frequency_and_keeps_its_start():
+    """f in [min_frequency, max_frequency] Hz, still 1.5 Hz untrained; refused below 1.5 Hz and
+    for the fixed-frequency configurations; a stored spec without the option (the policies
+    before it) builds the paper's 3 Hz cap."""
+    capped = MLPCPGActor(OBS_DIM, min_frequency=1.0, max_frequency=4.0)
+    obs, state = _batch(capped)
+    assert torch.allclose(capped.feedback_terms(obs, state)["frequency"], torch.tensor(1.5),
+                          atol=0.02)
+    for shift, expected in ((-100.0, 1.0), (200.0, 4.0)):
+        with torch.no_grad():
+            capped.feedback[-1].bias[0] += shift
+        assert torch.allclose(capped.feedback_terms(obs, state)["frequency"],
+                              torch.tensor(expected))
+    with pytest.raises(ValueError, match=r"max_frequency must be a finite number above 1.5 Hz"):
+        MLPCPGActor(OBS_DIM, max_frequency=1.5)
+    with pytest.raises(ValueError, match=r"train\.max_frequency must be 3 for configuration "
+                                         r"fixed-1\.5hz"):
+        TrainConfig(configuration="fixed-1.5hz", max_frequency=4.0)
+    spec = TrainConfig(configuration="adaptive-free", max_frequency=4.0).actor_spec()
+    assert build_actor(spec).max_frequency == 4.0
+    options = dict(spec.cpg_options)
+    del options["max_frequency"]
+    assert build_actor(replace(spec, cpg_options=options)).max_frequency == MAX_FREQUENCY == 3.0
 
 
 def test_a_spec_of_the_wrapped_phase_inputs_loads_and_another_names_its_commit():

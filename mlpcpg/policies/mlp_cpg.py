@@ -2,8 +2,9 @@
 
 Feedback bounds the paper leaves open (docs/spec.md lists every such choice), chosen here:
 * f in [0, 3] Hz (paper), one frequency for all oscillators; optionally floored at
-  `min_frequency` (not from the paper: Gait in Eight bounds f to [1, 4] Hz), with the untrained
-  f at 1.5 Hz, the centre of the paper's range, whatever the floor;
+  `min_frequency` and capped at `max_frequency` instead of 3 Hz (neither from the paper:
+  Gait in Eight bounds f to [1, 4] Hz), with the untrained f at 1.5 Hz, the centre of the
+  paper's range, whatever the bounds;
 * kappa in [-0.8, 0.6], so the target amplitude eta + kappa of hip pitch and knee (eta = 0.8)
   spans [0, 1.4]: the policy can stop a joint's oscillation, and with gamma dt = 0.48 the
   Euler update of r stays stable (it diverges above eta + kappa = 1.44);
@@ -69,6 +70,7 @@ from mlpcpg.settings.actor_bounds import (
     INITIAL_FREQUENCY,
     KAPPA_RANGE,
     LOADABLE_CPG_INITS,
+    MAX_FREQUENCY,
     XI_BOUND,
     check_initial_amplitude,
 )
@@ -77,7 +79,6 @@ from mlpcpg.symmetry import leg_swap
 N_OSC = N_JOINTS  # one oscillator per joint
 #: The state's r and theta, each joint's taking its mirror joint's place (mirror_state).
 STATE_SWAP = leg_swap(len(AMPLITUDE_PER_LEG)) + leg_swap(len(AMPLITUDE_PER_LEG))
-MAX_FREQUENCY = 3.0  # [Hz]
 CHI_BOUND = 1.0
 LOCKED_START_NOISE = 0.1  # [rad] std of the per-oscillator phase noise of the locked start
 TROT_LEG_PHASE = (0.0, math.pi, math.pi, 0.0)  # FL, FR, RL, RR [rad]
@@ -116,7 +117,7 @@ class MLPCPGActor(nn.Module):
     Args:
         obs_dim: environment observation size (robot observation + goal).
         fixed_frequency: if given [Hz], f is this constant (Fixed 1.5 Hz / 3.0 Hz); otherwise
-            f is an MLP output bounded to [min_frequency, 3] Hz.
+            f is an MLP output bounded to [min_frequency, max_frequency] Hz.
         hidden: width of the two tanh hidden layers.
         cpg_init: initial coupling and phase bias, one of LOADABLE_CPG_INITS (see the module
             docstring).
@@ -127,7 +128,9 @@ class MLPCPGActor(nn.Module):
         learn_coupling: whether eps and phi are trained (the paper) or held at `cpg_init`.
         min_frequency: [Hz] floor of the learned f, in [0, INITIAL_FREQUENCY) (the paper: 0;
             a floor is not from the paper). The untrained f is INITIAL_FREQUENCY whatever the
-            floor.
+            bounds.
+        max_frequency: [Hz] cap of the learned f, above INITIAL_FREQUENCY (the paper:
+            MAX_FREQUENCY, 3 Hz; another cap is not from the paper).
         dt: [s] the Euler step of the oscillators, one policy step of the env.
     """
 
@@ -137,7 +140,8 @@ class MLPCPGActor(nn.Module):
     def __init__(self, obs_dim: int, fixed_frequency: float | None = None, hidden: int = 256,
                  cpg_init: str = "zero", xi_bound: float = XI_BOUND, cpg_start: str = "paper",
                  initial_amplitude: float = INITIAL_AMPLITUDE, learn_coupling: bool = True,
-                 min_frequency: float = 0.0, dt: float = POLICY_DT):
+                 min_frequency: float = 0.0, max_frequency: float = MAX_FREQUENCY,
+                 dt: float = POLICY_DT):
         super().__init__()
         if cpg_init not in LOADABLE_CPG_INITS:
             raise ValueError(f"unknown cpg_init {cpg_init!r}; allowed: "
@@ -152,9 +156,12 @@ class MLPCPGActor(nn.Module):
         if not (math.isfinite(min_frequency) and 0.0 <= min_frequency < INITIAL_FREQUENCY):
             raise ValueError(f"min_frequency must be in [0, {INITIAL_FREQUENCY:g}) Hz, got "
                              f"{min_frequency!r}")
+        if not (math.isfinite(max_frequency) and max_frequency > INITIAL_FREQUENCY):
+            raise ValueError(f"max_frequency must be a finite number above "
+                             f"{INITIAL_FREQUENCY:g} Hz, got {max_frequency!r}")
         self.fixed_frequency = fixed_frequency
         self.xi_bound = xi_bound
-        self.min_frequency = min_frequency
+        self.min_frequency, self.max_frequency = min_frequency, max_frequency
         self.cpg_start = cpg_start
         self.constants = CPGConstants(dt=dt)
         self.feedback = mlp(obs_dim + self.state_dim, 1 + 4 * N_OSC, hidden)
@@ -165,8 +172,8 @@ class MLPCPGActor(nn.Module):
             low, high = KAPPA_RANGE
             kappa = torch.tensor((0.0, initial_amplitude - eta, initial_amplitude - eta) * 4)
             last.bias[1 : 1 + N_OSC] = torch.atanh((2 * kappa - low - high) / (high - low))
-            last.bias[0] = math.atanh((2 * INITIAL_FREQUENCY - min_frequency - MAX_FREQUENCY)
-                                      / (MAX_FREQUENCY - min_frequency))
+            last.bias[0] = math.atanh((2 * INITIAL_FREQUENCY - min_frequency - max_frequency)
+                                      / (max_frequency - min_frequency))
         coupling, phase_bias = (trot_prior(cpg_init == "mirror-trot") if cpg_init != "zero"
                                 else (torch.zeros(N_OSC, N_OSC), torch.zeros(N_OSC, N_OSC)))
         self.register_buffer("start_pattern", trot_phases(cpg_init == "mirror-trot"),
@@ -185,7 +192,7 @@ class MLPCPGActor(nn.Module):
         self.register_buffer("obs_scale", observation_scale(obs_dim))
         # Every output is bounded as low + (tanh + 1) / 2 (high - low): one tanh and one
         # affine map over all 49 outputs (f, kappa, xi, chi, log sigma).
-        bounds = ([(min_frequency, MAX_FREQUENCY)] + [KAPPA_RANGE] * N_OSC
+        bounds = ([(min_frequency, max_frequency)] + [KAPPA_RANGE] * N_OSC
                   + [(-xi_bound, xi_bound)] * N_OSC + [(-CHI_BOUND, CHI_BOUND)] * N_OSC
                   + [(LOG_STD_MIN, LOG_STD_MAX)] * N_OSC)
         low, high = torch.tensor(bounds).T

@@ -9,6 +9,7 @@ AMPLITUDE_PER_LEG = (0.0, 0.8, 0.8)  # eta of Table II (hip roll, hip pitch, kne
 KAPPA_RANGE = (-0.8, 0.6)  # bound of the amplitude feedback kappa
 XI_BOUND = 2 * math.pi  # [rad/s] default bound of the phase feedback xi
 INITIAL_FREQUENCY = 1.5  # [Hz] f of the untrained actor: the centre of the paper's [0, 3] Hz
+MAX_FREQUENCY = 3.0  # [Hz] the paper's cap on the learned f
 INITIAL_AMPLITUDE = 0.2  # hip pitch and knee target amplitude eta + kappa at initialisation
 #: Open interval of initial amplitudes: eta (0.8) plus the kappa range.
 INITIAL_AMPLITUDE_RANGE = (AMPLITUDE_PER_LEG[1] + KAPPA_RANGE[0],

@@ -29,7 +29,8 @@ class ActorSpec:
         or the clock frequency of the phase-mlp baseline.
     frequency_loss: whether the frequency loss of eq. 5 toward f_ref (eq. 6) trains the actor.
     cpg_options: MLPCPGActor keyword options (cpg_init, xi_bound, cpg_start,
-        initial_amplitude, learn_coupling); empty for the baseline.
+        initial_amplitude, learn_coupling, min_frequency, max_frequency; a spec stored before
+        an option existed lacks it and builds its default); empty for the baseline.
     dt: [s] the oscillator (or clock) step, one policy step of the env.
     """
 

@@ -19,6 +19,7 @@ from mlpcpg.settings.actor_bounds import (
     INITIAL_AMPLITUDE,
     INITIAL_AMPLITUDE_RANGE,
     INITIAL_FREQUENCY,
+    MAX_FREQUENCY,
     PRUNED_AT,
     XI_BOUND,
 )
@@ -35,7 +36,7 @@ COLLECTORS = ("inline", "process")
 DEVICES = ("cpu", "cuda")
 #: TrainConfig fields that are MLPCPGActor keyword options.
 ACTOR_OPTIONS = ("cpg_init", "xi_bound", "cpg_start", "initial_amplitude", "learn_coupling",
-                 "min_frequency")
+                 "min_frequency", "max_frequency")
 #: Settings that no longer exist, by block ("train": TrainConfig's own, "sac"), each with the
 #: commit where a run that sets it can still be made (None: any value does what the code does
 #: now, sac.use_frequency_loss following from the configuration alone). A checkpoint's record
@@ -103,6 +104,10 @@ class TrainConfig:
                                   "paper's [0, 3] Hz; a floor is not from the paper; "
                                   "configurations with a fixed frequency take 0 only)", ge=0,
                                   lt=INITIAL_FREQUENCY, unit="Hz")
+    max_frequency: float = option(MAX_FREQUENCY, "cap of the learned MLP-CPG frequency f "
+                                  "(3: the paper's [0, 3] Hz; another cap is not from the "
+                                  "paper; configurations with a fixed frequency take 3 only)",
+                                  gt=INITIAL_FREQUENCY, unit="Hz")
     filters: bool = option(True, "the Butterworth observation and action filters of Fig. 4; "
                            "--no-filters trains and checks without them (not from the paper)")
     observation_filter: bool = option(True, "with filters: the 10 Hz observation filter; "
@@ -164,6 +169,11 @@ class TrainConfig:
             raise ValueError(f"train.min_frequency must be 0 for configuration "
                              f"{self.configuration} (its frequency is fixed), got "
                              f"{self.min_frequency!r}")
+        if (self.max_frequency != MAX_FREQUENCY
+                and CONFIGURATIONS[self.configuration].fixed_frequency is not None):
+            raise ValueError(f"train.max_frequency must be {MAX_FREQUENCY:g} for configuration "
+                             f"{self.configuration} (its frequency is fixed), got "
+                             f"{self.max_frequency!r}")
         if 0 < self.push_interval < POLICY_DT:
             raise ValueError(f"train.push_interval must be 0 or at least one policy step "
                              f"({POLICY_DT} s), got {self.push_interval!r}")

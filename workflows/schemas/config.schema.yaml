@@ -170,6 +170,12 @@ properties:
         default: 0.0
         description: '[Hz] floor of the learned MLP-CPG frequency f (0: the paper''s [0, 3] Hz; a
           floor is not from the paper; configurations with a fixed frequency take 0 only) (`--min-frequency`)'
+      max_frequency:
+        type: number
+        exclusiveMinimum: 1.5
+        default: 3.0
+        description: '[Hz] cap of the learned MLP-CPG frequency f (3: the paper''s [0, 3] Hz; another
+          cap is not from the paper; configurations with a fixed frequency take 3 only) (`--max-frequency`)'
       filters:
         type: boolean
         default: true
@@ -658,6 +664,11 @@ properties:
           exclusiveMaximum: 1.5
           description: '[Hz] floor of the learned MLP-CPG frequency f (0: the paper''s [0, 3] Hz;
             a floor is not from the paper; configurations with a fixed frequency take 0 only) (`--min-frequency`)'
+        max_frequency:
+          type: number
+          exclusiveMinimum: 1.5
+          description: '[Hz] cap of the learned MLP-CPG frequency f (3: the paper''s [0, 3] Hz; another
+            cap is not from the paper; configurations with a fixed frequency take 3 only) (`--max-frequency`)'
         filters:
           type: boolean
           description: the Butterworth observation and action filters of Fig. 4; --no-filters trains
