@@ -105,49 +105,44 @@ def test_xi_is_bounded_by_xi_bound():
         MLPCPGActor(OBS_DIM, xi_bound=0.0)
 
 
-def test_min_frequency_floors_the_learned_frequency_and_keeps_its_start():
-    """f in [min_frequency, 3] Hz, 1.5 Hz untrained whatever the floor; the paper's actor
-    (floor 0) is unchanged."""
-    paper, floored = MLPCPGActor(OBS_DIM), MLPCPGActor(OBS_DIM, min_frequency=1.0)
+@pytest.mark.parametrize(("bounds", "low", "high"), [({"min_frequency": 1.0}, 1.0, 3.0),
+                                                     ({"min_frequency": 1.0,
+                                                       "max_frequency": 4.0}, 1.0, 4.0),
+                                                     ({"max_frequency": 4.0}, 0.0, 4.0)])
+def test_the_learned_frequency_keeps_its_bounds_and_its_start(bounds, low, high):
+    """f in [min_frequency, max_frequency] Hz (the paper: [0, 3]), 1.5 Hz untrained whatever
+    the bounds; the paper's actor is unchanged."""
+    paper, bounded_actor = MLPCPGActor(OBS_DIM), MLPCPGActor(OBS_DIM, **bounds)
     obs, state = _batch(paper)
-    assert paper.feedback[-1].bias[0] == 0.0  # the paper's actor as before the option
-    for actor in (paper, floored):
+    assert paper.feedback[-1].bias[0] == 0.0  # the paper's actor as before the options
+    for actor in (paper, bounded_actor):
         assert torch.allclose(actor.feedback_terms(obs, state)["frequency"],
                               torch.tensor(1.5), atol=0.02)  # weights U(-1e-3, 1e-3)
-    for shift, expected in ((-100.0, 1.0), (200.0, MAX_FREQUENCY)):  # saturate low, then high
+    for shift, expected in ((-100.0, low), (200.0, high)):  # saturate low, then high
         with torch.no_grad():
-            floored.feedback[-1].bias[0] += shift
-        f = floored.feedback_terms(obs, state)["frequency"]
+            bounded_actor.feedback[-1].bias[0] += shift
+        f = bounded_actor.feedback_terms(obs, state)["frequency"]
         assert torch.allclose(f, torch.tensor(expected))
+    spec = TrainConfig(configuration="adaptive-free", **bounds).actor_spec()
+    built = build_actor(spec)
+    assert (built.min_frequency, built.max_frequency) == (low, high)
+
+
+def test_frequency_bounds_are_refused_where_they_cannot_hold():
+    """A floor from 1.5 Hz and a cap up to 1.5 Hz are refused (the untrained f is 1.5 Hz), and
+    both for the fixed-frequency configurations; a stored spec without the cap (the policies
+    before it) builds the paper's 3 Hz."""
     with pytest.raises(ValueError, match=r"min_frequency must be in \[0, 1.5\) Hz"):
         MLPCPGActor(OBS_DIM, min_frequency=1.5)
+    with pytest.raises(ValueError, match=r"max_frequency must be a finite number above 1.5 Hz"):
+        MLPCPGActor(OBS_DIM, max_frequency=1.5)
     with pytest.raises(ValueError, match=r"train\.min_frequency must be 0 for configuration "
                                          r"fixed-3hz"):
         TrainConfig(configuration="fixed-3hz", min_frequency=1.0)
-    spec = TrainConfig(configuration="adaptive-free", min_frequency=1.0).actor_spec()
-    assert build_actor(spec).min_frequency == 1.0
-
-
-def test_max_frequency_caps_the_learned_frequency_and_keeps_its_start():
-    """f in [min_frequency, max_frequency] Hz, still 1.5 Hz untrained; refused below 1.5 Hz and
-    for the fixed-frequency configurations; a stored spec without the option (the policies
-    before it) builds the paper's 3 Hz cap."""
-    capped = MLPCPGActor(OBS_DIM, min_frequency=1.0, max_frequency=4.0)
-    obs, state = _batch(capped)
-    assert torch.allclose(capped.feedback_terms(obs, state)["frequency"], torch.tensor(1.5),
-                          atol=0.02)
-    for shift, expected in ((-100.0, 1.0), (200.0, 4.0)):
-        with torch.no_grad():
-            capped.feedback[-1].bias[0] += shift
-        assert torch.allclose(capped.feedback_terms(obs, state)["frequency"],
-                              torch.tensor(expected))
-    with pytest.raises(ValueError, match=r"max_frequency must be a finite number above 1.5 Hz"):
-        MLPCPGActor(OBS_DIM, max_frequency=1.5)
     with pytest.raises(ValueError, match=r"train\.max_frequency must be 3 for configuration "
                                          r"fixed-1\.5hz"):
         TrainConfig(configuration="fixed-1.5hz", max_frequency=4.0)
     spec = TrainConfig(configuration="adaptive-free", max_frequency=4.0).actor_spec()
-    assert build_actor(spec).max_frequency == 4.0
     options = dict(spec.cpg_options)
     del options["max_frequency"]
     assert build_actor(replace(spec, cpg_options=options)).max_frequency == MAX_FREQUENCY == 3.0
