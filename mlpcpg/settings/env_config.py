@@ -169,12 +169,10 @@ class EnvConfig:
         if self.observe_action_filter and self.action_filter_hz is None:
             raise ValueError("env.observe_action_filter needs an action filter "
                              "(env.action_filter_hz), got None")
-        if not (math.isfinite(self.action_rate_weight) and self.action_rate_weight >= 0):
-            raise ValueError(f"env.action_rate_weight must be a finite number >= 0, got "
-                             f"{self.action_rate_weight!r}")
-        if not (math.isfinite(self.swing_stance_weight) and self.swing_stance_weight >= 0):
-            raise ValueError(f"env.swing_stance_weight must be a finite number >= 0, got "
-                             f"{self.swing_stance_weight!r}")
+        for name in ("action_rate_weight", "swing_stance_weight"):  # reward weights
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"env.{name} must be a finite number >= 0, got {value!r}")
         if self.push_interval_s is not None and self.push_interval_s < self.policy_dt:
             raise ValueError(f"env.push_interval_s must be at least one policy step "
                              f"({self.policy_dt} s), got {self.push_interval_s!r}")

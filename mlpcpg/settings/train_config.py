@@ -133,10 +133,10 @@ class TrainConfig:
                                        "-w * mean over the joints of the squared change of the "
                                        "normalised joint target per policy step (0: the "
                                        "paper's reward; a penalty is not from the paper)", ge=0)
-    swing_stance_weight: float = option(2.0, "numerator over 31 of Table V's swing & stance "
-                                        "term, which rewards swing feet at 0.10 m and still "
-                                        "stance feet (2: the paper's; another value is "
-                                        "swing-height shaping, not from the paper)", ge=0)
+    swing_stance_weight: float = option(
+        EnvConfig.swing_stance_weight, "numerator over 31 of Table V's swing & stance term, "
+        "which rewards swing feet at 0.10 m and still stance feet (2: the paper's; another "
+        "value is swing-height shaping, not from the paper)", ge=0)
     push_interval: float = option(0.0, "shove the trunk in the training episodes every this "
                                   "long, rounded to whole policy steps (0: never; the "
                                   "evaluations are never pushed; not from the paper)", ge=0,
@@ -165,15 +165,12 @@ class TrainConfig:
 
     def __post_init__(self) -> None:
         validate(self, "train")
-        if self.min_frequency and CONFIGURATIONS[self.configuration].fixed_frequency is not None:
-            raise ValueError(f"train.min_frequency must be 0 for configuration "
-                             f"{self.configuration} (its frequency is fixed), got "
-                             f"{self.min_frequency!r}")
-        if (self.max_frequency != MAX_FREQUENCY
-                and CONFIGURATIONS[self.configuration].fixed_frequency is not None):
-            raise ValueError(f"train.max_frequency must be {MAX_FREQUENCY:g} for configuration "
-                             f"{self.configuration} (its frequency is fixed), got "
-                             f"{self.max_frequency!r}")
+        if CONFIGURATIONS[self.configuration].fixed_frequency is not None:
+            for name, paper in (("min_frequency", 0.0), ("max_frequency", MAX_FREQUENCY)):
+                if getattr(self, name) != paper:
+                    raise ValueError(f"train.{name} must be {paper:g} for configuration "
+                                     f"{self.configuration} (its frequency is fixed), got "
+                                     f"{getattr(self, name)!r}")
         if 0 < self.push_interval < POLICY_DT:
             raise ValueError(f"train.push_interval must be 0 or at least one policy step "
                              f"({POLICY_DT} s), got {self.push_interval!r}")
