@@ -1,7 +1,6 @@
 """Helpers only the tests use: a plain Gaussian MLP actor (to check SAC on a generic task),
 the readings of one MLP-CPG step, neuron by neuron, the distance of points to a path, an
-untrained policy file, the frames of a rollout GIF and the SAC settings of the tiny training
-runs."""
+untrained policy file, the frames of a rollout GIF and the budget of the tiny training runs."""
 
 from __future__ import annotations
 
@@ -26,9 +25,23 @@ LOG_STD_BOUNDS = (-5.0, 1.0)
 # The tiny training runs of the tests check files, determinism and resume, not learning: one
 # update of 32 transitions per step keeps them cheap (the defaults, 4 updates of 128, made
 # the learner most of the default suite's time) and exercises the same code.
-TINY_RUN_SAC = SACConfig(batch_size=32, updates_per_step=1)
-TINY_RUN_SAC_FLAGS = ["--batch-size", str(TINY_RUN_SAC.batch_size),
-                      "--updates-per-step", str(TINY_RUN_SAC.updates_per_step)]
+TINY_RUN = TrainConfig(steps=240, learning_starts=80, log_interval=40, eval_interval=120,
+                       eval_episodes=1, checkpoint_interval=60, replay_capacity=1000,
+                       sac=SACConfig(batch_size=32, updates_per_step=1))
+
+
+def budget_flags(config: TrainConfig) -> list[str]:
+    """The `mlpcpg train` options that give a run started from the command line the budget
+    and cadence of `config` (steps, learning start, log, evaluation and checkpoint intervals,
+    evaluation episodes, replay capacity, batch size, updates per step), so that a test's
+    subprocess trains what its in-process twin trains."""
+    values = {"steps": config.steps, "learning-starts": config.learning_starts,
+              "log-interval": config.log_interval, "eval-interval": config.eval_interval,
+              "eval-episodes": config.eval_episodes,
+              "checkpoint-interval": config.checkpoint_interval,
+              "replay-capacity": config.replay_capacity, "batch-size": config.sac.batch_size,
+              "updates-per-step": config.sac.updates_per_step}
+    return [word for flag, value in values.items() for word in (f"--{flag}", str(value))]
 
 
 class GaussianMLPActor(nn.Module):

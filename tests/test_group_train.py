@@ -15,18 +15,16 @@ import numpy as np
 import pandas as pd
 import pytest
 import torch
-from helpers import TINY_RUN_SAC, TINY_RUN_SAC_FLAGS
+from helpers import TINY_RUN, budget_flags
 
 from mlpcpg.checkpoint import load_checkpoint, load_policy, save_checkpoint
 from mlpcpg.cli import main
-from mlpcpg.settings.train_config import TrainConfig
 from mlpcpg.training.dispatch import run_folders, train, train_group, trainer
 from mlpcpg.training.run_folder import NEXT_CHECKPOINT, settle_checkpoints
 
 pytestmark = pytest.mark.numerics
-GROUP_TINY = TrainConfig(steps=160, learning_starts=40, log_interval=40, eval_interval=80,
-                         eval_episodes=1, checkpoint_interval=40, replay_capacity=1000,
-                         collector="process", sac=TINY_RUN_SAC)
+GROUP_TINY = replace(TINY_RUN, steps=160, learning_starts=40, eval_interval=80,
+                     checkpoint_interval=40, collector="process")
 SEEDS = (0, 1)
 
 
@@ -126,10 +124,7 @@ def test_a_run_of_a_group_is_the_run_trained_alone(collector, decay_start, tmp_p
 def test_sigkill_then_resume_matches_the_uninterrupted_group(group_run, tmp_path):
     args = [sys.executable, "-m", "mlpcpg.cli", "train", "--config", "adaptive-curve",
             "--seeds", *map(str, SEEDS), "--out", str(tmp_path / "seed{seed}"),
-            "--steps", "160", "--learning-starts", "40", "--log-interval", "40",
-            "--eval-interval", "80", "--eval-episodes", "1", "--checkpoint-interval", "40",
-            "--replay-capacity", "1000", "--collector", "process", "--no-progress",
-            *TINY_RUN_SAC_FLAGS]
+            "--collector", "process", "--no-progress", *budget_flags(GROUP_TINY)]
     proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     first = tmp_path / "seed0" / "checkpoint.pt"
     deadline = time.time() + 120

@@ -8,7 +8,7 @@ from dataclasses import replace
 import pandas as pd
 import pytest
 import torch
-from helpers import TINY_RUN_SAC
+from helpers import TINY_RUN
 
 from mlpcpg.checkpoint import load_checkpoint
 from mlpcpg.contract import OBS_DIM
@@ -18,7 +18,6 @@ from mlpcpg.rl.batch_renorm import EPS, MOMENTUM, BatchRenorm
 from mlpcpg.rl.critic import TwinQ
 from mlpcpg.rl.ensemble import StackedSAC
 from mlpcpg.rl.sac import SAC, SACConfig
-from mlpcpg.settings.train_config import TrainConfig
 from mlpcpg.training.dispatch import train, trainer
 from mlpcpg.training.loop import TrainingLoop
 
@@ -222,9 +221,7 @@ def test_learner_settings_are_checked():
         StackedSAC([_agent("crossq"), _agent("crossq")])
 
 
-TINY = TrainConfig(steps=240, learning_starts=60, log_interval=40, eval_interval=120,
-                   eval_episodes=1, checkpoint_interval=60, replay_capacity=1000,
-                   sac=TINY_RUN_SAC)
+TINY = replace(TINY_RUN, learning_starts=60)  # a critic loss in every log row after the first
 
 
 class _Killed(Exception):

@@ -20,7 +20,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 import torch
-from helpers import TINY_RUN_SAC, TINY_RUN_SAC_FLAGS
+from helpers import TINY_RUN, budget_flags
 from outputs import comparable
 
 from mlpcpg.checkpoint import CheckpointError, load_checkpoint, load_policy, save_checkpoint
@@ -46,9 +46,7 @@ from mlpcpg.training.progress import (
 from mlpcpg.training.run_folder import changed_settings, selection_score
 from mlpcpg.training.run_state import RunState
 
-TINY = TrainConfig(steps=240, learning_starts=80, log_interval=40, eval_interval=120,
-                   eval_episodes=1, checkpoint_interval=60, replay_capacity=1000,
-                   sac=TINY_RUN_SAC)
+TINY = TINY_RUN
 
 
 @pytest.fixture(scope="module")
@@ -171,10 +169,7 @@ def test_sigkill_then_resume_matches_uninterrupted_run(collector, request, tmp_p
                                         else "tiny_process_run")
     out = tmp_path / "killed"
     args = [sys.executable, "-m", "mlpcpg.cli", "train", "--config", "adaptive-curve",
-            "--steps", "240", "--out", str(out), "--learning-starts", "80",
-            "--log-interval", "40", "--eval-interval", "120", "--eval-episodes", "1",
-            "--checkpoint-interval", "60", "--replay-capacity", "1000", "--no-progress",
-            "--collector", collector, *TINY_RUN_SAC_FLAGS]
+            "--out", str(out), "--no-progress", "--collector", collector, *budget_flags(TINY)]
     proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 120
     while not (out / "checkpoint.pt").exists() and time.time() < deadline:
