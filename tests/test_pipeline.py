@@ -24,6 +24,7 @@ DEFAULT = ROOT / "workflows" / "config" / "default.yaml"
 SMOKE = ROOT / "workflows" / "config" / "smoke.yaml"
 PAPER = ROOT / "workflows" / "config" / "paper.yaml"
 CROSSQ = ROOT / "workflows" / "config" / "crossq.yaml"
+FILTER_RAMP = ROOT / "workflows" / "config" / "filter-ramp.yaml"
 
 pytest.importorskip("snakemake")
 
@@ -64,14 +65,14 @@ def expected_jobs(config: dict, grouped: bool = False) -> dict[str, int]:
             "aggregate": 1, "walk_check_table": 1, "figure": 8, "all": 1}
 
 
-@pytest.mark.parametrize("configfile", [None, SMOKE, PAPER, CROSSQ],
-                         ids=["default", "smoke", "paper", "crossq"])
-def test_dry_run_lists_every_rule(tmp_path, configfile):
-    args = ["-n"] + ([] if configfile is None else ["--configfile", str(configfile)])
+@pytest.mark.parametrize("configfiles", [(), (SMOKE,), (PAPER,), (CROSSQ,), (CROSSQ, FILTER_RAMP)],
+                         ids=["default", "smoke", "paper", "crossq", "crossq+filter-ramp"])
+def test_dry_run_lists_every_rule(tmp_path, configfiles):
+    args = ["-n"] + (["--configfile", *map(str, configfiles)] if configfiles else [])
     result = snakemake(tmp_path, *args)
     assert result.returncode == 0, result.stderr
     config = yaml.safe_load(DEFAULT.read_text())
-    if configfile is not None:
+    for configfile in configfiles:
         config.update(yaml.safe_load(configfile.read_text()))
     assert job_counts(result.stdout) == expected_jobs(config)
 
@@ -258,26 +259,34 @@ def test_the_paper_config_meets_the_experiment_design():
     assert evaluate["trials"] >= 10
 
 
-@pytest.mark.parametrize(("configuration", "campaign_run"), [
-    ("adaptive-curve", "crossq-lr5e-4-critic1e-3-seed0"),
-    ("adaptive-free",
-     "adaptive-free-min-frequency-1-pre-squash-1e-3-crossq-lr5e-4-critic1e-3-seed0"),
-])
-def test_the_crossq_config_trains_what_the_learner_campaign_trained(configuration, campaign_run):
-    """crossq.yaml over default.yaml is the run the campaign made by campaign.sh (its
-    run.json), machine facts and the run's seed aside, for adaptive-curve and, with its entry
-    of train_by_configuration, adaptive-free; and it delivers the best policy."""
+@pytest.mark.parametrize(("overlays", "configuration", "reference_run"), [
+    ((CROSSQ,), "adaptive-curve", "learners/crossq-lr5e-4-critic1e-3-seed0"),
+    ((CROSSQ,), "adaptive-free",
+     "learners/adaptive-free-min-frequency-1-pre-squash-1e-3-crossq-lr5e-4-critic1e-3-seed0"),
+    ((CROSSQ, FILTER_RAMP), "adaptive-curve",
+     "ladder/filters-observed-ramp-50hz-100k-crossq-lr5e-4-critic1e-3-seed0"),
+    ((CROSSQ, FILTER_RAMP), "fixed-3hz",
+     "ladder/fixed-3hz-filters-observed-ramp-50hz-100k-crossq-lr5e-4-critic1e-3-seed0"),
+], ids=["crossq-adaptive-curve", "crossq-adaptive-free", "filter-ramp-adaptive-curve",
+        "filter-ramp-fixed-3hz"])
+def test_the_crossq_configs_train_what_the_reference_runs_trained(overlays, configuration,
+                                                                   reference_run):
+    """crossq.yaml over default.yaml (and filter-ramp.yaml over both) is the run that
+    campaign.sh made (its run.json), machine facts and the run's seed aside, for each
+    configuration with its entry of train_by_configuration; and it delivers the best policy."""
     from mlpcpg.settings.train_config import TrainConfig
     from mlpcpg.training.run_folder import changed_settings
 
-    config = merged(yaml.safe_load(DEFAULT.read_text()), yaml.safe_load(CROSSQ.read_text()))
+    config = yaml.safe_load(DEFAULT.read_text())
+    for overlay in overlays:
+        config = merged(config, yaml.safe_load(overlay.read_text()))
     train = merged(config["train"], config["train_by_configuration"].get(configuration, {}))
-    run = ROOT / "results/reference/learners" / campaign_run / "run.json"
-    campaign = json.loads(run.read_text())["config"]
-    pipeline = TrainConfig.from_dict({"configuration": configuration, "seed": 0,
+    run = ROOT / "results/reference" / reference_run / "run.json"
+    recorded = json.loads(run.read_text())["config"]
+    pipeline = TrainConfig.from_dict({"configuration": configuration, "seed": recorded["seed"],
                                       "task": config["task"], **train})
     assert pipeline.sac.learner == "crossq"
-    assert changed_settings(campaign, pipeline.to_dict()) == []
+    assert changed_settings(recorded, pipeline.to_dict()) == []
     assert config["policy"] == "best"
 
 
