@@ -73,7 +73,7 @@ def test_dry_run_lists_every_rule(tmp_path, configfiles):
     assert result.returncode == 0, result.stderr
     config = yaml.safe_load(DEFAULT.read_text())
     for configfile in configfiles:
-        config.update(yaml.safe_load(configfile.read_text()))
+        config = merged(config, yaml.safe_load(configfile.read_text()))
     assert job_counts(result.stdout) == expected_jobs(config)
 
 

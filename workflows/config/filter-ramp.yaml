@@ -5,9 +5,8 @@
 # 50 Hz and moved geometrically to the paper's 5 Hz over the first 100k environment steps (not
 # from the paper; evaluations filter at 5 Hz), 150k steps so that 50k of them train at 5 Hz.
 # With it adaptive-curve seeds 0 and 1 and fixed-3hz seed 0 walk under the 5 Hz filter
-# (results/reference/README.md); each run trains what the ladder's
-# `ladder/filters-observed-ramp-50hz-100k-crossq-lr5e-4-critic1e-3-seed0` trained
-# (tests/test_pipeline.py).
+# (results/reference/README.md); adaptive-curve and fixed-3hz train what the ladder's ramp runs
+# of seed 0 trained (tests/test_pipeline.py).
 train:
   steps: 150000
   filters: true  # the paper's
