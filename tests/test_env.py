@@ -24,12 +24,15 @@ from mlpcpg.envs.jueying import JueyingEnv
 from mlpcpg.envs.observation_noise import half_widths
 from mlpcpg.envs.rewards import (
     ACTION_RATE_KEY,
+    EXTRA_TERM_KEYS,
     REWARD_TERMS,
+    SWING_CLEARANCE_KEY,
     WEIGHT_DENOMINATOR,
     action_rate,
     rbf,
     rbf_each,
     rbf_scalar,
+    swing_clearance,
     weighted_terms,
 )
 from mlpcpg.settings.env_config import EnvConfig, InitDistribution
@@ -229,8 +232,9 @@ def test_reward_terms_weights_and_info(forward_env):
     forward_env.reset(seed=1)
     _, reward, _, _, info = forward_env.step(NOMINAL_ACTION)
     terms = {k: v for k, v in info.items() if k.startswith("reward/")}
-    assert set(terms) == {f"reward/{name}" for name in REWARD_TERMS} | {ACTION_RATE_KEY}
-    assert terms[ACTION_RATE_KEY] == 0.0  # unweighted: the paper's reward
+    assert set(terms) == {f"reward/{name}" for name in REWARD_TERMS} | set(EXTRA_TERM_KEYS)
+    assert EXTRA_TERM_KEYS == (ACTION_RATE_KEY, SWING_CLEARANCE_KEY)
+    assert terms[ACTION_RATE_KEY] == terms[SWING_CLEARANCE_KEY] == 0.0  # the paper's reward
     assert math.isclose(sum(terms.values()), reward)
     assert 0.0 <= reward <= 1.0
     assert info["foot_contact"].shape == (4,) and info["joint_torque"].shape == (12,)
@@ -300,6 +304,42 @@ def test_a_reweighted_swing_stance_term_changes_that_term_alone():
         weighted_terms({"swing": 1.0})
     with pytest.raises(ValueError, match=r"env\.swing_stance_weight must be a finite number >= 0"):
         EnvConfig(swing_stance_weight=math.nan)
+
+
+def test_the_swing_clearance_reward_on_hand_made_foot_heights():
+    """The feet's heights capped at 0.10 m over 0.10 m, averaged, times the numerator over 31:
+    a foot on (or below) the ground gives 0, one at 0.05 m half, one at 0.2 m all."""
+    heights = np.array([0.0, 0.05, 0.2, -0.01])
+    assert math.isclose(swing_clearance(heights, 4.0), 4 / 31 * (0 + 0.5 + 1 + 0) / 4)
+    assert swing_clearance(np.full(4, 0.3), 2.0) == 2 / 31
+    assert swing_clearance(np.zeros(4), 6.0) == 0.0  # four still stance feet earn nothing
+    assert swing_clearance(heights, 0.0) == 0.0
+
+
+def test_the_env_adds_the_swing_clearance_reward_and_leaves_table_v_as_it_is():
+    """With a numerator the term is reported and added to the reward; the Table V terms and
+    the motion are those of the env without it (the term changes the reward only)."""
+    infos = []
+    for weight in (0.0, 4.0):
+        env = JueyingEnv(EnvConfig(init=InitDistribution.preset("forward"),
+                                   swing_clearance_weight=weight))
+        try:
+            env.reset(seed=1)
+            steps = [env.step(NOMINAL_ACTION) for _ in range(5)]
+        finally:
+            env.close()
+        for _, reward, _, _, info in steps:
+            assert math.isclose(reward, sum(v for k, v in info.items() if k.startswith("reward/")))
+            assert 0.0 <= info[SWING_CLEARANCE_KEY] <= weight / 31
+        infos.append([info for *_, info in steps])
+    for paper, shaped in zip(*infos, strict=True):
+        assert paper[SWING_CLEARANCE_KEY] == 0.0
+        np.testing.assert_array_equal(paper["base_position"], shaped["base_position"])
+        for key in paper:
+            if key.startswith("reward/") and key != SWING_CLEARANCE_KEY:
+                assert shaped[key] == paper[key], key
+    with pytest.raises(ValueError, match=r"env\.swing_clearance_weight must be a finite number"):
+        EnvConfig(swing_clearance_weight=-2.0)
 
 
 def test_a_push_adds_its_speed_to_the_trunk_horizontally_on_its_period():

@@ -634,6 +634,16 @@ def test_a_reweighted_swing_stance_term_reaches_every_env_of_the_run():
         TrainConfig(steps=7, swing_stance_weight=-1.0)
 
 
+def test_a_swing_clearance_reward_reaches_every_env_of_the_run():
+    """swing_clearance_weight is an override of the envs the run trains and is evaluated in,
+    none at 0 (the paper's reward)."""
+    config = TrainConfig(swing_clearance_weight=4.0)
+    assert config.env_overrides() == {"swing_clearance_weight": 4.0}
+    assert config.training_env_overrides() == {"swing_clearance_weight": 4.0}
+    with pytest.raises(ValueError, match=r"train\.swing_clearance_weight must be"):
+        TrainConfig(steps=7, swing_clearance_weight=-1.0)
+
+
 def test_pushes_and_noise_reach_the_envs_a_run_collects_in_and_not_its_evaluations(tmp_path):
     """push_interval, push_speed and observation_noise go to the training env only: the
     in-training evaluation (and every later evaluation of the policy, through env_overrides)

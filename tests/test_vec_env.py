@@ -8,7 +8,7 @@ import torch
 from rsl_rl.env import VecEnv
 
 from mlpcpg.envs.jueying import make_env
-from mlpcpg.envs.rewards import ACTION_RATE_KEY, REWARD_TERMS
+from mlpcpg.envs.rewards import ACTION_RATE_KEY, EXTRA_TERM_KEYS, REWARD_TERMS
 from mlpcpg.envs.vec_env import OBS_GROUP, REWARD_KEYS, JueyingVecEnv
 
 EPISODE_STEPS = 5
@@ -38,7 +38,7 @@ def test_contract_shapes_auto_reset_and_time_outs():
             total += rewards
             assert extras["time_outs"].shape == (3,) and extras["time_outs"].dtype == torch.bool
             terms = torch.stack([extras["log"][key] for key in REWARD_KEYS])
-            assert terms.shape == (len(REWARD_TERMS) + 1, 3)
+            assert terms.shape == (len(REWARD_TERMS) + len(EXTRA_TERM_KEYS), 3)
             assert torch.allclose(terms.sum(0), rewards, atol=1e-5)  # reward = sum of terms
             assert ((extras["log"][ACTION_RATE_KEY] < 0) == (t > 1)).all()  # none at the start
             if t < EPISODE_STEPS:

@@ -37,9 +37,11 @@ from mlpcpg.envs.filters import ButterworthFilter, ramped_cutoff
 from mlpcpg.envs.observation_noise import ObservationNoise
 from mlpcpg.envs.rewards import (
     ACTION_RATE_KEY,
+    SWING_CLEARANCE_KEY,
     RewardInputs,
     action_rate,
     compute_reward,
+    swing_clearance,
     weighted_terms,
 )
 from mlpcpg.envs.scenarios import BasePusher, CubeThrower, Payload
@@ -244,7 +246,9 @@ class JueyingEnv(gym.Env):
         reward, terms = compute_reward(state, self.reward_terms)
         terms[ACTION_RATE_KEY] = action_rate(action, self.previous_action,
                                              self.config.action_rate_weight)
-        reward += terms[ACTION_RATE_KEY]
+        terms[SWING_CLEARANCE_KEY] = swing_clearance(state.foot_height,
+                                                     self.config.swing_clearance_weight)
+        reward += terms[ACTION_RATE_KEY] + terms[SWING_CLEARANCE_KEY]
         self.previous_action = action
         tilt = math.acos(float(np.clip(-state.gravity_base[2], -1.0, 1.0)))
         terminated = bool(state.body_ground_contact or tilt > self.config.max_tilt_rad)

@@ -15,7 +15,12 @@ Choices the paper leaves open (docs/spec.md lists every such choice), made here:
 Beside Table V, one term not from the paper, 0 unless a run sets its weight
 (`EnvConfig.action_rate_weight`): `action_rate`, a penalty on the change of the joint targets
 from one policy step to the next (issue 33, item 4: a smoothness incentive for a policy whose
-targets step so far that the PD saturates); with it the reward lies in [-4 w, 1].
+targets step so far that the PD saturates); with it the reward lies in [-4 w, 1]. And a
+swing-clearance reward, also 0 unless a run sets its numerator over 31
+(`EnvConfig.swing_clearance_weight`, issue 33, item 4): `swing_clearance`, the mean over the
+feet of their height above the terrain capped at `SWING_HEIGHT`, which pays for lifted feet
+only (Table V's swing & stance term also pays for four still feet, so raising its weight
+rewards standing); with numerator w the reward's upper bound rises by w / 31.
 
 A run may also reweight a Table V term (`weighted_terms`; `EnvConfig.swing_stance_weight`,
 issue 33, item 4: swing-height shaping, not from the paper): the numerator changes, the
@@ -187,6 +192,24 @@ def action_rate(action: np.ndarray, previous_action: np.ndarray | None, weight: 
         return 0.0
     change = np.subtract(action, previous_action, dtype=float)
     return -weight * float(np.vdot(change, change)) / change.size
+
+
+#: The key of the swing-clearance term (not from the paper) among the reward terms an env reports.
+SWING_CLEARANCE_KEY = "reward/swing_clearance"
+#: The keys of the terms beside Table V's, each 0 unless a run weights it.
+EXTRA_TERM_KEYS = (ACTION_RATE_KEY, SWING_CLEARANCE_KEY)
+
+
+def swing_clearance(foot_height: np.ndarray, numerator: float) -> float:
+    """numerator / 31 * mean over the feet of min(max(h_f, 0), SWING_HEIGHT) / SWING_HEIGHT,
+    `foot_height` the lowest point of each foot above the terrain under it [m]: in [0,
+    numerator / 31], 0 for four feet on the ground, the full weight for four feet at or above
+    0.10 m. Swing-height shaping without the still-foot reward of Table V's swing & stance term
+    (not from the paper)."""
+    if numerator == 0.0:
+        return 0.0
+    lifted = np.clip(np.asarray(foot_height, dtype=float), 0.0, SWING_HEIGHT) / SWING_HEIGHT
+    return numerator / WEIGHT_DENOMINATOR * float(np.mean(lifted))
 
 
 def compute_reward(s: RewardInputs, weighted: tuple[WeightedTerm, ...] = TABLE_V_TERMS

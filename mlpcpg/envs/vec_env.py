@@ -44,10 +44,10 @@ from tensordict import TensorDict
 from mlpcpg.child_process import stop_child
 from mlpcpg.contract import OBS_DIM_WITH_ACTION_FILTER
 from mlpcpg.envs.jueying import N_JOINTS, JueyingEnv
-from mlpcpg.envs.rewards import ACTION_RATE_KEY, REWARD_TERMS
+from mlpcpg.envs.rewards import EXTRA_TERM_KEYS, REWARD_TERMS
 
 #: The extras["log"] keys of the reward terms, in the order the workers send them.
-REWARD_KEYS = (*(f"reward/{name}" for name in REWARD_TERMS), ACTION_RATE_KEY)
+REWARD_KEYS = (*(f"reward/{name}" for name in REWARD_TERMS), *EXTRA_TERM_KEYS)
 #: The observation groups of a step: the env's observations, and the CPG state that PPO's
 #: env wrapper adds (mlpcpg.rl.ppo.cpg_env), named here so the PPO models need not import it.
 OBS_GROUP = "policy"

@@ -94,6 +94,10 @@ class EnvConfig:
     # swing feet at 0.10 m, stance feet still); the paper's 2. Another value is swing-height
     # shaping (issue 33, item 4; not from the paper).
     swing_stance_weight: float = 2.0
+    # Not from the paper (issue 33, item 4): numerator over 31 of a swing-clearance reward, the
+    # feet's mean height above the terrain capped at 0.10 m over 0.10 m
+    # (mlpcpg.envs.rewards.swing_clearance); 0 is the paper's reward.
+    swing_clearance_weight: float = 0.0
     episode_seconds: float = 10.0  # time limit, reported as truncation
     max_tilt_rad: float = math.radians(60.0)  # early termination: base tilt from upright
     self_collision: bool = True  # leg-leg collisions (trunk-leg pairs are excluded)
@@ -169,7 +173,8 @@ class EnvConfig:
         if self.observe_action_filter and self.action_filter_hz is None:
             raise ValueError("env.observe_action_filter needs an action filter "
                              "(env.action_filter_hz), got None")
-        for name in ("action_rate_weight", "swing_stance_weight"):  # reward weights
+        for name in ("action_rate_weight", "swing_stance_weight",
+                     "swing_clearance_weight"):  # reward weights
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f"env.{name} must be a finite number >= 0, got {value!r}")

@@ -137,6 +137,10 @@ class TrainConfig:
         EnvConfig.swing_stance_weight, "numerator over 31 of Table V's swing & stance term, "
         "which rewards swing feet at 0.10 m and still stance feet (2: the paper's; another "
         "value is swing-height shaping, not from the paper)", ge=0)
+    swing_clearance_weight: float = option(
+        EnvConfig.swing_clearance_weight, "numerator over 31 of a swing-clearance reward, the "
+        "feet's mean height above the terrain capped at 0.10 m over 0.10 m, which pays for "
+        "lifted feet and not for still ones (0: the paper's reward; not from the paper)", ge=0)
     push_interval: float = option(0.0, "shove the trunk in the training episodes every this "
                                   "long, rounded to whole policy steps (0: never; the "
                                   "evaluations are never pushed; not from the paper)", ge=0,
@@ -202,7 +206,8 @@ class TrainConfig:
 
     def env_overrides(self) -> dict:
         """EnvConfig fields this run changes from the defaults in every env it trains or is
-        evaluated in (the filters, the action-rate penalty, a reweighted swing & stance term)."""
+        evaluated in (the filters, the action-rate penalty, a reweighted swing & stance term, the
+        swing-clearance reward)."""
         overrides = {}
         if not (self.filters and self.observation_filter):
             overrides["observation_filter_hz"] = None
@@ -214,6 +219,8 @@ class TrainConfig:
             overrides["action_rate_weight"] = self.action_rate_weight
         if self.swing_stance_weight != EnvConfig.swing_stance_weight:
             overrides["swing_stance_weight"] = self.swing_stance_weight
+        if self.swing_clearance_weight:
+            overrides["swing_clearance_weight"] = self.swing_clearance_weight
         return overrides
 
     def training_env_overrides(self) -> dict:

@@ -225,6 +225,13 @@ properties:
         description: 'numerator over 31 of Table V''s swing & stance term, which rewards swing feet
           at 0.10 m and still stance feet (2: the paper''s; another value is swing-height shaping,
           not from the paper) (`--swing-stance-weight`)'
+      swing_clearance_weight:
+        type: number
+        minimum: 0
+        default: 0.0
+        description: 'numerator over 31 of a swing-clearance reward, the feet''s mean height above
+          the terrain capped at 0.10 m over 0.10 m, which pays for lifted feet and not for still ones
+          (0: the paper''s reward; not from the paper) (`--swing-clearance-weight`)'
       push_interval:
         type: number
         minimum: 0
@@ -710,6 +717,12 @@ properties:
           description: 'numerator over 31 of Table V''s swing & stance term, which rewards swing feet
             at 0.10 m and still stance feet (2: the paper''s; another value is swing-height shaping,
             not from the paper) (`--swing-stance-weight`)'
+        swing_clearance_weight:
+          type: number
+          minimum: 0
+          description: 'numerator over 31 of a swing-clearance reward, the feet''s mean height above
+            the terrain capped at 0.10 m over 0.10 m, which pays for lifted feet and not for still
+            ones (0: the paper''s reward; not from the paper) (`--swing-clearance-weight`)'
         push_interval:
           type: number
           minimum: 0
