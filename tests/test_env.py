@@ -40,6 +40,18 @@ from mlpcpg.settings.env_config import EnvConfig, InitDistribution
 NOMINAL_ACTION = np.tanh(np.tile(robot.CPG_OFFSET_PER_LEG, 4))
 
 
+def nominal_steps(steps: int = 5, **env_options) -> list[tuple[float, dict]]:
+    """(reward, info) of `steps` policy steps of the nominal action from the forward start
+    (seed 1), in an env built with `env_options`."""
+    env = JueyingEnv(EnvConfig(init=InitDistribution.preset("forward"), **env_options))
+    try:
+        env.reset(seed=1)
+        return [(reward, info) for _, reward, _, _, info in
+                (env.step(NOMINAL_ACTION) for _ in range(steps))]
+    finally:
+        env.close()
+
+
 @pytest.fixture(scope="module")
 def forward_env():
     env = JueyingEnv(EnvConfig(init=InitDistribution.preset("forward")))
@@ -284,16 +296,9 @@ def test_a_reweighted_swing_stance_term_changes_that_term_alone():
     assert shaped["reward/swing_stance"] == 6 / 31 and shaped["reward/forward_velocity"] == 8 / 31
     infos = []
     for weight in (2.0, 6.0):
-        env = JueyingEnv(EnvConfig(init=InitDistribution.preset("forward"),
-                                   swing_stance_weight=weight))
-        try:
-            env.reset(seed=1)
-            for _ in range(5):
-                _, reward, _, _, info = env.step(NOMINAL_ACTION)
-            infos.append(info)
-            assert math.isclose(reward, sum(v for k, v in info.items() if k.startswith("reward/")))
-        finally:
-            env.close()
+        reward, info = nominal_steps(swing_stance_weight=weight)[-1]
+        infos.append(info)
+        assert math.isclose(reward, sum(v for k, v in info.items() if k.startswith("reward/")))
     paper, shaped_info = infos
     assert paper["reward/swing_stance"] > 0
     assert math.isclose(shaped_info["reward/swing_stance"], 3 * paper["reward/swing_stance"])
@@ -321,17 +326,11 @@ def test_the_env_adds_the_swing_clearance_reward_and_leaves_table_v_as_it_is():
     the motion are those of the env without it (the term changes the reward only)."""
     infos = []
     for weight in (0.0, 4.0):
-        env = JueyingEnv(EnvConfig(init=InitDistribution.preset("forward"),
-                                   swing_clearance_weight=weight))
-        try:
-            env.reset(seed=1)
-            steps = [env.step(NOMINAL_ACTION) for _ in range(5)]
-        finally:
-            env.close()
-        for _, reward, _, _, info in steps:
+        steps = nominal_steps(swing_clearance_weight=weight)
+        for reward, info in steps:
             assert math.isclose(reward, sum(v for k, v in info.items() if k.startswith("reward/")))
             assert 0.0 <= info[SWING_CLEARANCE_KEY] <= weight / 31
-        infos.append([info for *_, info in steps])
+        infos.append([info for _, info in steps])
     for paper, shaped in zip(*infos, strict=True):
         assert paper[SWING_CLEARANCE_KEY] == 0.0
         np.testing.assert_array_equal(paper["base_position"], shaped["base_position"])

@@ -12,7 +12,7 @@ Choices the paper leaves open (docs/spec.md lists every such choice), made here:
   `SWING_HEIGHT` = 0.10 m (not given by the paper).
 * Base height target h_hat_b: the trunk height of the nominal standing posture (robot.py).
 
-Beside Table V, one term not from the paper, 0 unless a run sets its weight
+Beside Table V, two terms not from the paper, each 0 unless a run sets its weight
 (`EnvConfig.action_rate_weight`): `action_rate`, a penalty on the change of the joint targets
 from one policy step to the next (issue 33, item 4: a smoothness incentive for a policy whose
 targets step so far that the PD saturates); with it the reward lies in [-4 w, 1]. And a

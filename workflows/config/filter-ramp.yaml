@@ -4,7 +4,7 @@
 # action filter's state in the observation, and the training episodes' action filter started at
 # 50 Hz and moved geometrically to the paper's 5 Hz over the first 100k environment steps (not
 # from the paper; evaluations filter at 5 Hz), 150k steps so that 50k of them train at 5 Hz.
-# With it adaptive-curve seeds 0 and 1 and fixed-3hz seed 0 walk under the 5 Hz filter
+# With it adaptive-curve and fixed-3hz, seeds 0 and 1 each, walk under the 5 Hz filter
 # (results/reference/README.md); adaptive-curve and fixed-3hz train what the ladder's ramp runs
 # of seed 0 trained (tests/test_pipeline.py).
 train:
